@@ -1,0 +1,18 @@
+# studies: study and robot files, reports, and the stewie command line (the top layer).
+add_library(stewie_studies
+  config.cpp
+  robot_file.cpp
+  study_file.cpp
+  report.cpp
+  run.cpp)
+target_include_directories(stewie_studies PUBLIC ${STEWIE_ROOT})
+target_compile_definitions(stewie_studies PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT}")
+target_link_libraries(stewie_studies PUBLIC stewie_loads yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+
+add_executable(stewie main.cpp)
+target_compile_definitions(stewie PRIVATE STEWIE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(stewie PRIVATE stewie_studies CLI11::CLI11)
+set_target_properties(stewie PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# GCC 12 reports a false -Wstringop-overflow inside fmt 9's own core.h for one of config.cpp's
+# format calls; the warning is in the library header, not in our code.
+set_source_files_properties(config.cpp PROPERTIES COMPILE_OPTIONS "-Wno-stringop-overflow")

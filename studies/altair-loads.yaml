@@ -1,0 +1,74 @@
+# The reference study: STEWIE on Altair, from the pad to the 16 g design case.
+# Load factors are the apparent gravity in the base frame, in g: on the pad [0, 0, -1]
+# (-z points from the plate toward the base). Under boost the rocket accelerates up, so the
+# apparent gravity on the payload points down the rocket axis and grows with thrust.
+study: altair-loads
+description: >
+  STEWIE on the Altair sounding rocket: pad, boost (as the paper counts it and as a rigid
+  12 g), the 16 g design case, lateral loads and tilted poses near the edge of the workspace.
+  The payload is the paper's 6 N (0.612 kg) mass on the plate.
+robot: stewie
+factor_of_safety: 1.5          # the paper's factor, and NASA-STD-5001B's ultimate factor
+
+cases:
+  - name: pad-1g
+    type: quasi_static
+    load_factor_g: [0, 0, -1]
+    payload_kg: 0.612
+
+  # The paper's own boost check: 12 g halved by the rocket structure -> 59 N, plus the plate
+  # (5 N) and payload (6 N) weights as printed = 70 N down, applied at the plate centre as in
+  # its FE model. Body inertia is left out, as the paper did.
+  - name: boost-paper-70N
+    type: quasi_static
+    load_factor_g: [0, 0, 0]
+    plate_force_N: [0, 0, -70]
+
+  - name: boost-6g-halved
+    type: quasi_static
+    load_factor_g: [0, 0, -6]
+    payload_kg: 0.612
+
+  - name: boost-12g
+    type: quasi_static
+    load_factor_g: [0, 0, -12]
+    payload_kg: 0.612
+
+  - name: design-16g
+    type: quasi_static
+    load_factor_g: [0, 0, -16]
+    payload_kg: 0.612
+
+  - name: lateral-x-5g
+    type: quasi_static
+    load_factor_g: [5, 0, -1]
+    payload_kg: 0.612
+
+  - name: lateral-y-5g
+    type: quasi_static
+    load_factor_g: [0, 5, -1]
+    payload_kg: 0.612
+
+  - name: tilt-roll-edge-1g
+    type: quasi_static
+    load_factor_g: [0, 0, -1]
+    payload_kg: 0.612
+    pose: {roll_deg: 10, pitch_deg: 0, heave_mm: 0}
+
+  - name: tilt-pitch-edge-1g
+    type: quasi_static
+    load_factor_g: [0, 0, -1]
+    payload_kg: 0.612
+    pose: {roll_deg: 0, pitch_deg: -10, heave_mm: 0}
+
+  - name: tilt-combined-boost-6g
+    type: quasi_static
+    load_factor_g: [0, 0, -6]
+    payload_kg: 0.612
+    pose: {roll_deg: 6, pitch_deg: 6, heave_mm: -2}
+
+  - name: servo-pose-1g
+    type: quasi_static
+    load_factor_g: [0, 0, -1]
+    payload_kg: 0.612
+    pose: {servo_deg: [20, -10, 5]}

@@ -1,0 +1,183 @@
+#include "studies/config.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+
+namespace stewie::studies {
+
+ConfigNode ConfigNode::load_file(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(fmt::format("{}: cannot open the file", path));
+  } catch (const YAML::ParserException& e) {
+    throw InputError(fmt::format("{}:{}:{}: not valid YAML: {}", path, e.mark.line + 1,
+                                 e.mark.column + 1, e.msg));
+  }
+  if (!root.IsMap()) {
+    throw InputError(fmt::format("{}: expected a YAML mapping at the top level, found {}", path,
+                                 describe(root)));
+  }
+  return ConfigNode(root, path, "");
+}
+
+ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+
+bool ConfigNode::has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+std::string ConfigNode::key_path(const std::string& key) const {
+  if (key.empty()) return path_.empty() ? "(top level)" : path_;
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+std::string ConfigNode::where(const YAML::Node& n) const {
+  const YAML::Mark m = n.Mark();
+  if (m.line < 0) return file_;
+  return fmt::format("{}:{}:{}", file_, m.line + 1, m.column + 1);
+}
+
+std::string ConfigNode::describe(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Scalar: return fmt::format("'{}'", n.Scalar());
+    case YAML::NodeType::Sequence: return fmt::format("a list of {} items", n.size());
+    case YAML::NodeType::Map: return "a mapping";
+    default: return "an undefined value";
+  }
+}
+
+void ConfigNode::fail(const std::string& key, const std::string& expected) const {
+  const YAML::Node n = key.empty() ? node_ : node_[key];
+  throw InputError(fmt::format("{}: {}: expected {}, found {}", where(n ? n : node_), key_path(key),
+                               expected, n ? describe(n) : "no such key"));
+}
+
+void ConfigNode::fail_message(const std::string& key, const std::string& message) const {
+  const YAML::Node n = key.empty() ? node_ : node_[key];
+  throw InputError(fmt::format("{}: {}: {}", where(n ? n : node_), key_path(key), message));
+}
+
+YAML::Node ConfigNode::get(const std::string& key) const {
+  read_.insert(key);
+  const YAML::Node n = node_[key];
+  if (!n) {
+    throw InputError(
+        fmt::format("{}: {}: missing required key '{}'", where(node_), key_path(""), key));
+  }
+  return n;
+}
+
+namespace {
+bool as_double(const YAML::Node& n, double* out) {
+  if (!n.IsScalar()) return false;
+  try {
+    *out = n.as<double>();
+    return std::isfinite(*out);
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+}  // namespace
+
+double ConfigNode::number(const std::string& key) const {
+  double v = 0.0;
+  if (!as_double(get(key), &v)) fail(key, "a number");
+  return v;
+}
+
+double ConfigNode::number(const std::string& key, double fallback) const {
+  return has(key) ? number(key) : (read_.insert(key), fallback);
+}
+
+double ConfigNode::number_in(const std::string& key, double lo, double hi) const {
+  const double v = number(key);
+  if (v < lo || v > hi) fail(key, fmt::format("a number from {} to {}", lo, hi));
+  return v;
+}
+
+double ConfigNode::number_in(const std::string& key, double lo, double hi, double fallback) const {
+  return has(key) ? number_in(key, lo, hi) : (read_.insert(key), fallback);
+}
+
+std::string ConfigNode::string(const std::string& key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsScalar()) fail(key, "a string");
+  return n.Scalar();
+}
+
+std::string ConfigNode::string(const std::string& key, const std::string& fallback) const {
+  return has(key) ? string(key) : (read_.insert(key), fallback);
+}
+
+std::string ConfigNode::choice(const std::string& key, const std::vector<std::string>& choices) const {
+  const std::string v = string(key);
+  for (const auto& c : choices)
+    if (c == v) return v;
+  fail(key, fmt::format("one of: {}", fmt::join(choices, ", ")));
+}
+
+std::string ConfigNode::choice(const std::string& key, const std::vector<std::string>& choices,
+                               const std::string& fallback) const {
+  return has(key) ? choice(key, choices) : (read_.insert(key), fallback);
+}
+
+std::vector<double> ConfigNode::numbers(const std::string& key, std::size_t n) const {
+  const YAML::Node seq = get(key);
+  const std::string expected = fmt::format("a list of {} numbers", n);
+  if (!seq.IsSequence() || seq.size() != n) fail(key, expected);
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!as_double(seq[i], &out[i])) {
+      throw InputError(fmt::format("{}: {}[{}]: expected a number, found {}", where(seq[i]),
+                                   key_path(key), i, describe(seq[i])));
+    }
+  }
+  return out;
+}
+
+Eigen::Vector3d ConfigNode::vec3(const std::string& key) const {
+  const std::vector<double> v = numbers(key, 3);
+  return {v[0], v[1], v[2]};
+}
+
+Eigen::Vector3d ConfigNode::vec3(const std::string& key, const Eigen::Vector3d& fallback) const {
+  return has(key) ? vec3(key) : (read_.insert(key), fallback);
+}
+
+ConfigNode ConfigNode::map(const std::string& key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsMap()) fail(key, "a mapping");
+  return ConfigNode(n, file_, key_path(key));
+}
+
+std::vector<ConfigNode> ConfigNode::list(const std::string& key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsSequence() || n.size() == 0) fail(key, "a non-empty list");
+  std::vector<ConfigNode> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string p = fmt::format("{}[{}]", key_path(key), i);
+    if (!n[i].IsMap()) {
+      throw InputError(fmt::format("{}: {}: expected a mapping, found {}", where(n[i]), p,
+                                   describe(n[i])));
+    }
+    out.emplace_back(n[i], file_, p);
+  }
+  return out;
+}
+
+void ConfigNode::finish() const {
+  std::vector<std::string> known(read_.begin(), read_.end());
+  for (const auto& kv : node_) {
+    const std::string key = kv.first.Scalar();
+    if (!read_.count(key)) {
+      throw InputError(fmt::format("{}: {}: unknown key '{}' (expected one of: {})",
+                                   where(kv.first), key_path(""), key, fmt::join(known, ", ")));
+    }
+  }
+}
+
+}  // namespace stewie::studies

@@ -1,0 +1,77 @@
+#pragma once
+// Typed reading of YAML config. Every value is read through a ConfigNode, which knows the file,
+// the key path and the line, so an error says exactly where and what:
+//   studies/x.yaml:12:7: cases[2].payload_kg: expected a number >= 0, found -1
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace stewie::studies {
+
+/// Bad user input (a config file, a command-line value). Its message is the whole story.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ConfigNode {
+ public:
+  /// Parses a YAML file whose top level is a mapping. Throws InputError when the file cannot
+  /// be read or is not valid YAML (with the line).
+  static ConfigNode load_file(const std::string& path);
+
+  ConfigNode(YAML::Node node, std::string file, std::string path);
+
+  const std::string& file() const { return file_; }
+  const std::string& path() const { return path_; }
+  bool has(const std::string& key) const;
+
+  // Required and defaulted scalars. `key` is a key of this mapping.
+  double number(const std::string& key) const;
+  double number(const std::string& key, double fallback) const;
+  /// A number checked against [lo, hi]; `what` describes the range in the message.
+  double number_in(const std::string& key, double lo, double hi) const;
+  double number_in(const std::string& key, double lo, double hi, double fallback) const;
+  std::string string(const std::string& key) const;
+  std::string string(const std::string& key, const std::string& fallback) const;
+  /// A string that must be one of `choices`.
+  std::string choice(const std::string& key, const std::vector<std::string>& choices) const;
+  std::string choice(const std::string& key, const std::vector<std::string>& choices,
+                     const std::string& fallback) const;
+  /// A list of exactly n numbers.
+  std::vector<double> numbers(const std::string& key, std::size_t n) const;
+  Eigen::Vector3d vec3(const std::string& key) const;
+  Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& fallback) const;
+
+  /// A required mapping.
+  ConfigNode map(const std::string& key) const;
+  /// A required non-empty list of mappings.
+  std::vector<ConfigNode> list(const std::string& key) const;
+
+  /// Throws InputError for any key of this mapping that was never read.
+  void finish() const;
+
+  /// Throws InputError at this node (or its key): "expected <expected>, found <what is there>".
+  [[noreturn]] void fail(const std::string& key, const std::string& expected) const;
+  /// Throws InputError at this node's key with a free-form message.
+  [[noreturn]] void fail_message(const std::string& key, const std::string& message) const;
+
+ private:
+  YAML::Node get(const std::string& key) const;  // marks the key as read; throws if missing
+  std::string where(const YAML::Node& n) const;
+  std::string key_path(const std::string& key) const;
+  static std::string describe(const YAML::Node& n);
+
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  mutable std::set<std::string> read_;
+};
+
+}  // namespace stewie::studies

@@ -1,0 +1,107 @@
+// The stewie command line. Each subcommand is a thin shell over the studies layer.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "dynamics/model.h"
+#include "geometry/units.h"
+#include "studies/config.h"
+#include "studies/robot_file.h"
+#include "studies/run.h"
+
+#ifndef STEWIE_VERSION
+#define STEWIE_VERSION "unknown"
+#endif
+
+namespace {
+using namespace stewie;
+
+// Exit codes, documented in the README.
+constexpr int kExitOk = 0;
+constexpr int kExitCaseFailed = 1;  // only with --strict: a case failed or could not be evaluated
+constexpr int kExitBadInput = 2;
+
+int run_command(const std::vector<std::string>& studies_in, const std::string& out_dir, bool strict) {
+  int failed_total = 0;
+  for (const auto& path : studies_in) {
+    fmt::print(stderr, "study {}\n", path);
+    const studies::StudyReport report = studies::run_study(path, stderr);
+    const std::string dir = studies::write_report(report, out_dir);
+    int failed = 0;
+    for (const auto& c : report.cases) failed += c.pass ? 0 : 1;
+    failed_total += failed;
+    fmt::print("{}: {} ({} of {} cases fail), {:.1f} ms; report in {}/report.{{json,md}}\n", report.study.name,
+               failed == 0 ? "PASS" : "FAIL", failed, report.cases.size(), report.elapsed_s * 1e3, dir);
+  }
+  return strict && failed_total > 0 ? kExitCaseFailed : kExitOk;
+}
+
+int describe_command(const std::string& robot_arg) {
+  const std::string path = studies::resolve_robot(robot_arg, ".");
+  const dynamics::Robot robot = studies::load_robot(path);
+  const dynamics::Model model(robot);
+  const dynamics::Topology& t = model.topology();
+  using units::m_to_mm;
+  fmt::print("robot: {} ({})\n", robot.name, path);
+  fmt::print("topology: {} links, {} revolute + {} ball joints, 3 closed loops\n", t.links, t.revolute_joints,
+             t.ball_joints);
+  fmt::print("mobility: {} DoF (Simbody: {} mobilities - rank {} of the {}x{} constraint Jacobian)\n", t.dof,
+             t.mobilities, t.constraint_rank, t.constraint_equations, t.mobilities);
+  fmt::print("gruebler_kutzbach: {} DoF (6 (N - 1 - J) + sum f = 6 ({} - 1 - {}) + {})\n", t.gruebler_dof,
+             t.links, t.revolute_joints + t.ball_joints, t.revolute_joints + 3 * t.ball_joints);
+  const auto& home = model.kinematics().home();
+  fmt::print("home: plate point at z = {:.3f} mm above the servo axes, {:.3f} mm above the ground\n",
+             m_to_mm(home.p_BP_B.z()), m_to_mm(home.p_BP_B.z() + robot.ground_to_base_m));
+  fmt::print("legs: crank {:.1f} mm, rod {:.1f} mm; servo {} stall {:.3f} N m ({:.2f} kg-cm), travel [{:.0f}, {:.0f}] deg\n",
+             m_to_mm(robot.crank_length_m), m_to_mm(robot.rod_length_m), robot.servo.model,
+             robot.servo.stall_torque_Nm, units::Nm_to_kgcm(robot.servo.stall_torque_Nm),
+             units::rad_to_deg(robot.servo.min_angle_rad), units::rad_to_deg(robot.servo.max_angle_rad));
+  fmt::print("capacity: {:.2f} N ({:.2f} kgf)\n", robot.capacity_N, units::N_to_kgf(robot.capacity_N));
+  fmt::print("bodies (mass from shape and material, or the declared mass):\n");
+  for (const geometry::Body* b : {&robot.plate, &robot.crank, &robot.rod, &robot.base}) {
+    const auto mp = geometry::body_mass_properties(*b);
+    fmt::print("  {:<6} {:8.2f} g  com [{:.2f}, {:.2f}, {:.2f}] mm{}\n", b->name, units::kg_to_g(mp.mass_kg),
+               m_to_mm(mp.p_BoBcm_B.x()), m_to_mm(mp.p_BoBcm_B.y()), m_to_mm(mp.p_BoBcm_B.z()),
+               b == &robot.base ? "  (fixed)" : (b == &robot.plate ? "" : "  (x3)"));
+    for (const auto& p : b->parts) {
+      fmt::print("         {:<13} {:<10} {:7.2f} g from shape, {}  {}\n", p.name, p.material,
+                 units::kg_to_g(geometry::part_geometric_mass_kg(p)),
+                 p.declared_mass_kg ? fmt::format("{:.2f} g declared", units::kg_to_g(*p.declared_mass_kg))
+                                    : std::string("no declared mass"),
+                 geometry::describe(p.shape));
+    }
+  }
+  fmt::print("moving mass: {:.2f} g (plate + 3 cranks + 3 rods)\n", units::kg_to_g(dynamics::moving_mass_kg(robot)));
+  return kExitOk;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stewie: loads, margins and controller-in-the-loop checks for a 3-RRS payload stabiliser"};
+  app.set_version_flag("--version", std::string("stewie ") + STEWIE_VERSION);
+  app.require_subcommand(1);
+
+  std::vector<std::string> study_files;
+  std::string out_dir = "out";
+  bool strict = false;
+  auto* run = app.add_subcommand("run", "Run load-case studies and write their reports");
+  run->add_option("studies", study_files, "Study files (YAML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out", out_dir, "Output directory; each study writes DIR/<study>/")->capture_default_str();
+  run->add_flag("--strict", strict, "Exit 1 when any case fails its margins or cannot be evaluated");
+
+  std::string robot_arg = "stewie";
+  auto* describe = app.add_subcommand("describe", "Print a robot's topology, mobility, bodies and limits");
+  describe->add_option("--robot", robot_arg, "Robot file, or 'stewie' for the reference")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return run_command(study_files, out_dir, strict);
+    if (*describe) return describe_command(robot_arg);
+  } catch (const studies::InputError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kExitBadInput;
+  }
+  return kExitOk;
+}

@@ -1,0 +1,204 @@
+#include "studies/report.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <unistd.h>
+
+#include "geometry/units.h"
+
+namespace stewie::studies {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using units::Nm_to_kgcm;
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+// Infinite margins (nothing applied) have no JSON number: they are written as null.
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json case_json(const loads::CaseResult& r) {
+  json c;
+  c["name"] = r.input.name;
+  c["type"] = "quasi_static";
+  c["ok"] = r.ok;
+  if (!r.ok) c["error"] = r.error;
+  c["inputs"] = {{"load_factor_g", vec(r.input.gravity_B_mps2 / units::kStandardGravity_mps2)},
+                 {"payload_kg", r.input.payload_kg},
+                 {"plate_force_N", vec(r.input.plate_force_B_N)},
+                 {"factor_of_safety", r.input.factor_of_safety}};
+  if (r.ok) {
+    c["pose"] = {{"servo_angles_rad", vec(r.config.servo_rad)},
+                 {"plate_origin_m", vec(r.config.plate.p_BP_B)},
+                 {"plate_rpy_rad", vec(r.plate_rpy_rad)},
+                 {"elbow_angles_rad", vec(r.config.elbow_rad)}};
+    json joints = json::array();
+    for (const auto& j : r.joints) {
+      json jj = {{"name", j.name},           {"kind", j.kind},
+                 {"parent", j.parent},       {"child", j.child},
+                 {"point_m", vec(j.p_BJ_B)}, {"force_N", vec(j.force_B_N)},
+                 {"moment_Nm", vec(j.moment_B_Nm)}, {"force_magnitude_N", j.force_B_N.norm()}};
+      if (j.kind == "revolute") jj["axis"] = vec(j.axis_B);
+      joints.push_back(jj);
+    }
+    c["joints"] = joints;
+    json servos = json::array();
+    for (const auto& s : r.servos) {
+      servos.push_back({{"name", s.name},
+                        {"torque_Nm", s.torque_Nm},
+                        {"stall_torque_Nm", s.stall_torque_Nm},
+                        {"margin", number(s.margin)}});
+    }
+    c["servos"] = servos;
+    c["capacity"] = {{"allowable_N", r.capacity.allowable_N},
+                     {"applied_N", r.capacity.applied_N},
+                     {"margin", number(r.capacity.margin)}};
+    c["checks"] = {{"equilibrium_residual", r.checks.equilibrium_residual},
+                   {"plate_free_reaction_N", r.checks.plate_free_reaction_N},
+                   {"constraint_error_m", r.checks.constraint_error_m},
+                   {"locked_conditioning", r.checks.locked_conditioning}};
+  }
+  c["pass"] = r.pass;
+  return c;
+}
+
+std::string fmt_margin(double m) { return std::isfinite(m) ? fmt::format("{:+.2f}", m) : "inf"; }
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error(fmt::format("{}: cannot write the file", p.string()));
+}
+}  // namespace
+
+json report_json(const StudyReport& report) {
+  json j;
+  j["schema"] = "stewie-report/1";
+  j["study"] = report.study.name;
+  j["study_file"] = report.study.file;
+  j["robot"] = {{"name", report.robot_name},
+                {"file", report.study.robot_path},
+                {"moving_mass_kg", report.moving_mass_kg},
+                {"dof", report.topology.dof},
+                {"gruebler_dof", report.topology.gruebler_dof}};
+  json cases = json::array();
+  int failed = 0;
+  for (const auto& c : report.cases) {
+    cases.push_back(case_json(c));
+    failed += c.pass ? 0 : 1;
+  }
+  j["cases"] = cases;
+  j["summary"] = {{"cases", report.cases.size()}, {"failed", failed}, {"pass", failed == 0}};
+  return j;
+}
+
+std::string report_markdown(const StudyReport& report) {
+  int failed = 0;
+  for (const auto& c : report.cases) failed += c.pass ? 0 : 1;
+  std::string md;
+  md += fmt::format("# Study `{}`: {}\n\n", report.study.name,
+                    failed == 0 ? "PASS" : fmt::format("FAIL ({} of {} cases)", failed, report.cases.size()));
+  if (!report.study.description.empty()) md += report.study.description + "\n\n";
+  md += fmt::format(
+      "Robot **{}** (`{}`): moving mass {:.1f} g, {} DoF (rank of the constraint Jacobian; "
+      "Gruebler-Kutzbach gives {}).\n\n",
+      report.robot_name, report.study.robot_path, units::kg_to_g(report.moving_mass_kg),
+      report.topology.dof, report.topology.gruebler_dof);
+  md += "Margin = allowable / (factor of safety x applied) - 1; a case passes when every margin "
+        "is >= 0. Servo allowable is the stall torque; capacity allowable is the robot's rated "
+        "load, against the resultant force the legs put on the plate.\n\n";
+  md += "| case | load factor (g) | payload (kg) | worst joint | force (N) | max servo torque (N m / kg-cm) | "
+        "servo margin | plate load (N) | capacity margin | result |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : report.cases) {
+    const Eigen::Vector3d n = c.input.gravity_B_mps2 / units::kStandardGravity_mps2;
+    const std::string lf = fmt::format("[{:g}, {:g}, {:g}]", n.x(), n.y(), n.z());
+    if (!c.ok) {
+      md += fmt::format("| {} | {} | {:g} | | | | | | | **ERROR** |\n", c.input.name, lf, c.input.payload_kg);
+      continue;
+    }
+    const dynamics::JointReaction* worst = &c.joints.front();
+    for (const auto& j : c.joints)
+      if (j.force_B_N.norm() > worst->force_B_N.norm()) worst = &j;
+    const loads::ServoMargin* ws = &c.servos.front();
+    for (const auto& s : c.servos)
+      if (s.margin < ws->margin) ws = &s;
+    md += fmt::format("| {} | {} | {:g} | {} | {:.2f} | {:.4f} / {:.3f} ({}) | {} | {:.2f} | {} | {} |\n",
+                      c.input.name, lf, c.input.payload_kg, worst->name, worst->force_B_N.norm(),
+                      ws->torque_Nm, Nm_to_kgcm(ws->torque_Nm), ws->name, fmt_margin(ws->margin),
+                      c.capacity.applied_N, fmt_margin(c.capacity.margin), c.pass ? "pass" : "**FAIL**");
+  }
+  md += "\n";
+  for (const auto& c : report.cases) {
+    md += fmt::format("## {}\n\n", c.input.name);
+    if (!c.ok) {
+      md += fmt::format("**Error:** {}\n\n", c.error);
+      continue;
+    }
+    md += fmt::format(
+        "Servo angles [{:.2f}, {:.2f}, {:.2f}] deg; plate at [{:.2f}, {:.2f}, {:.2f}] mm, roll "
+        "{:.2f} deg, pitch {:.2f} deg, yaw {:.3f} deg. Factor of safety {:g}.\n\n",
+        units::rad_to_deg(c.config.servo_rad[0]), units::rad_to_deg(c.config.servo_rad[1]),
+        units::rad_to_deg(c.config.servo_rad[2]), units::m_to_mm(c.config.plate.p_BP_B.x()),
+        units::m_to_mm(c.config.plate.p_BP_B.y()), units::m_to_mm(c.config.plate.p_BP_B.z()),
+        units::rad_to_deg(c.plate_rpy_rad[0]), units::rad_to_deg(c.plate_rpy_rad[1]),
+        units::rad_to_deg(c.plate_rpy_rad[2]), c.input.factor_of_safety);
+    md += "| joint | force [x, y, z] (N) | abs (N) | moment [x, y, z] (N m) |\n|---|---|---|---|\n";
+    for (const auto& j : c.joints) {
+      md += fmt::format("| {} | [{:.3f}, {:.3f}, {:.3f}] | {:.3f} | [{:.4f}, {:.4f}, {:.4f}] |\n", j.name,
+                        j.force_B_N.x(), j.force_B_N.y(), j.force_B_N.z(), j.force_B_N.norm(),
+                        j.moment_B_Nm.x(), j.moment_B_Nm.y(), j.moment_B_Nm.z());
+    }
+    md += "\n| servo | torque (N m) | torque (kg-cm) | stall (kg-cm) | margin |\n|---|---|---|---|---|\n";
+    for (const auto& s : c.servos) {
+      md += fmt::format("| {} | {:.4f} | {:.3f} | {:.2f} | {} |\n", s.name, s.torque_Nm,
+                        Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), fmt_margin(s.margin));
+    }
+    md += fmt::format("\nPlate load {:.2f} N against {:.2f} N ({:.2f} kgf) rated: margin {}. "
+                      "Equilibrium residual {:.1e}.\n\n",
+                      c.capacity.applied_N, c.capacity.allowable_N,
+                      units::N_to_kgf(c.capacity.allowable_N), fmt_margin(c.capacity.margin),
+                      c.checks.equilibrium_residual);
+  }
+  return md;
+}
+
+std::string write_report(const StudyReport& report, const std::string& out_dir) {
+  const fs::path final_dir = fs::path(out_dir) / report.study.name;
+  const fs::path tmp_dir = fs::path(out_dir) / fmt::format(".{}.tmp-{}", report.study.name, getpid());
+  std::error_code ec;
+  fs::create_directories(tmp_dir, ec);
+  if (ec) throw std::runtime_error(fmt::format("{}: cannot create the directory: {}", tmp_dir.string(), ec.message()));
+
+  write_file(tmp_dir / "report.json", report_json(report).dump(2) + "\n");
+  write_file(tmp_dir / "report.md", report_markdown(report));
+
+  std::string joints = "case,joint,kind,parent,child,point_x_m,point_y_m,point_z_m,force_x_N,force_y_N,force_z_N,"
+                       "force_magnitude_N,moment_x_Nm,moment_y_Nm,moment_z_Nm\n";
+  std::string servos = "case,servo,torque_Nm,stall_torque_Nm,margin,pass\n";
+  for (const auto& c : report.cases) {
+    for (const auto& j : c.joints) {
+      joints += fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                            c.input.name, j.name, j.kind, j.parent, j.child, j.p_BJ_B.x(), j.p_BJ_B.y(),
+                            j.p_BJ_B.z(), j.force_B_N.x(), j.force_B_N.y(), j.force_B_N.z(),
+                            j.force_B_N.norm(), j.moment_B_Nm.x(), j.moment_B_Nm.y(), j.moment_B_Nm.z());
+    }
+    for (const auto& s : c.servos) {
+      servos += fmt::format("{},{},{:.9g},{:.9g},{},{}\n", c.input.name, s.name, s.torque_Nm,
+                            s.stall_torque_Nm, std::isfinite(s.margin) ? fmt::format("{:.9g}", s.margin) : "inf",
+                            s.margin >= 0 ? "true" : "false");
+    }
+  }
+  write_file(tmp_dir / "joints.csv", joints);
+  write_file(tmp_dir / "servos.csv", servos);
+
+  // Swap the finished directory into place.
+  fs::remove_all(final_dir, ec);
+  fs::rename(tmp_dir, final_dir, ec);
+  if (ec) throw std::runtime_error(fmt::format("{}: cannot move the report into place: {}", final_dir.string(), ec.message()));
+  return final_dir.string();
+}
+
+}  // namespace stewie::studies

@@ -1,0 +1,35 @@
+#pragma once
+// Writes a study's results: report.json (the contract other tools read), report.md (for a
+// person), joints.csv and servos.csv. Everything lands in DIR/<study>/ at once: files are
+// written into a temporary directory that is renamed into place, so a reader never sees a
+// partial report.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "loads/quasi_static.h"
+#include "studies/study_file.h"
+
+namespace stewie::studies {
+
+struct StudyReport {
+  Study study;
+  std::string robot_name;
+  double moving_mass_kg = 0.0;
+  dynamics::Topology topology;
+  std::vector<loads::CaseResult> cases;
+  double elapsed_s = 0.0;
+};
+
+/// The report.json document ("stewie-report/1"). All vectors in the base frame, SI units.
+nlohmann::json report_json(const StudyReport& report);
+
+/// The human-readable report.md.
+std::string report_markdown(const StudyReport& report);
+
+/// Writes DIR/<study>/{report.json, report.md, joints.csv, servos.csv} atomically and returns
+/// the directory. Throws std::runtime_error when the directory cannot be written.
+std::string write_report(const StudyReport& report, const std::string& out_dir);
+
+}  // namespace stewie::studies

@@ -1,0 +1,20 @@
+#pragma once
+// Reads a robot file (YAML, edge units: mm, deg, g, kgf, kg-cm) into a dynamics::Robot (SI).
+
+#include <string>
+
+#include "dynamics/robot.h"
+
+namespace stewie::studies {
+
+/// The shipped reference robot's file.
+std::string reference_robot_path();
+
+/// "stewie" names the shipped reference; anything else is a path, taken relative to
+/// `relative_to_dir` when not absolute.
+std::string resolve_robot(const std::string& name_or_path, const std::string& relative_to_dir);
+
+/// Parses and checks a robot file. Throws InputError naming the file, key and line.
+dynamics::Robot load_robot(const std::string& path);
+
+}  // namespace stewie::studies

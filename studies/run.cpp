@@ -1,0 +1,43 @@
+#include "studies/run.h"
+
+#include <chrono>
+#include <fmt/format.h>
+
+#include "dynamics/model.h"
+#include "studies/config.h"
+#include "studies/robot_file.h"
+
+namespace stewie::studies {
+
+StudyReport run_study(const std::string& study_path, std::FILE* progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StudyReport report;
+  report.study = load_study(study_path);
+  const dynamics::Robot robot = load_robot(report.study.robot_path);
+  std::unique_ptr<dynamics::Model> model;
+  try {
+    model = std::make_unique<dynamics::Model>(robot);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+  report.robot_name = robot.name;
+  report.moving_mass_kg = dynamics::moving_mass_kg(robot);
+  report.topology = model->topology();
+
+  const std::size_t n = report.study.cases.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& c = report.study.cases[i];
+    const auto tc = std::chrono::steady_clock::now();
+    report.cases.push_back(loads::evaluate(*model, c));
+    const auto& r = report.cases.back();
+    if (progress) {
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tc).count();
+      fmt::print(progress, "[{}/{}] {:<28} {:<5} {:.2f} ms{}\n", i + 1, n, c.name,
+                 !r.ok ? "ERROR" : r.pass ? "pass" : "FAIL", ms, r.ok ? "" : "  " + r.error);
+    }
+  }
+  report.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace stewie::studies

@@ -1,0 +1,96 @@
+// The report contract: field names other tools read, atomic writing, and the CLI's exit codes.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "studies/run.h"
+
+namespace stewie::studies {
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kStudy = std::string(STEWIE_SOURCE_DIR) + "/studies/altair-loads.yaml";
+
+TEST(Report, JsonHasTheContractFields) {
+  const StudyReport report = run_study(kStudy, nullptr);
+  const nlohmann::json j = report_json(report);
+  EXPECT_EQ(j.at("schema"), "stewie-report/1");
+  EXPECT_EQ(j.at("study"), "altair-loads");
+  EXPECT_EQ(j.at("robot").at("dof"), 3);
+  EXPECT_NEAR(j.at("robot").at("moving_mass_kg").get<double>(), 0.113, 1e-12);
+  ASSERT_GE(j.at("cases").size(), 5u);
+  for (const auto& c : j.at("cases")) {
+    ASSERT_TRUE(c.at("ok").get<bool>()) << c.dump();
+    EXPECT_EQ(c.at("type"), "quasi_static");
+    for (const char* k : {"load_factor_g", "payload_kg", "plate_force_N"}) EXPECT_TRUE(c.at("inputs").contains(k));
+    for (const char* k : {"servo_angles_rad", "plate_origin_m", "plate_rpy_rad"}) EXPECT_EQ(c.at("pose").at(k).size(), 3u);
+    ASSERT_EQ(c.at("joints").size(), 9u);
+    for (const auto& jt : c.at("joints")) {
+      for (const char* k : {"name", "kind", "parent", "child", "point_m", "force_N", "moment_Nm"}) EXPECT_TRUE(jt.contains(k)) << k;
+      EXPECT_EQ(jt.contains("axis"), jt.at("kind") == "revolute");
+    }
+    EXPECT_EQ(c.at("joints")[0].at("name"), "leg1.servo");
+    EXPECT_EQ(c.at("joints")[1].at("name"), "leg1.elbow");
+    EXPECT_EQ(c.at("joints")[2].at("name"), "leg1.ball");
+    EXPECT_EQ(c.at("joints")[2].at("child"), "plate");
+    ASSERT_EQ(c.at("servos").size(), 3u);
+    for (const char* k : {"name", "torque_Nm", "stall_torque_Nm", "margin"}) EXPECT_TRUE(c.at("servos")[0].contains(k));
+    for (const char* k : {"allowable_N", "applied_N", "margin"}) EXPECT_TRUE(c.at("capacity").contains(k));
+    EXPECT_TRUE(c.at("pass").is_boolean());
+  }
+}
+
+TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
+  const StudyReport report = run_study(kStudy, nullptr);
+  const fs::path out = fs::temp_directory_path() / ("stewie-report-test-" + std::to_string(::getpid()));
+  fs::create_directories(out / "altair-loads");
+  std::ofstream(out / "altair-loads" / "stale.txt") << "from an earlier run";
+  const std::string dir = write_report(report, out.string());
+  for (const char* f : {"report.json", "report.md", "joints.csv", "servos.csv"}) EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "stale.txt"));  // the old directory was replaced whole
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(out)) entries += e.path().filename().string()[0] == '.' ? 100 : 1;
+  EXPECT_EQ(entries, 1);  // no temporary directory left behind
+  std::ifstream csv(fs::path(dir) / "joints.csv");
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 9 * static_cast<int>(report.cases.size()));
+  fs::remove_all(out);
+}
+
+int run_cli(const std::string& args, std::string* output) {
+  const fs::path log = fs::temp_directory_path() / ("stewie-cli-" + std::to_string(::getpid()) + ".log");
+  const int status = std::system((std::string(STEWIE_BINARY) + " " + args + " > " + log.string() + " 2>&1").c_str());
+  std::ifstream in(log);
+  output->assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::remove(log);
+  return WEXITSTATUS(status);
+}
+
+TEST(Cli, BadInputExitsTwoWithTheReasonAndWritesNoReport) {
+  const fs::path dir = fs::temp_directory_path() / ("stewie-cli-test-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "bad.yaml") << "robot: stewie\ncases:\n  - {name: a, type: quasi_static}\n";
+  std::string out;
+  EXPECT_EQ(run_cli("run " + (dir / "bad.yaml").string() + " --out " + (dir / "out").string(), &out), 2);
+  EXPECT_NE(out.find("cases[0]: missing required key 'load_factor_g'"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out" / "bad"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, StrictExitsOneWhenACaseFails) {
+  const fs::path dir = fs::temp_directory_path() / ("stewie-cli-strict-" + std::to_string(::getpid()));
+  std::string out;
+  EXPECT_EQ(run_cli("run " + kStudy + " --out " + dir.string(), &out), 0) << out;
+  EXPECT_EQ(run_cli("run " + kStudy + " --strict --out " + dir.string(), &out), 1) << out;
+  EXPECT_NE(out.find("altair-loads: FAIL"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("describe", &out), 0);
+  EXPECT_NE(out.find("mobility: 3 DoF"), std::string::npos) << out;
+  EXPECT_NE(out.find("gruebler_kutzbach: 3 DoF"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace stewie::studies
