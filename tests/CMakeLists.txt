@@ -18,3 +18,18 @@ add_dependencies(studies_test stewie)
 
 add_executable(stewie_bench benchmarks/quasi_static_bench.cpp)
 target_link_libraries(stewie_bench PRIVATE stewie_studies benchmark::benchmark)
+
+# control/: host unit tests (the library is linked exactly as the firmware links it).
+add_executable(control_test control/fmath_test.cpp control/estimator_test.cpp control/pid_test.cpp
+               control/attitude_filter_test.cpp control/servo_output_test.cpp control/flight_controller_test.cpp)
+target_link_libraries(control_test PRIVATE stewie_firmware_app Eigen3::Eigen GTest::gtest_main)
+gtest_discover_tests(control_test DISCOVERY_TIMEOUT 60)
+add_test(NAME control_freestanding
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/control/check_freestanding.sh
+                 $<TARGET_FILE:stewie_control> ${STEWIE_M7_BUILD_DIR}/libcontrol_m7.a)
+
+# Firmware: the same IMU sequence on the host and on the emulated Cortex-M7 must agree exactly.
+add_test(NAME firmware_qemu_host_equality
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_host_equality.sh
+                 $<TARGET_FILE:gen_imu_sequence> $<TARGET_FILE:stewie_fw_host> ${STEWIE_QEMU_ELF})
+set_tests_properties(firmware_qemu_host_equality PROPERTIES TIMEOUT 600)
