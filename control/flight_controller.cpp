@@ -23,7 +23,9 @@ void FlightController::reset(const ImuSample& top, const ImuSample& base, uint32
   last_ = ControlOutput{};
   last_.plate = filter_[kTop].euler();
   last_.base = filter_[kBase].euler();
-  ball_heights_B(last_.plate, config_.geometry, last_.ball_z_m);
+  last_.plate_in_base = euler_from_quat(relative(filter_[kBase].attitude(), filter_[kTop].attitude()));
+  ball_heights_B(config_.reference == LevelReference::kGravity ? last_.plate : last_.plate_in_base,
+                 config_.geometry, last_.ball_z_m);
   last_.setpoint_z_m = median3(last_.ball_z_m[0], last_.ball_z_m[1], last_.ball_z_m[2]);
   for (int j = 0; j < kNumLegs; ++j) {
     // Start each PID from neutral at the measured height, so the derivative sees no step.
@@ -89,6 +91,8 @@ ControlOutput FlightController::step(const ImuSample& top, const ImuSample& base
   out.status |= ingest(kBase, base, now_us, &base_accepted);
   out.plate = filter_[kTop].euler();
   out.base = filter_[kBase].euler();
+  out.plate_in_base = euler_from_quat(relative(filter_[kBase].attitude(), filter_[kTop].attitude()));
+  const Euler& level = config_.reference == LevelReference::kGravity ? out.plate : out.plate_in_base;
 
   if (out.status & kTopImuStale) {
     // No trustworthy plate attitude: hold, then after safe_after slew to neutral.
@@ -110,7 +114,7 @@ ControlOutput FlightController::step(const ImuSample& top, const ImuSample& base
     ++faults_.held_steps;
     holding_ = true;
   } else {
-    ball_heights_B(out.plate, config_.geometry, out.ball_z_m);
+    ball_heights_B(level, config_.geometry, out.ball_z_m);
     out.setpoint_z_m = median3(out.ball_z_m[0], out.ball_z_m[1], out.ball_z_m[2]);
     for (int j = 0; j < kNumLegs; ++j) {
       const float e = out.setpoint_z_m - out.ball_z_m[j];

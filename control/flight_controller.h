@@ -3,7 +3,8 @@
 //
 //   top IMU --AttitudeFilter--> plate attitude --estimator--> Z_p1..3 --median--> Z_o
 //   E_j = Z_o - Z_pj (signed) or |Z_o - Z_pj| (paper) --PID_j--> servo angle --> PWM pulse
-//   base IMU --AttitudeFilter--> rocket attitude (logged; its |a| also flags boost)
+//   base IMU --AttitudeFilter--> rocket attitude; plate relative to rocket = conj(q_base) q_top
+//   (LevelReference::kRocket levels the plate to the base plate instead of to gravity)
 //
 // Faults never make it go silent: a bad sample (NaN, out of range) is not used and is
 // counted, and a step without a new accepted plate sample holds the last output; when no good
@@ -20,6 +21,12 @@ namespace stewie::control {
 enum class ErrorMode : uint8_t {
   kPaper,   ///< E = |Z_o - Z_p| as printed: the sign of the error is lost (docs/controller.md)
   kSigned,  ///< E = Z_o - Z_p: a low leg is raised, a high leg lowered
+};
+
+/// What "level" means.
+enum class LevelReference : uint8_t {
+  kGravity,  ///< the plate is held level to the ground (the paper's goal): top-IMU attitude
+  kRocket,   ///< the plate is held parallel to the base plate: top relative to base IMU
 };
 
 /// Status bits of one step (ControlOutput::status).
@@ -61,6 +68,7 @@ struct ControllerConfig {
   PidGains pid[kNumLegs];
   ServoCalibration servo[kNumLegs];
   ErrorMode error_mode = ErrorMode::kSigned;
+  LevelReference reference = LevelReference::kGravity;
   AttitudeFilterConfig filter;
   float period_s = 0.005f;                ///< 200 Hz
   uint32_t stale_timeout_us = 20000;      ///< 4 periods without fresh top-IMU data
@@ -75,8 +83,9 @@ struct ControlOutput {
   ServoPulse pulse[kNumLegs];
   float ball_z_m[kNumLegs] = {0, 0, 0};  ///< Z_p
   float setpoint_z_m = 0.0f;             ///< Z_o
-  Euler plate;                           ///< top-plate attitude estimate
-  Euler base;                            ///< base (rocket) attitude estimate
+  Euler plate;                           ///< top-plate attitude estimate (to gravity)
+  Euler base;                            ///< base (rocket) attitude estimate (to gravity)
+  Euler plate_in_base;                   ///< top plate relative to the base plate
   uint32_t status = kStatusOk;
 };
 

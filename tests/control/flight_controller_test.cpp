@@ -174,5 +174,25 @@ TEST(FlightController, SignedErrorLevelsThePlateAndThePaperFormCannot) {
   EXPECT_GT(sat_paper, 0u);
 }
 
+TEST(FlightController, RocketReferenceUsesThePlateRelativeToTheBase) {
+  // Both IMUs see the same 5 deg roll: level to gravity the plate is tilted, relative to the
+  // rocket it is parallel, so only the gravity reference produces a height error.
+  ImuSample tilted = level_sample(0);
+  tilted.accel_mps2 = {0.0f, 0.854f, 9.769f};  // 5 deg roll
+  for (LevelReference ref : {LevelReference::kGravity, LevelReference::kRocket}) {
+    ControllerConfig cfg = firmware::stewie_controller_config();
+    cfg.reference = ref;
+    FlightController c(cfg);
+    c.reset(tilted, tilted, 0);
+    tilted.timestamp_us = 5000;
+    const ControlOutput out = c.step(tilted, tilted, 5000);
+    EXPECT_NEAR(out.plate_in_base.roll, 0.0f, 1e-5f);
+    EXPECT_NEAR(out.plate.roll, 0.0873f, 1e-3f);
+    const float spread = out.ball_z_m[0] - out.ball_z_m[1];
+    if (ref == LevelReference::kGravity) EXPECT_GT(spread, 1e-3f);
+    else EXPECT_NEAR(spread, 0.0f, 1e-6f);
+  }
+}
+
 }  // namespace
 }  // namespace stewie::control
