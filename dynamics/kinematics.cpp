@@ -209,6 +209,28 @@ KinematicsResult Kinematics::forward(const Vector3d& servo_rad) const {
   return out;
 }
 
+BodyPoses Kinematics::body_poses(const Configuration& c) const {
+  BodyPoses poses;
+  auto frame = [](const Vector3d& origin, const Vector3d& x, const Vector3d& z) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear().col(0) = x;
+    X.linear().col(1) = z.cross(x);
+    X.linear().col(2) = z;
+    X.translation() = origin;
+    return X;
+  };
+  for (int i = 0; i < kNumLegs; ++i) {
+    const auto& leg = robot_.legs[i];
+    const Vector3d elbow = elbow_point_B(i, c.servo_rad[i]);
+    poses.X_BC[i] = frame(leg.p_BS_B, (elbow - leg.p_BS_B).normalized(), leg.axis_B);
+    poses.X_BR[i] = frame(elbow, (ball_point_B(i, c.plate) - elbow).normalized(), leg.axis_B);
+  }
+  poses.X_BP = Eigen::Isometry3d::Identity();
+  poses.X_BP.linear() = c.plate.R_BP;
+  poses.X_BP.translation() = c.plate.p_BP_B;
+  return poses;
+}
+
 double Kinematics::locked_conditioning(const Configuration& config) const {
   const double scale = robot_.legs[0].p_PBall_P.head<2>().norm();
   Eigen::Matrix<double, 6, 6> J;

@@ -26,6 +26,13 @@ struct Configuration {
   PlatePose plate;
 };
 
+/// Where every moving body is: crank frames C, rod frames R, plate frame P, in B.
+struct BodyPoses {
+  Eigen::Isometry3d X_BC[kNumLegs];
+  Eigen::Isometry3d X_BR[kNumLegs];
+  Eigen::Isometry3d X_BP;
+};
+
 /// A kinematics answer: either a configuration or the reason there is none.
 struct KinematicsResult {
   bool ok = false;
@@ -60,6 +67,9 @@ class Kinematics {
   /// by the ball radius). Near 0 the plate can move with the servos held: a singular pose
   /// where static reactions are unbounded.
   double locked_conditioning(const Configuration& config) const;
+
+  /// Poses of every body frame for an assembled configuration (frames as in robot.h).
+  BodyPoses body_poses(const Configuration& config) const;
 
   /// Empty when every angle is within the servo's travel, else a message naming the leg.
   std::string check_travel(const Eigen::Vector3d& servo_rad) const;

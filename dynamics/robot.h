@@ -13,6 +13,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "geometry/body.h"
 
@@ -49,6 +50,11 @@ struct Robot {
   std::array<Leg, kNumLegs> legs;
   ServoSpec servo;
   double capacity_N = 0.0;  ///< rated load of the whole robot
+
+  /// Pairs of bodies or parts that may touch (joined there), as "a/b" where a and b are a body
+  /// ("crank") or a body's part ("rod.ball_joint"). Leg bodies pair within one leg.
+  std::vector<std::string> clearance_ignore;
+  std::vector<std::string> notes;  ///< how CAD was read: units used, repairs made
 
   geometry::Body base;   ///< fixed: base and middle plates, servo bodies (reporting only)
   geometry::Body crank;  ///< in frame C; the same for every leg

@@ -4,7 +4,8 @@ add_library(stewie_studies
   robot_file.cpp
   study_file.cpp
   report.cpp
-  run.cpp)
+  run.cpp
+  geometry_commands.cpp)
 target_include_directories(stewie_studies PUBLIC ${STEWIE_ROOT})
 target_compile_definitions(stewie_studies PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT}")
 target_link_libraries(stewie_studies PUBLIC stewie_loads yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)

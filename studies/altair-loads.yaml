@@ -72,3 +72,12 @@ cases:
     load_factor_g: [0, 0, -1]
     payload_kg: 0.612
     pose: {servo_deg: [20, -10, 5]}
+
+  # Clearance between parts that should not touch (the robot file lists the pairs joined by
+  # design) over the workspace; the grid points beyond the servo travel are skipped.
+  - name: workspace-clearance
+    type: clearance_sweep
+    roll_deg: [-10, 10, 5]
+    pitch_deg: [-10, 10, 5]
+    heave_mm: [-6, 6, 3]
+    min_clearance_mm: 0.5

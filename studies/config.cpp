@@ -148,6 +148,31 @@ Eigen::Vector3d ConfigNode::vec3(const std::string& key, const Eigen::Vector3d& 
   return has(key) ? vec3(key) : (read_.insert(key), fallback);
 }
 
+bool ConfigNode::boolean(const std::string& key, bool fallback) const {
+  if (!has(key)) return read_.insert(key), fallback;
+  const YAML::Node n = get(key);
+  if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) return n.Scalar() == "true";
+  fail(key, "true or false");
+}
+
+std::vector<std::string> ConfigNode::strings(const std::string& key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsSequence()) fail(key, "a list of strings");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) {
+      throw InputError(fmt::format("{}: {}[{}]: expected a string, found {}", where(n[i]), key_path(key), i, describe(n[i])));
+    }
+    out.push_back(n[i].Scalar());
+  }
+  return out;
+}
+
+std::optional<ConfigNode> ConfigNode::optional_map(const std::string& key) const {
+  if (!has(key)) return read_.insert(key), std::nullopt;
+  return map(key);
+}
+
 ConfigNode ConfigNode::map(const std::string& key) const {
   const YAML::Node n = get(key);
   if (!n.IsMap()) fail(key, "a mapping");

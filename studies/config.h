@@ -49,8 +49,14 @@ class ConfigNode {
   Eigen::Vector3d vec3(const std::string& key) const;
   Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& fallback) const;
 
+  bool boolean(const std::string& key, bool fallback) const;
+  /// A list of strings (may be empty).
+  std::vector<std::string> strings(const std::string& key) const;
+
   /// A required mapping.
   ConfigNode map(const std::string& key) const;
+  /// A mapping that may be absent.
+  std::optional<ConfigNode> optional_map(const std::string& key) const;
   /// A required non-empty list of mappings.
   std::vector<ConfigNode> list(const std::string& key) const;
 

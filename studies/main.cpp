@@ -5,6 +5,7 @@
 #include "dynamics/model.h"
 #include "geometry/units.h"
 #include "studies/config.h"
+#include "studies/geometry_commands.h"
 #include "studies/robot_file.h"
 #include "studies/run.h"
 
@@ -27,7 +28,7 @@ int run_command(const std::vector<std::string>& studies_in, const std::string& o
     const studies::StudyReport report = studies::run_study(path, stderr);
     const std::string dir = studies::write_report(report, out_dir);
     int failed = 0;
-    for (const auto& c : report.cases) failed += c.pass ? 0 : 1;
+    for (const auto& c : report.cases) failed += studies::outcome_pass(c) ? 0 : 1;
     failed_total += failed;
     fmt::print("{}: {} ({} of {} cases fail), {:.1f} ms; report in {}/report.{{json,md}}\n", report.study.name,
                failed == 0 ? "PASS" : "FAIL", failed, report.cases.size(), report.elapsed_s * 1e3, dir);
@@ -92,10 +93,41 @@ int main(int argc, char** argv) {
   auto* describe = app.add_subcommand("describe", "Print a robot's topology, mobility, bodies and limits");
   describe->add_option("--robot", robot_arg, "Robot file, or 'stewie' for the reference")->capture_default_str();
 
+  auto* geometry = app.add_subcommand("geometry", "CAD files: inspect them, write the reference CAD, export glTF");
+  geometry->require_subcommand(1);
+  std::string cad_file, units = "mm";
+  bool as_json = false;
+  auto* inspect = geometry->add_subcommand("inspect", "Parts, units, mesh health and mass properties of a STEP or mesh file");
+  inspect->add_option("file", cad_file, "STEP, STL, OBJ, PLY, OFF, glTF/GLB or 3MF file")->required();
+  auto* units_opt = inspect->add_option("--units", units, "Units of a file that states none (mm, m, in)")
+                        ->check(CLI::IsMember({"mm", "m", "in"}))
+                        ->capture_default_str();
+  inspect->add_flag("--json", as_json, "Print JSON");
+  std::string cad_out = "cad", solids_robot = studies::reference_solids_robot_path();
+  auto* make_ref = geometry->add_subcommand("make-reference", "Write STEWIE's parts as a STEP assembly and meshes");
+  make_ref->add_option("--robot", solids_robot, "Robot file with the parametric (simple-solid) description")->capture_default_str();
+  make_ref->add_option("--out", cad_out, "Output directory")->capture_default_str();
+  std::string gltf_out = "stewie.gltf";
+  std::vector<double> pose_deg_mm = {0, 0, 0};
+  auto* export_cmd = geometry->add_subcommand("export-gltf", "Write the robot assembled at a pose as glTF");
+  export_cmd->add_option("--robot", robot_arg, "Robot file, or 'stewie'")->capture_default_str();
+  export_cmd->add_option("--pose", pose_deg_mm, "roll_deg pitch_deg heave_mm")->expected(3);
+  export_cmd->add_option("--out", gltf_out, "Output .gltf file")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return run_command(study_files, out_dir, strict);
     if (*describe) return describe_command(robot_arg);
+    if (*inspect) return studies::inspect_geometry(cad_file, *geometry::parse_unit(units), units_opt->count() > 0, as_json);
+    if (*make_ref) return studies::make_reference_cad(solids_robot, cad_out), kExitOk;
+    if (*export_cmd) {
+      return studies::export_gltf(studies::resolve_robot(robot_arg, "."), units::deg_to_rad(pose_deg_mm[0]),
+                                  units::deg_to_rad(pose_deg_mm[1]), pose_deg_mm[2] * 1e-3, gltf_out),
+             kExitOk;
+    }
+  } catch (const geometry::CadError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kExitBadInput;
   } catch (const studies::InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;

@@ -18,7 +18,7 @@ json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); 
 // Infinite margins (nothing applied) have no JSON number: they are written as null.
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-json case_json(const loads::CaseResult& r) {
+json quasi_static_json(const loads::CaseResult& r) {
   json c;
   c["name"] = r.input.name;
   c["type"] = "quasi_static";
@@ -63,6 +63,37 @@ json case_json(const loads::CaseResult& r) {
   return c;
 }
 
+json clearance_json(const loads::ClearanceSweepResult& r) {
+  const auto& in = r.input;
+  auto range = [](const loads::Range& x, double scale) { return json::array({x.min * scale, x.max * scale, x.steps}); };
+  json c;
+  c["name"] = in.name;
+  c["type"] = "clearance_sweep";
+  c["ok"] = r.ok;
+  if (!r.ok) c["error"] = r.error;
+  c["inputs"] = {{"roll_deg", range(in.roll_rad, units::rad_to_deg(1.0))},
+                 {"pitch_deg", range(in.pitch_rad, units::rad_to_deg(1.0))},
+                 {"heave_mm", range(in.heave_m, 1e3)},
+                 {"min_clearance_mm", in.allowable_m * 1e3}};
+  if (r.ok) {
+    c["clearance"] = {{"min_clearance_m", r.min_clearance_m},
+                      {"allowable_m", in.allowable_m},
+                      {"pair", {r.part_a, r.part_b}},
+                      {"point_m", vec(r.point_B)},
+                      {"interference", r.interference},
+                      {"poses_checked", r.poses_checked},
+                      {"poses_unreachable", r.poses_unreachable},
+                      {"pairs_checked", r.pairs},
+                      {"sample_error_bound_m", loads::ClearanceChecker::kSampleSpacing_m / 2}};
+    c["pose"] = {{"servo_angles_rad", vec(r.worst.servo_rad)},
+                 {"plate_origin_m", vec(r.worst.plate.p_BP_B)},
+                 {"plate_rpy_rad", vec(r.worst_rpy_rad)},
+                 {"heave_m", r.worst_heave_m}};
+  }
+  c["pass"] = r.pass;
+  return c;
+}
+
 std::string fmt_margin(double m) { return std::isfinite(m) ? fmt::format("{:+.2f}", m) : "inf"; }
 
 void write_file(const fs::path& p, const std::string& text) {
@@ -72,6 +103,10 @@ void write_file(const fs::path& p, const std::string& text) {
   if (!f) throw std::runtime_error(fmt::format("{}: cannot write the file", p.string()));
 }
 }  // namespace
+
+bool outcome_pass(const CaseOutcome& c) {
+  return std::visit([](const auto& r) { return r.pass; }, c);
+}
 
 json report_json(const StudyReport& report) {
   json j;
@@ -86,8 +121,11 @@ json report_json(const StudyReport& report) {
   json cases = json::array();
   int failed = 0;
   for (const auto& c : report.cases) {
-    cases.push_back(case_json(c));
-    failed += c.pass ? 0 : 1;
+    cases.push_back(std::visit([](const auto& r) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(r)>, loads::CaseResult>) return quasi_static_json(r);
+      else return clearance_json(r);
+    }, c));
+    failed += outcome_pass(c) ? 0 : 1;
   }
   j["cases"] = cases;
   j["summary"] = {{"cases", report.cases.size()}, {"failed", failed}, {"pass", failed == 0}};
@@ -96,7 +134,13 @@ json report_json(const StudyReport& report) {
 
 std::string report_markdown(const StudyReport& report) {
   int failed = 0;
-  for (const auto& c : report.cases) failed += c.pass ? 0 : 1;
+  std::vector<const loads::CaseResult*> qs;
+  std::vector<const loads::ClearanceSweepResult*> cl;
+  for (const auto& c : report.cases) {
+    failed += outcome_pass(c) ? 0 : 1;
+    if (const auto* q = std::get_if<loads::CaseResult>(&c)) qs.push_back(q);
+    else cl.push_back(&std::get<loads::ClearanceSweepResult>(c));
+  }
   std::string md;
   md += fmt::format("# Study `{}`: {}\n\n", report.study.name,
                     failed == 0 ? "PASS" : fmt::format("FAIL ({} of {} cases)", failed, report.cases.size()));
@@ -106,32 +150,57 @@ std::string report_markdown(const StudyReport& report) {
       "Gruebler-Kutzbach gives {}).\n\n",
       report.robot_name, report.study.robot_path, units::kg_to_g(report.moving_mass_kg),
       report.topology.dof, report.topology.gruebler_dof);
-  md += "Margin = allowable / (factor of safety x applied) - 1; a case passes when every margin "
-        "is >= 0. Servo allowable is the stall torque; capacity allowable is the robot's rated "
-        "load, against the resultant force the legs put on the plate.\n\n";
-  md += "| case | load factor (g) | payload (kg) | worst joint | force (N) | max servo torque (N m / kg-cm) | "
-        "servo margin | plate load (N) | capacity margin | result |\n";
-  md += "|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& c : report.cases) {
-    const Eigen::Vector3d n = c.input.gravity_B_mps2 / units::kStandardGravity_mps2;
-    const std::string lf = fmt::format("[{:g}, {:g}, {:g}]", n.x(), n.y(), n.z());
-    if (!c.ok) {
-      md += fmt::format("| {} | {} | {:g} | | | | | | | **ERROR** |\n", c.input.name, lf, c.input.payload_kg);
-      continue;
+  if (!qs.empty()) {
+    md += "## Load cases\n\n";
+    md += "Margin = allowable / (factor of safety x applied) - 1; a case passes when every margin "
+          "is >= 0. Servo allowable is the stall torque; capacity allowable is the robot's rated "
+          "load, against the resultant force the legs put on the plate.\n\n";
+    md += "| case | load factor (g) | payload (kg) | worst joint | force (N) | max servo torque (N m / kg-cm) | "
+          "servo margin | plate load (N) | capacity margin | result |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto* cp : qs) {
+      const auto& c = *cp;
+      const Eigen::Vector3d n = c.input.gravity_B_mps2 / units::kStandardGravity_mps2;
+      const std::string lf = fmt::format("[{:g}, {:g}, {:g}]", n.x(), n.y(), n.z());
+      if (!c.ok) {
+        md += fmt::format("| {} | {} | {:g} | | | | | | | **ERROR** |\n", c.input.name, lf, c.input.payload_kg);
+        continue;
+      }
+      const dynamics::JointReaction* worst = &c.joints.front();
+      for (const auto& j : c.joints)
+        if (j.force_B_N.norm() > worst->force_B_N.norm()) worst = &j;
+      const loads::ServoMargin* ws = &c.servos.front();
+      for (const auto& s : c.servos)
+        if (s.margin < ws->margin) ws = &s;
+      md += fmt::format("| {} | {} | {:g} | {} | {:.2f} | {:.4f} / {:.3f} ({}) | {} | {:.2f} | {} | {} |\n",
+                        c.input.name, lf, c.input.payload_kg, worst->name, worst->force_B_N.norm(),
+                        ws->torque_Nm, Nm_to_kgcm(ws->torque_Nm), ws->name, fmt_margin(ws->margin),
+                        c.capacity.applied_N, fmt_margin(c.capacity.margin), c.pass ? "pass" : "**FAIL**");
     }
-    const dynamics::JointReaction* worst = &c.joints.front();
-    for (const auto& j : c.joints)
-      if (j.force_B_N.norm() > worst->force_B_N.norm()) worst = &j;
-    const loads::ServoMargin* ws = &c.servos.front();
-    for (const auto& s : c.servos)
-      if (s.margin < ws->margin) ws = &s;
-    md += fmt::format("| {} | {} | {:g} | {} | {:.2f} | {:.4f} / {:.3f} ({}) | {} | {:.2f} | {} | {} |\n",
-                      c.input.name, lf, c.input.payload_kg, worst->name, worst->force_B_N.norm(),
-                      ws->torque_Nm, Nm_to_kgcm(ws->torque_Nm), ws->name, fmt_margin(ws->margin),
-                      c.capacity.applied_N, fmt_margin(c.capacity.margin), c.pass ? "pass" : "**FAIL**");
+    md += "\n";
   }
-  md += "\n";
-  for (const auto& c : report.cases) {
+  if (!cl.empty()) {
+    md += "## Clearance\n\n";
+    md += fmt::format("Smallest distance between parts that should not touch, over each sweep's grid of reachable "
+                      "poses (sampled to within {:.2f} mm).\n\n", loads::ClearanceChecker::kSampleSpacing_m / 2 * 1e3);
+    md += "| case | poses (unreachable) | min clearance (mm) | between | at roll / pitch / heave | allowable (mm) | result |\n";
+    md += "|---|---|---|---|---|---|---|\n";
+    for (const auto* cp : cl) {
+      const auto& c = *cp;
+      if (!c.ok) {
+        md += fmt::format("| {} | | | | | | **ERROR**: {} |\n", c.input.name, c.error);
+        continue;
+      }
+      md += fmt::format("| {} | {} ({}) | {}{:.3f} | {} / {} | {:.2f} deg / {:.2f} deg / {:.2f} mm | {:.2f} | {} |\n",
+                        c.input.name, c.poses_checked, c.poses_unreachable, c.interference ? "INTERFERENCE " : "",
+                        c.min_clearance_m * 1e3, c.part_a, c.part_b, units::rad_to_deg(c.worst_rpy_rad[0]),
+                        units::rad_to_deg(c.worst_rpy_rad[1]), c.worst_heave_m * 1e3, c.input.allowable_m * 1e3,
+                        c.pass ? "pass" : "**FAIL**");
+    }
+    md += "\n";
+  }
+  for (const auto* cp : qs) {
+    const auto& c = *cp;
     md += fmt::format("## {}\n\n", c.input.name);
     if (!c.ok) {
       md += fmt::format("**Error:** {}\n\n", c.error);
@@ -178,7 +247,10 @@ std::string write_report(const StudyReport& report, const std::string& out_dir) 
   std::string joints = "case,joint,kind,parent,child,point_x_m,point_y_m,point_z_m,force_x_N,force_y_N,force_z_N,"
                        "force_magnitude_N,moment_x_Nm,moment_y_Nm,moment_z_Nm\n";
   std::string servos = "case,servo,torque_Nm,stall_torque_Nm,margin,pass\n";
-  for (const auto& c : report.cases) {
+  for (const auto& outcome : report.cases) {
+    const auto* cp = std::get_if<loads::CaseResult>(&outcome);
+    if (!cp) continue;  // clearance sweeps have no joints or servos
+    const auto& c = *cp;
     for (const auto& j : c.joints) {
       joints += fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
                             c.input.name, j.name, j.kind, j.parent, j.child, j.p_BJ_B.x(), j.p_BJ_B.y(),

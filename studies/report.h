@@ -13,12 +13,16 @@
 
 namespace stewie::studies {
 
+/// What one case produced, by its type.
+using CaseOutcome = std::variant<loads::CaseResult, loads::ClearanceSweepResult>;
+bool outcome_pass(const CaseOutcome& c);
+
 struct StudyReport {
   Study study;
   std::string robot_name;
   double moving_mass_kg = 0.0;
   dynamics::Topology topology;
-  std::vector<loads::CaseResult> cases;
+  std::vector<CaseOutcome> cases;
   double elapsed_s = 0.0;
 };
 

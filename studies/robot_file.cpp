@@ -2,8 +2,12 @@
 
 #include <filesystem>
 #include <fmt/format.h>
+#include <map>
+#include <memory>
 
+#include "geometry/cad_import.h"
 #include "geometry/materials.h"
+#include "geometry/mesh_health.h"
 #include "geometry/units.h"
 #include "studies/config.h"
 
@@ -22,49 +26,133 @@ int read_axis(const ConfigNode& n) {
   return a == "x" ? 0 : a == "y" ? 1 : 2;
 }
 
-geometry::Shape read_shape(const ConfigNode& part) {
-  const ConfigNode s = part.map("shape");
-  const std::vector<std::string> kinds = {"box", "cylinder", "tube", "sphere"};
-  int found = 0;
-  for (const auto& k : kinds) found += s.has(k) ? 1 : 0;
-  if (found != 1) s.fail("", "exactly one of: box, cylinder, tube, sphere");
-  geometry::Shape shape;
-  if (s.has("box")) {
-    const ConfigNode b = s.map("box");
-    const Vector3d size = b.vec3("size_mm");
-    if (size.minCoeff() <= 0.0) b.fail("size_mm", "three positive lengths");
-    shape = geometry::Box{size * 1e-3};
-    b.finish();
-  } else if (s.has("cylinder")) {
-    const ConfigNode c = s.map("cylinder");
-    shape = geometry::Cylinder{mm_to_m(c.number_in("radius_mm", 1e-6, 1e4)),
-                               mm_to_m(c.number_in("length_mm", 1e-6, 1e4)), read_axis(c)};
-    c.finish();
-  } else if (s.has("tube")) {
-    const ConfigNode t = s.map("tube");
-    const double ro = t.number_in("outer_radius_mm", 1e-6, 1e4);
-    const double ri = t.number_in("inner_radius_mm", 0.0, 1e4);
-    if (ri >= ro) t.fail("inner_radius_mm", fmt::format("a radius below outer_radius_mm ({})", ro));
-    shape = geometry::Tube{mm_to_m(ro), mm_to_m(ri), mm_to_m(t.number_in("length_mm", 1e-6, 1e4)),
-                           read_axis(t)};
-    t.finish();
-  } else {
-    const ConfigNode sp = s.map("sphere");
-    shape = geometry::Sphere{mm_to_m(sp.number_in("radius_mm", 1e-6, 1e4))};
-    sp.finish();
-  }
-  s.finish();
-  return shape;
-}
+// A part whose size is outside 0.1 mm .. 10 m was almost certainly read in the wrong units.
+constexpr double kSmallestPlausiblePart_m = 1e-4;
+constexpr double kLargestPlausiblePart_m = 10.0;
 
-geometry::Body read_body(const ConfigNode& bodies, const std::string& name) {
+// Reads the robot's shapes, caching each CAD file so an assembly is parsed once.
+class ShapeReader {
+ public:
+  ShapeReader(std::string dir, geometry::Tessellation tol, std::vector<std::string>* notes)
+      : dir_(std::move(dir)), tol_(tol), notes_(notes) {}
+
+  geometry::Shape read(const ConfigNode& part) {
+    const ConfigNode s = part.map("shape");
+    const std::vector<std::string> kinds = {"box", "cylinder", "tube", "sphere", "step", "mesh"};
+    int found = 0;
+    for (const auto& k : kinds) found += s.has(k) ? 1 : 0;
+    if (found != 1) s.fail("", "exactly one of: box, cylinder, tube, sphere, step, mesh");
+    geometry::Shape shape;
+    if (s.has("box")) {
+      const ConfigNode b = s.map("box");
+      const Vector3d size = b.vec3("size_mm");
+      if (size.minCoeff() <= 0.0) b.fail("size_mm", "three positive lengths");
+      shape = geometry::Box{size * 1e-3};
+      b.finish();
+    } else if (s.has("cylinder")) {
+      const ConfigNode c = s.map("cylinder");
+      shape = geometry::Cylinder{mm_to_m(c.number_in("radius_mm", 1e-6, 1e4)),
+                                 mm_to_m(c.number_in("length_mm", 1e-6, 1e4)), read_axis(c)};
+      c.finish();
+    } else if (s.has("tube")) {
+      const ConfigNode t = s.map("tube");
+      const double ro = t.number_in("outer_radius_mm", 1e-6, 1e4);
+      const double ri = t.number_in("inner_radius_mm", 0.0, 1e4);
+      if (ri >= ro) t.fail("inner_radius_mm", fmt::format("a radius below outer_radius_mm ({})", ro));
+      shape = geometry::Tube{mm_to_m(ro), mm_to_m(ri), mm_to_m(t.number_in("length_mm", 1e-6, 1e4)), read_axis(t)};
+      t.finish();
+    } else if (s.has("sphere")) {
+      const ConfigNode sp = s.map("sphere");
+      shape = geometry::Sphere{mm_to_m(sp.number_in("radius_mm", 1e-6, 1e4))};
+      sp.finish();
+    } else {
+      shape = read_cad_shape(s.has("step") ? s.map("step") : s.map("mesh"), s.has("step"));
+    }
+    s.finish();
+    return shape;
+  }
+
+ private:
+  geometry::MeshShape read_cad_shape(const ConfigNode& c, bool step) {
+    const std::string rel = c.string("file");
+    const std::string path = (std::filesystem::path(dir_) / rel).lexically_normal().string();
+    const std::string key = step ? "product" : "part";
+    const std::string wanted = c.string(key, "");
+    geometry::LengthUnit units = geometry::LengthUnit::kMillimetre;
+    if (!step) {
+      const std::string u = c.choice("units", {"mm", "m", "in"}, "mm");
+      units = *geometry::parse_unit(u);
+    }
+    const bool repair = c.boolean("repair", false);
+    c.finish();
+
+    const geometry::CadFile* file = nullptr;
+    try {
+      file = &load(path, units);
+    } catch (const geometry::CadError& e) {
+      c.fail_message("file", e.what());
+    }
+    const geometry::CadPart* part = nullptr;
+    std::string names;
+    for (const auto& p : file->parts) {
+      names += (names.empty() ? "" : ", ") + p.name;
+      if (p.name == wanted || (wanted.empty() && file->parts.size() == 1)) part = &p;
+    }
+    if (!part) {
+      c.fail(key, wanted.empty() ? fmt::format("the name of one of the {} parts in {} ({})", file->parts.size(), rel, names)
+                                 : fmt::format("a part in {} (it has: {})", rel, names));
+    }
+    geometry::TriangleMesh mesh = part->mesh;
+    const std::string source = rel + (wanted.empty() ? "" : "#" + wanted);
+    if (repair) {
+      geometry::RepairResult r = geometry::repair_mesh(mesh);
+      for (const auto& a : r.actions) notes_->push_back(fmt::format("{}: repaired: {}", source, a));
+      mesh = std::move(r.mesh);
+    }
+    const geometry::MeshHealth health = geometry::check_mesh(mesh);
+    if (!health.is_solid()) {
+      std::string why;
+      for (const auto& p : health.problems()) why += "\n  - " + p;
+      c.fail_message("file", fmt::format("{} cannot give a volume or inertia:{}\n  (inspect it with `stewie geometry "
+                                         "inspect {}`; `repair: true` fixes orientation and duplicate vertices)",
+                                         source, why, path));
+    }
+    const geometry::Box3 box = geometry::bounding_box(mesh);
+    const double size = (box.max - box.min).maxCoeff();
+    if (size < kSmallestPlausiblePart_m || size > kLargestPlausiblePart_m) {
+      c.fail_message("file", fmt::format("{} is {:.6g} m across when read in {}: wrong units? (set `units:`)", source,
+                                         size, geometry::unit_name(file->units)));
+    }
+    notes_->push_back(fmt::format("{}: {} triangles, units {} ({})", source, mesh.triangles.size(),
+                                  geometry::unit_name(file->units), file->units_from_file ? "from the file" : "from the robot file"));
+    geometry::MeshShape shape;
+    shape.unit_properties = geometry::polyhedron_unit_properties(mesh);
+    shape.mesh = std::make_shared<const geometry::TriangleMesh>(std::move(mesh));
+    shape.source = source;
+    return shape;
+  }
+
+  const geometry::CadFile& load(const std::string& path, geometry::LengthUnit units) {
+    const std::string key = path + "|" + geometry::unit_name(units);
+    auto it = cache_.find(key);
+    if (it == cache_.end()) it = cache_.emplace(key, geometry::read_cad(path, units, tol_)).first;
+    return it->second;
+  }
+
+  std::string dir_;
+  geometry::Tessellation tol_;
+  std::vector<std::string>* notes_;
+  std::map<std::string, geometry::CadFile> cache_;
+};
+
+geometry::Body read_body(const ConfigNode& bodies, const std::string& name, ShapeReader& shapes) {
   const ConfigNode b = bodies.map(name);
   geometry::Body body;
   body.name = name;
   for (const ConfigNode& p : b.list("parts")) {
     geometry::Part part;
     part.name = p.string("name");
-    part.shape = read_shape(p);
+    part.shape = shapes.read(p);
     const Vector3d pos = p.vec3("position_mm", Vector3d::Zero());
     const Vector3d rpy = p.vec3("rotation_deg", Vector3d::Zero());
     part.X_BS = Eigen::Isometry3d::Identity();
@@ -89,6 +177,7 @@ geometry::Body read_body(const ConfigNode& bodies, const std::string& name) {
 }  // namespace
 
 std::string reference_robot_path() { return std::string(STEWIE_SOURCE_DIR) + "/studies/robots/stewie.yaml"; }
+std::string reference_solids_robot_path() { return std::string(STEWIE_SOURCE_DIR) + "/studies/robots/stewie-solids.yaml"; }
 
 std::string resolve_robot(const std::string& name_or_path, const std::string& relative_to_dir) {
   if (name_or_path == "stewie") return reference_robot_path();
@@ -150,12 +239,32 @@ dynamics::Robot load_robot(const std::string& path) {
   robot.servo.mass_kg = units::g_to_kg(servo.number_in("mass_g", 0.0, 1e6, 0.0));
   servo.finish();
 
+  geometry::Tessellation tol;
+  if (const auto t = root.optional_map("tessellation")) {
+    tol.chordal_m = mm_to_m(t->number_in("chordal_mm", 1e-5, 1.0, units::m_to_mm(tol.chordal_m)));
+    tol.angular_rad = deg_to_rad(t->number_in("angular_deg", 0.1, 45.0, units::rad_to_deg(tol.angular_rad)));
+    t->finish();
+  }
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  ShapeReader shapes(dir.empty() ? "." : dir, tol, &robot.notes);
   const ConfigNode bodies = root.map("bodies");
-  robot.base = read_body(bodies, "base");
-  robot.crank = read_body(bodies, "crank");
-  robot.rod = read_body(bodies, "rod");
-  robot.plate = read_body(bodies, "plate");
+  robot.base = read_body(bodies, "base", shapes);
+  robot.crank = read_body(bodies, "crank", shapes);
+  robot.rod = read_body(bodies, "rod", shapes);
+  robot.plate = read_body(bodies, "plate", shapes);
   bodies.finish();
+
+  // Pairs allowed to touch. By default the joined pairs; a robot file lists them explicitly
+  // (usually narrowing one to a part, e.g. the ball joint's own socket).
+  robot.clearance_ignore = {"base/crank", "crank/rod", "rod/plate"};
+  if (const auto cl = root.optional_map("clearance")) {
+    robot.clearance_ignore.clear();
+    for (const std::string& pair : cl->strings("ignore")) {
+      if (pair.find('/') == std::string::npos) cl->fail("ignore", "pairs written as 'a/b', e.g. 'rod.ball_joint/plate'");
+      robot.clearance_ignore.push_back(pair);
+    }
+    cl->finish();
+  }
   root.finish();
   return robot;
 }

@@ -7,8 +7,10 @@
 
 namespace stewie::studies {
 
-/// The shipped reference robot's file.
+/// The shipped reference robot's file (its bodies are read from the reference CAD).
 std::string reference_robot_path();
+/// The same robot with simple solids: the parametric description the CAD is made from.
+std::string reference_solids_robot_path();
 
 /// "stewie" names the shipped reference; anything else is a path, taken relative to
 /// `relative_to_dir` when not absolute.

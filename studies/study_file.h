@@ -2,18 +2,24 @@
 // Reads a study file: which robot, and the load cases to run on it.
 
 #include <string>
+#include <variant>
 #include <vector>
 
+#include "loads/clearance_sweep.h"
 #include "loads/quasi_static.h"
 
 namespace stewie::studies {
+
+/// One case of a study, by its `type:`.
+using CaseSpec = std::variant<loads::QuasiStaticCase, loads::ClearanceSweepCase>;
+const std::string& case_name(const CaseSpec& c);
 
 struct Study {
   std::string name;        ///< `study:` key, else the file's stem
   std::string file;
   std::string description;
   std::string robot_path;  ///< resolved: "stewie" or a path relative to the study file
-  std::vector<loads::QuasiStaticCase> cases;
+  std::vector<CaseSpec> cases;
 };
 
 /// Default factor of safety when neither the case nor the study sets one: 1.5, the usual

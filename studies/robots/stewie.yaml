@@ -30,61 +30,65 @@ servo:
 # Body frames (docs/conventions.md): crank C on the servo axis with x along the crank and z
 # along the axis; rod R on the elbow axis with x toward the ball; plate P at the plate's
 # reference point (top surface centre, where payload and plate forces act), z up; base = B.
-# Shapes are simple solids until CAD parts are imported. Where the paper's table gives a
-# mass, `mass_g` declares it and the shape keeps only the distribution.
+# Every part is a product of the reference CAD (cad/stewie.step, made from stewie-solids.yaml
+# by `stewie geometry make-reference`), read through the same STEP import a user's CAD takes.
+# Each product is modelled in its body's frame. Where the paper's table gives a mass, `mass_g`
+# declares it: the CAD then sets the centre of mass and the inertia, the table the mass.
+tessellation: {chordal_mm: 0.001, angular_deg: 3}
+clearance:
+  # Pairs that touch by design: the servo horn on its servo, the elbow bolt, the ball in its
+  # socket. The rod's shaft (link2) is still checked against the plate.
+  ignore: [base/crank, crank/rod, rod.ball_joint/plate]
 bodies:
   plate:
     parts:
-      - name: top_plate             # PAPER: ABS, 53 g
-        shape: {cylinder: {radius_mm: 42.5, length_mm: 4, axis: z}}   # ASSUMPTION: 85 mm disc
-        position_mm: [0, 0, -2]
+      - name: top_plate             # PAPER: ABS, 53 g; 85 mm disc with sockets and a centre hole
+        shape: {step: {file: cad/stewie.step, product: top_plate}}
         material: ABS
         mass_g: 53
   crank:
     parts:
-      - name: link1                 # PAPER: aluminium 6061, 13 g (with its servo horn)
-        shape: {box: {size_mm: [25, 10, 6]}}   # ASSUMPTION: from 5 mm behind the axis to 5 mm past the elbow
-        position_mm: [7.5, 0, 0]
+      - name: link1                 # PAPER: aluminium 6061, 13 g (with its servo horn hub)
+        shape: {step: {file: cad/stewie.step, product: link1}}
         material: Al6061
         mass_g: 13
   rod:
     parts:
       - name: link2                 # PAPER: aluminium 6061, 4 g
-        shape: {cylinder: {radius_mm: 2.5, length_mm: 64, axis: x}}
-        position_mm: [32, 0, 0]
+        shape: {step: {file: cad/stewie.step, product: link2}}
         material: Al6061
         mass_g: 4
       - name: ball_joint            # PAPER: plastic, 3 g (carried by the rod end)
-        shape: {sphere: {radius_mm: 6}}
+        shape: {step: {file: cad/stewie.step, product: ball_joint}}
         position_mm: [64, 0, 0]
         material: POM
         mass_g: 3
   base:                             # fixed to the rocket: reported, not loaded
     parts:
       - name: base_plate            # PAPER: steel, 85 g
-        shape: {cylinder: {radius_mm: 42.5, length_mm: 2, axis: z}}
+        shape: {step: {file: cad/stewie.step, product: base_plate}}
         position_mm: [0, 0, -44.5]
         material: steel
         mass_g: 85
       - name: middle_plate          # PAPER: steel, 105 g
-        shape: {cylinder: {radius_mm: 42.5, length_mm: 2.5, axis: z}}
+        shape: {step: {file: cad/stewie.step, product: middle_plate}}
         position_mm: [0, 0, -14]
         material: steel
         mass_g: 105
       - name: servo1                # PAPER: SG-90, 9 g
-        shape: {box: {size_mm: [11.8, 22.2, 22.7]}}
+        shape: {step: {file: cad/stewie.step, product: servo}}
         position_mm: [0, 16, -6]
         rotation_deg: [0, 0, 90]
         material: ABS
         mass_g: 9
       - name: servo2
-        shape: {box: {size_mm: [11.8, 22.2, 22.7]}}
+        shape: {step: {file: cad/stewie.step, product: servo}}
         position_mm: [-13.86, -8, -6]
         rotation_deg: [0, 0, 210]
         material: ABS
         mass_g: 9
       - name: servo3
-        shape: {box: {size_mm: [11.8, 22.2, 22.7]}}
+        shape: {step: {file: cad/stewie.step, product: servo}}
         position_mm: [13.86, -8, -6]
         rotation_deg: [0, 0, 330]
         material: ABS

@@ -75,15 +75,10 @@ TEST(QuasiStatic, WholeMechanismEquilibrium) {
     moment += r.config.plate.p_BP_B.cross(c.payload_kg * c.gravity_B_mps2 + c.plate_force_B_N);
     const auto crank_mp = geometry::body_mass_properties(robot.crank);
     const auto rod_mp = geometry::body_mass_properties(robot.rod);
+    const dynamics::BodyPoses poses = kin.body_poses(r.config);
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
-      // Crank centre of mass: along the crank direction (x of frame C) from the axis.
-      const Vector3d tip = kin.elbow_point_B(i, r.config.servo_rad[i]);
-      const Vector3d c_dir = (tip - robot.legs[i].p_BS_B).normalized();
-      const Vector3d crank_cm = robot.legs[i].p_BS_B + crank_mp.p_BoBcm_B.x() * c_dir;
-      const Vector3d ball = kin.ball_point_B(i, r.config.plate);
-      const Vector3d rod_cm = tip + rod_mp.p_BoBcm_B.x() * (ball - tip).normalized();
-      moment += crank_cm.cross(crank_mp.mass_kg * c.gravity_B_mps2);
-      moment += rod_cm.cross(rod_mp.mass_kg * c.gravity_B_mps2);
+      moment += (poses.X_BC[i] * crank_mp.p_BoBcm_B).cross(crank_mp.mass_kg * c.gravity_B_mps2);
+      moment += (poses.X_BR[i] * rod_mp.p_BoBcm_B).cross(rod_mp.mass_kg * c.gravity_B_mps2);
     }
     EXPECT_LT(moment.norm() / (load.norm() * 0.05), kEquilibrium);  // 0.05 m: the robot's size
   }

@@ -77,7 +77,7 @@ TEST_F(ConfigErrors, OutOfRange) {
 TEST_F(ConfigErrors, WrongChoiceAndDuplicateName) {
   const std::string f = write("t.yaml", "robot: stewie\ncases:\n  - {name: a, type: modal, load_factor_g: [0,0,-1]}\n");
   const std::string e = error_of([&] { load_study(f); });
-  EXPECT_NE(e.find("cases[0].type: expected one of: quasi_static, found 'modal'"), std::string::npos) << e;
+  EXPECT_NE(e.find("cases[0].type: expected one of: quasi_static, clearance_sweep, found 'modal'"), std::string::npos) << e;
   const std::string f2 = write("d.yaml",
                                "robot: stewie\ncases:\n  - {name: a, type: quasi_static, load_factor_g: [0,0,-1]}\n"
                                "  - {name: a, type: quasi_static, load_factor_g: [0,0,-1]}\n");
@@ -102,8 +102,8 @@ TEST_F(ConfigErrors, NotYamlAndMissingFile) {
 }
 
 TEST_F(ConfigErrors, RobotPathIsRelativeToTheStudyAndItsErrorsNameTheRobotFile) {
-  // A copy of the reference robot with a bad material and an out-of-range crank.
-  std::ifstream in(reference_robot_path());
+  // A copy of the simple-solid reference robot with a bad material and an out-of-range crank.
+  std::ifstream in(reference_solids_robot_path());
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string bad_material = std::regex_replace(text, std::regex("material: ABS\n"), "material: balsa\n",
                                                       std::regex_constants::format_first_only);
@@ -133,9 +133,11 @@ TEST_F(ConfigErrors, UnreachablePoseIsReportedPerCaseAndTheRestStillRun) {
                               "  - {name: sky, type: quasi_static, load_factor_g: [0,0,-1], pose: {heave_mm: 40}}\n");
   const StudyReport r = run_study(f, nullptr);
   ASSERT_EQ(r.cases.size(), 2u);
-  EXPECT_TRUE(r.cases[0].ok);
-  EXPECT_FALSE(r.cases[1].ok);
-  EXPECT_NE(r.cases[1].error.find("case 'sky': leg1 cannot reach"), std::string::npos) << r.cases[1].error;
+  const auto& fine = std::get<loads::CaseResult>(r.cases[0]);
+  const auto& sky = std::get<loads::CaseResult>(r.cases[1]);
+  EXPECT_TRUE(fine.ok);
+  EXPECT_FALSE(sky.ok);
+  EXPECT_NE(sky.error.find("case 'sky': leg1 cannot reach"), std::string::npos) << sky.error;
 }
 
 }  // namespace

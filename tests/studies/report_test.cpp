@@ -21,8 +21,16 @@ TEST(Report, JsonHasTheContractFields) {
   EXPECT_EQ(j.at("robot").at("dof"), 3);
   EXPECT_NEAR(j.at("robot").at("moving_mass_kg").get<double>(), 0.113, 1e-12);
   ASSERT_GE(j.at("cases").size(), 5u);
+  int quasi_static = 0, clearance = 0;
   for (const auto& c : j.at("cases")) {
     ASSERT_TRUE(c.at("ok").get<bool>()) << c.dump();
+    if (c.at("type") == "clearance_sweep") {
+      ++clearance;
+      for (const char* k : {"min_clearance_m", "pair", "interference", "poses_checked"}) EXPECT_TRUE(c.at("clearance").contains(k)) << k;
+      EXPECT_TRUE(c.at("pass").is_boolean());
+      continue;
+    }
+    ++quasi_static;
     EXPECT_EQ(c.at("type"), "quasi_static");
     for (const char* k : {"load_factor_g", "payload_kg", "plate_force_N"}) EXPECT_TRUE(c.at("inputs").contains(k));
     for (const char* k : {"servo_angles_rad", "plate_origin_m", "plate_rpy_rad"}) EXPECT_EQ(c.at("pose").at(k).size(), 3u);
@@ -40,6 +48,8 @@ TEST(Report, JsonHasTheContractFields) {
     for (const char* k : {"allowable_N", "applied_N", "margin"}) EXPECT_TRUE(c.at("capacity").contains(k));
     EXPECT_TRUE(c.at("pass").is_boolean());
   }
+  EXPECT_GE(quasi_static, 5);
+  EXPECT_GE(clearance, 1);
 }
 
 TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
@@ -56,7 +66,9 @@ TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
   std::ifstream csv(fs::path(dir) / "joints.csv");
   int lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
-  EXPECT_EQ(lines, 1 + 9 * static_cast<int>(report.cases.size()));
+  int qs = 0;
+  for (const auto& c : report.cases) qs += std::holds_alternative<loads::CaseResult>(c) ? 1 : 0;
+  EXPECT_EQ(lines, 1 + 9 * qs);
   fs::remove_all(out);
 }
 

@@ -1,0 +1,65 @@
+#pragma once
+// Reading CAD into triangle meshes: STEP through OpenCASCADE, meshes through assimp. Both
+// behind this plain interface (the heavy headers stay in step_import.cpp and mesh_import.cpp).
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "geometry/mesh.h"
+
+namespace stewie::geometry {
+
+/// A file that cannot be read, or does not hold what was asked for. The message names the
+/// file and the reason.
+class CadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Length units a file can be in.
+enum class LengthUnit { kMillimetre, kMetre, kInch };
+/// Metres per unit.
+double metres_per(LengthUnit u);
+const char* unit_name(LengthUnit u);
+/// Parses "mm", "m" or "in"; nullopt otherwise.
+std::optional<LengthUnit> parse_unit(const std::string& s);
+
+/// STEP tessellation tolerances: the chordal deviation bounds the distance between the facets
+/// and the true surface; the angular one bounds the angle between adjacent facet normals.
+struct Tessellation {
+  double chordal_m = 1e-6;    ///< 1 um: volume error of a curved part ~ (4/3) chordal / radius
+  double angular_rad = 0.05;  ///< ~2.9 deg
+};
+
+struct CadPart {
+  std::string name;   ///< STEP product name, or the mesh/node name in a mesh file
+  TriangleMesh mesh;  ///< metres, in the part's own frame (STEP: the product's coordinates)
+  int instances = 1;  ///< how often an assembly places it
+  /// STEP only: exact B-rep properties at unit density from OpenCASCADE (an independent
+  /// check on the tessellated mesh); absent for meshes.
+  std::optional<MassProperties> exact_unit_properties;
+};
+
+struct CadFile {
+  std::string file;
+  std::string format;      ///< "STEP", "STL", "OBJ", "PLY", "OFF", "glTF", "3MF", ...
+  LengthUnit units = LengthUnit::kMillimetre;
+  bool units_from_file = false;  ///< true when the file itself declares its units
+  std::vector<CadPart> parts;
+};
+
+/// Reads a STEP file (AP203/AP214/AP242), one part per product, tessellated with `tol`.
+/// Units come from the file. Throws CadError.
+CadFile read_step(const std::string& path, const Tessellation& tol = {});
+
+/// Reads a mesh file through assimp (STL ASCII/binary, OBJ, PLY, OFF, glTF/GLB, 3MF, ...).
+/// glTF is metres by its specification and 3MF millimetres by default; the others carry no
+/// units and are read in `units_if_unstated`. Throws CadError.
+CadFile read_mesh_file(const std::string& path, LengthUnit units_if_unstated);
+
+/// Either of the above, chosen by the file's extension.
+CadFile read_cad(const std::string& path, LengthUnit units_if_unstated, const Tessellation& tol = {});
+
+}  // namespace stewie::geometry

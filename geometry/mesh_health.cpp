@@ -1,0 +1,168 @@
+// The CGAL translation unit for mesh checks and repairs.
+#include "geometry/mesh_health.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/shape_predicates.h>
+#include <CGAL/Surface_mesh.h>
+#include <fmt/format.h>
+
+#include <map>
+
+namespace stewie::geometry {
+namespace {
+namespace PMP = CGAL::Polygon_mesh_processing;
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using SurfaceMesh = CGAL::Surface_mesh<Point>;
+constexpr std::size_t kMaxFaultExamples = 20;
+
+struct Soup {
+  std::vector<Point> points;
+  std::vector<std::vector<std::size_t>> polygons;
+};
+
+Soup to_soup(const TriangleMesh& m) {
+  Soup s;
+  for (const auto& v : m.vertices) s.points.emplace_back(v.x(), v.y(), v.z());
+  for (const auto& t : m.triangles) s.polygons.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  return s;
+}
+
+TriangleMesh from_soup(const Soup& s, const std::string& name) {
+  TriangleMesh m;
+  m.name = name;
+  for (const auto& p : s.points) m.vertices.emplace_back(p.x(), p.y(), p.z());
+  for (const auto& poly : s.polygons) m.triangles.push_back({int(poly[0]), int(poly[1]), int(poly[2])});
+  return m;
+}
+
+Eigen::Vector3d centroid(const TriangleMesh& m, int t) {
+  const auto& tri = m.triangles[t];
+  return (m.vertices[tri[0]] + m.vertices[tri[1]] + m.vertices[tri[2]]) / 3.0;
+}
+
+// Vertex ids with exact duplicates merged (positions identical after rounding to 1e-12 m).
+std::vector<int> canonical_vertices(const TriangleMesh& m, int* duplicates) {
+  std::map<std::array<long long, 3>, int> seen;
+  std::vector<int> id(m.vertices.size());
+  *duplicates = 0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const auto& v = m.vertices[i];
+    const std::array<long long, 3> key = {std::llround(v.x() * 1e12), std::llround(v.y() * 1e12), std::llround(v.z() * 1e12)};
+    const auto [it, inserted] = seen.emplace(key, static_cast<int>(i));
+    id[i] = it->second;
+    if (!inserted) ++*duplicates;
+  }
+  return id;
+}
+}  // namespace
+
+std::vector<std::string> MeshHealth::problems() const {
+  std::vector<std::string> out;
+  auto add = [&](int n, const char* what) {
+    if (n > 0) out.push_back(fmt::format("{} {}", n, what));
+  };
+  add(duplicate_vertices, "duplicate vertices (repairable: merge)");
+  add(boundary_edges, "boundary edges: the mesh is open (has holes), so it encloses no volume");
+  add(nonmanifold_edges, "non-manifold edges (shared by more than two triangles)");
+  add(misoriented_edges, "edges whose triangles are oriented inconsistently (repairable: orient)");
+  add(degenerate_faces, "degenerate (zero-area) triangles");
+  add(self_intersections, "pairs of self-intersecting triangles");
+  if (closed && manifold && consistently_oriented && !outward) out.push_back("the surface faces inward (repairable: orient)");
+  if (!self_intersection_checked) out.push_back("self-intersections not checked: the mesh is not a valid surface");
+  if (!out.empty() && !faults.empty()) {
+    const auto& f = faults.front();
+    out.back() += fmt::format(" (e.g. triangle {} near [{:.3f}, {:.3f}, {:.3f}] mm)", f.triangle, f.point.x() * 1e3,
+                              f.point.y() * 1e3, f.point.z() * 1e3);
+  }
+  return out;
+}
+
+MeshHealth check_mesh(const TriangleMesh& mesh) {
+  MeshHealth h;
+  h.vertices = static_cast<int>(mesh.vertices.size());
+  h.triangles = static_cast<int>(mesh.triangles.size());
+  const std::vector<int> id = canonical_vertices(mesh, &h.duplicate_vertices);
+
+  // Edge topology on the merged vertices: each undirected edge should have exactly two
+  // triangles, traversing it in opposite directions.
+  struct EdgeUse {
+    int count = 0, forward = 0, first_triangle = -1;
+  };
+  std::map<std::pair<int, int>, EdgeUse> edges;
+  for (int t = 0; t < h.triangles; ++t) {
+    const auto& tri = mesh.triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      const int a = id[tri[k]], b = id[tri[(k + 1) % 3]];
+      EdgeUse& e = edges[{std::min(a, b), std::max(a, b)}];
+      ++e.count;
+      e.forward += a < b ? 1 : 0;
+      if (e.first_triangle < 0) e.first_triangle = t;
+    }
+  }
+  auto note = [&](int t) {
+    if (h.faults.size() < kMaxFaultExamples) h.faults.push_back({t, centroid(mesh, t)});
+  };
+  for (const auto& [key, e] : edges) {
+    if (e.count == 1) {
+      ++h.boundary_edges;
+      note(e.first_triangle);
+    } else if (e.count > 2) {
+      ++h.nonmanifold_edges;
+      note(e.first_triangle);
+    } else if (e.forward != 1) {
+      ++h.misoriented_edges;
+      note(e.first_triangle);
+    }
+  }
+  h.closed = h.boundary_edges == 0 && h.triangles > 0;
+  h.manifold = h.nonmanifold_edges == 0;
+  h.consistently_oriented = h.misoriented_edges == 0;
+
+  // CGAL on a merged, oriented copy: degenerate faces, self-intersections, outwardness.
+  Soup soup = to_soup(mesh);
+  PMP::merge_duplicate_points_in_polygon_soup(soup.points, soup.polygons);
+  PMP::orient_polygon_soup(soup.points, soup.polygons);
+  if (PMP::is_polygon_soup_a_polygon_mesh(soup.polygons)) {
+    SurfaceMesh sm;
+    PMP::polygon_soup_to_polygon_mesh(soup.points, soup.polygons, sm);
+    std::vector<SurfaceMesh::Face_index> degenerate;
+    PMP::degenerate_faces(sm, std::back_inserter(degenerate));
+    h.degenerate_faces = static_cast<int>(degenerate.size());
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> crossings;
+    PMP::self_intersections(sm, std::back_inserter(crossings));
+    h.self_intersections = static_cast<int>(crossings.size());
+    for (const auto& c : crossings) note(static_cast<int>(c.first.idx()));
+    h.self_intersection_checked = true;
+  }
+  // Outward: the enclosed signed volume of the mesh as given is positive.
+  if (h.closed && h.manifold && h.consistently_oriented) h.outward = polyhedron_unit_properties(mesh).mass_kg > 0.0;
+  return h;
+}
+
+RepairResult repair_mesh(const TriangleMesh& mesh) {
+  RepairResult r;
+  Soup soup = to_soup(mesh);
+  const std::size_t merged = PMP::merge_duplicate_points_in_polygon_soup(soup.points, soup.polygons);
+  if (merged > 0) r.actions.push_back(fmt::format("merged {} duplicate vertices", merged));
+  const MeshHealth before = check_mesh(from_soup(soup, mesh.name));
+  if (!before.consistently_oriented) {
+    const bool clean = PMP::orient_polygon_soup(soup.points, soup.polygons);
+    r.actions.push_back(clean ? "oriented the triangles consistently"
+                              : "oriented the triangles consistently (non-manifold vertices were duplicated)");
+  }
+  r.mesh = from_soup(soup, mesh.name);
+  const MeshHealth mid = check_mesh(r.mesh);
+  if (mid.closed && mid.manifold && mid.consistently_oriented && !mid.outward) {
+    for (auto& t : r.mesh.triangles) std::swap(t[1], t[2]);
+    r.actions.push_back("reversed every triangle so the surface faces outward");
+  }
+  return r;
+}
+
+}  // namespace stewie::geometry

@@ -1,0 +1,132 @@
+// The OpenCASCADE translation unit for reading STEP: XDE keeps the product names.
+#include <BRepGProp.hxx>
+#include <BRepMesh_IncrementalMesh.hxx>
+#include <BRep_Tool.hxx>
+#include <GProp_GProps.hxx>
+#include <Poly_Triangulation.hxx>
+#include <STEPCAFControl_Reader.hxx>
+#include <TDF_ChildIterator.hxx>
+#include <TDF_LabelSequence.hxx>
+#include <TDataStd_Name.hxx>
+#include <TDocStd_Document.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Face.hxx>
+#include <XCAFApp_Application.hxx>
+#include <XCAFDoc_DocumentTool.hxx>
+#include <XCAFDoc_ShapeTool.hxx>
+
+#include <filesystem>
+#include <Message.hxx>
+#include <Message_Messenger.hxx>
+#include <Message_PrinterOStream.hxx>
+#include <fmt/format.h>
+#include <map>
+
+#include "geometry/cad_import.h"
+
+namespace stewie::geometry {
+namespace {
+constexpr double kMetresPerOcctUnit = 1e-3;  // OpenCASCADE converts STEP to millimetres on read
+
+// OpenCASCADE prints transfer statistics to stdout; the CLI's output is ours.
+void quiet_occt() { Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream)); }
+
+std::string label_name(const TDF_Label& label) {
+  Handle(TDataStd_Name) name;
+  if (label.FindAttribute(TDataStd_Name::GetID(), name)) return TCollection_AsciiString(name->Get()).ToCString();
+  return {};
+}
+
+// Tessellates a shape (in its own coordinates) into one mesh, merging the nodes that faces
+// share along their edges.
+TriangleMesh mesh_of(const TopoDS_Shape& shape, const Tessellation& tol) {
+  BRepMesh_IncrementalMesh mesher(shape, tol.chordal_m / kMetresPerOcctUnit, false, tol.angular_rad, false);
+  TriangleMesh m;
+  std::map<std::array<long long, 3>, int> index;
+  auto vertex = [&](const gp_Pnt& p) {
+    // Nodes on a shared edge are the same 3D points in both faces; 1e-9 mm keys merge them.
+    const std::array<long long, 3> key = {std::llround(p.X() * 1e9), std::llround(p.Y() * 1e9), std::llround(p.Z() * 1e9)};
+    const auto [it, inserted] = index.emplace(key, static_cast<int>(m.vertices.size()));
+    if (inserted) m.vertices.emplace_back(p.X() * kMetresPerOcctUnit, p.Y() * kMetresPerOcctUnit, p.Z() * kMetresPerOcctUnit);
+    return it->second;
+  };
+  for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next()) {
+    const TopoDS_Face face = TopoDS::Face(ex.Current());
+    TopLoc_Location loc;
+    const Handle(Poly_Triangulation) tri = BRep_Tool::Triangulation(face, loc);
+    if (tri.IsNull()) continue;
+    const gp_Trsf T = loc.Transformation();
+    const bool reversed = face.Orientation() == TopAbs_REVERSED;
+    for (int i = 1; i <= tri->NbTriangles(); ++i) {
+      int a, b, c;
+      tri->Triangle(i).Get(a, b, c);
+      const int ia = vertex(tri->Node(a).Transformed(T)), ib = vertex(tri->Node(b).Transformed(T)),
+                ic = vertex(tri->Node(c).Transformed(T));
+      if (ia == ib || ib == ic || ia == ic) continue;  // collapsed by the merge: a sliver
+      m.triangles.push_back(reversed ? std::array<int, 3>{ia, ic, ib} : std::array<int, 3>{ia, ib, ic});
+    }
+  }
+  return m;
+}
+
+MassProperties exact_properties(const TopoDS_Shape& shape) {
+  GProp_GProps props;
+  BRepGProp::VolumeProperties(shape, props);
+  MassProperties mp;
+  const double s = kMetresPerOcctUnit;
+  mp.mass_kg = props.Mass() * s * s * s;
+  const gp_Pnt c = props.CentreOfMass();
+  mp.p_BoBcm_B = Eigen::Vector3d(c.X(), c.Y(), c.Z()) * s;
+  const gp_Mat I = props.MatrixOfInertia();  // about the centre of mass
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) mp.I_Bcm_B(i, j) = I(i + 1, j + 1) * s * s * s * s * s;
+  return mp;
+}
+}  // namespace
+
+CadFile read_step(const std::string& path, const Tessellation& tol) {
+  if (!std::filesystem::exists(path)) throw CadError(fmt::format("{}: no such file", path));
+  if (std::filesystem::file_size(path) == 0) throw CadError(fmt::format("{}: the file is empty", path));
+  quiet_occt();
+  Handle(TDocStd_Document) doc;
+  XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
+  STEPCAFControl_Reader reader;
+  reader.SetNameMode(true);
+  if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) {
+    throw CadError(fmt::format("{}: not a readable STEP file (OpenCASCADE could not parse it)", path));
+  }
+  if (!reader.Transfer(doc)) throw CadError(fmt::format("{}: the STEP file holds no transferable shapes", path));
+  const Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
+
+  CadFile out;
+  out.file = path;
+  out.format = "STEP";
+  out.units = LengthUnit::kMillimetre;  // as converted by OpenCASCADE from the file's own units
+  out.units_from_file = true;
+  // Every simple shape (a part, not an assembly), in its own coordinates, counted per instance.
+  std::map<std::string, int> instances;
+  TDF_LabelSequence shapes;
+  tool->GetShapes(shapes);
+  for (int i = 1; i <= shapes.Length(); ++i) {
+    const TDF_Label label = shapes.Value(i);
+    if (!XCAFDoc_ShapeTool::IsSimpleShape(label)) continue;
+    const TopoDS_Shape shape = XCAFDoc_ShapeTool::GetShape(label);
+    bool has_solid = false;
+    for (TopExp_Explorer ex(shape, TopAbs_SOLID); ex.More(); ex.Next()) has_solid = true;
+    if (!has_solid) continue;
+    CadPart part;
+    part.name = label_name(label);
+    if (part.name.empty()) part.name = fmt::format("part{}", out.parts.size() + 1);
+    part.mesh = mesh_of(shape, tol);
+    part.mesh.name = part.name;
+    part.exact_unit_properties = exact_properties(shape);
+    TDF_LabelSequence users;
+    part.instances = std::max(1, XCAFDoc_ShapeTool::GetUsers(label, users));
+    out.parts.push_back(std::move(part));
+  }
+  if (out.parts.empty()) throw CadError(fmt::format("{}: the STEP file holds no solid parts", path));
+  return out;
+}
+
+}  // namespace stewie::geometry

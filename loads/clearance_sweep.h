@@ -1,0 +1,66 @@
+#pragma once
+// Clearance over the workspace: the smallest distance between any two parts that should not
+// touch, over a grid of plate poses. An interference (or a clearance below the allowable)
+// fails the case.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dynamics/kinematics.h"
+#include "geometry/clearance.h"
+
+namespace stewie::loads {
+
+/// A closed range sampled at `steps` points (steps = 1: just `min`).
+struct Range {
+  double min = 0.0, max = 0.0;
+  int steps = 1;
+  double at(int i) const { return steps <= 1 ? min : min + (max - min) * i / (steps - 1); }
+};
+
+struct ClearanceSweepCase {
+  std::string name;
+  Range roll_rad, pitch_rad, heave_m;
+  double allowable_m = 0.0;  ///< the smallest clearance that passes (0: only interference fails)
+};
+
+struct ClearanceSweepResult {
+  ClearanceSweepCase input;
+  bool ok = false;
+  std::string error;
+  int poses_checked = 0;
+  int poses_unreachable = 0;  ///< grid points beyond the workspace or the servo travel (skipped)
+  int pairs = 0;              ///< part pairs checked at every pose
+  double min_clearance_m = 0.0;
+  std::string part_a, part_b;  ///< the closest pair, e.g. "leg1.rod.link2", "plate.top_plate"
+  dynamics::Configuration worst;  ///< the pose where it occurs
+  Eigen::Vector3d worst_rpy_rad = Eigen::Vector3d::Zero();
+  double worst_heave_m = 0.0;
+  Eigen::Vector3d point_B = Eigen::Vector3d::Zero();  ///< where, in the base frame
+  bool interference = false;
+  bool pass = false;
+};
+
+/// The robot's part meshes and the pairs to check, built once; sweeps reuse them.
+class ClearanceChecker {
+ public:
+  /// Sample spacing along edges: the reported clearance exceeds the true one by at most half.
+  static constexpr double kSampleSpacing_m = 0.5e-3;
+
+  explicit ClearanceChecker(const dynamics::Kinematics& kinematics);
+  ~ClearanceChecker();
+
+  /// Never throws for the case's own problems: they come back as ok = false.
+  ClearanceSweepResult sweep(const ClearanceSweepCase& c) const;
+
+ private:
+  struct Instance;
+  struct Pair;
+  const dynamics::Kinematics& kin_;
+  std::unique_ptr<geometry::ClearanceModel> model_;
+  std::vector<Instance> instances_;
+  std::vector<Pair> pairs_;
+};
+
+}  // namespace stewie::loads

@@ -1,0 +1,24 @@
+#pragma once
+// The `stewie geometry ...` commands: inspect a CAD file, write STEWIE's reference CAD, export
+// an assembled robot to glTF.
+
+#include <string>
+
+#include "geometry/cad_import.h"
+
+namespace stewie::studies {
+
+/// Prints (or as JSON) the parts, units, bounding box, mesh health and mass properties of a
+/// STEP or mesh file. Returns the exit code: 0, or 1 when some part has no closed volume.
+/// Throws geometry::CadError when the file cannot be read.
+int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unstated, bool units_given, bool json);
+
+/// Builds STEWIE's parts as OpenCASCADE solids from a robot file's parametric description and
+/// writes DIR/stewie.step plus <product>.stl / .obj / .ply (mm) for each product.
+void make_reference_cad(const std::string& robot_path, const std::string& out_dir);
+
+/// Writes the robot assembled at a pose (roll, pitch in rad, heave in m) as a glTF file.
+void export_gltf(const std::string& robot_path, double roll_rad, double pitch_rad, double heave_m,
+                 const std::string& out_path);
+
+}  // namespace stewie::studies

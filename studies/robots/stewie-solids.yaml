@@ -1,0 +1,93 @@
+# STEWIE with simple solids: the parametric description the CAD is generated from
+# (stewie geometry make-reference). The reference robot, stewie.yaml, loads the CAD.
+# STEWIE, the reference 3-RRS payload stabiliser (Anand et al., "Design and control of a
+# robotic payload stabilization mechanism for rocket flights", IEEE Access).
+# Values marked PAPER are printed in the paper; values marked ASSUMPTION are not given there
+# and were chosen to agree with its figures (85 mm width, 110-125 mm height, 79 mm leg).
+# Units are in the key names; stewie converts them to SI when it reads this file.
+
+name: STEWIE
+capacity_kgf: 10.91                 # PAPER: maximum load capacity of the robot
+# Height of the servo axes above the ground. ASSUMPTION: puts the plate's top surface at
+# 117.5 mm at home, the middle of the paper's 110-125 mm range (servo travel +-30 deg gives
+# +-7.5 mm of heave with the 15 mm crank).
+ground_to_servo_axis_mm: 45.5
+
+layout:
+  leg_azimuth_deg: [90, 210, 330]   # ASSUMPTION: legs 120 deg apart, leg1 on +y
+  servo_axis_radius_mm: 22          # ASSUMPTION: servo axes 22 mm from the centre
+  ball_radius_mm: 37                # ASSUMPTION: 22 + 15, so the rod is vertical at home
+  ball_below_plate_mm: 8            # ASSUMPTION: ball centres 8 mm below the plate's top surface
+  crank_length_mm: 15               # PAPER: link-1, from the load calculation
+  rod_length_mm: 64                 # ASSUMPTION: 79 mm leg (PAPER) = 15 mm crank + 64 mm rod
+
+servo:
+  model: SG-90                      # PAPER
+  stall_torque_kgcm: 2.5            # PAPER (datasheet: 1.8 kg-cm at 4.8 V)
+  speed_s_per_60deg: 0.1            # PAPER
+  travel_deg: [-30, 30]             # ASSUMPTION: from the 110-125 mm height range
+  pwm_us: {min: 500, neutral: 1450, max: 2400}   # SG-90 datasheet
+  mass_g: 9.0                       # PAPER
+
+# Body frames (docs/conventions.md): crank C on the servo axis with x along the crank and z
+# along the axis; rod R on the elbow axis with x toward the ball; plate P at the plate's
+# reference point (top surface centre, where payload and plate forces act), z up; base = B.
+# Shapes are simple solids until CAD parts are imported. Where the paper's table gives a
+# mass, `mass_g` declares it and the shape keeps only the distribution.
+bodies:
+  plate:
+    parts:
+      - name: top_plate             # PAPER: ABS, 53 g
+        shape: {cylinder: {radius_mm: 42.5, length_mm: 4, axis: z}}   # ASSUMPTION: 85 mm disc
+        position_mm: [0, 0, -2]
+        material: ABS
+        mass_g: 53
+  crank:
+    parts:
+      - name: link1                 # PAPER: aluminium 6061, 13 g (with its servo horn)
+        shape: {box: {size_mm: [25, 10, 6]}}   # ASSUMPTION: from 5 mm behind the axis to 5 mm past the elbow
+        position_mm: [7.5, 0, 0]
+        material: Al6061
+        mass_g: 13
+  rod:
+    parts:
+      - name: link2                 # PAPER: aluminium 6061, 4 g
+        shape: {cylinder: {radius_mm: 2.5, length_mm: 64, axis: x}}
+        position_mm: [32, 0, 0]
+        material: Al6061
+        mass_g: 4
+      - name: ball_joint            # PAPER: plastic, 3 g (carried by the rod end)
+        shape: {sphere: {radius_mm: 6}}
+        position_mm: [64, 0, 0]
+        material: POM
+        mass_g: 3
+  base:                             # fixed to the rocket: reported, not loaded
+    parts:
+      - name: base_plate            # PAPER: steel, 85 g
+        shape: {cylinder: {radius_mm: 42.5, length_mm: 2, axis: z}}
+        position_mm: [0, 0, -44.5]
+        material: steel
+        mass_g: 85
+      - name: middle_plate          # PAPER: steel, 105 g
+        shape: {cylinder: {radius_mm: 42.5, length_mm: 2.5, axis: z}}
+        position_mm: [0, 0, -14]
+        material: steel
+        mass_g: 105
+      - name: servo1                # PAPER: SG-90, 9 g
+        shape: {box: {size_mm: [11.8, 22.2, 22.7]}}
+        position_mm: [0, 16, -6]
+        rotation_deg: [0, 0, 90]
+        material: ABS
+        mass_g: 9
+      - name: servo2
+        shape: {box: {size_mm: [11.8, 22.2, 22.7]}}
+        position_mm: [-13.86, -8, -6]
+        rotation_deg: [0, 0, 210]
+        material: ABS
+        mass_g: 9
+      - name: servo3
+        shape: {box: {size_mm: [11.8, 22.2, 22.7]}}
+        position_mm: [13.86, -8, -6]
+        rotation_deg: [0, 0, 330]
+        material: ABS
+        mass_g: 9
