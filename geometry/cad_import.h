@@ -37,6 +37,9 @@ struct CadPart {
   std::string name;   ///< STEP product name, or the mesh/node name in a mesh file
   TriangleMesh mesh;  ///< metres, in the part's own frame (STEP: the product's coordinates)
   int instances = 1;  ///< how often an assembly places it
+  /// Corners at exactly the same position merged on reading (STL stores every corner; assimp
+  /// splits OBJ/PLY corners per face). Reported, since it also joins a file's own duplicates.
+  int merged_vertices = 0;
   /// STEP only: exact B-rep properties at unit density from OpenCASCADE (an independent
   /// check on the tessellated mesh); absent for meshes.
   std::optional<MassProperties> exact_unit_properties;

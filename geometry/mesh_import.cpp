@@ -19,10 +19,10 @@ std::string extension(const std::string& path) {
   return e;
 }
 
-// STL stores every triangle's corners separately: its connectivity is read by merging corners
-// at exactly the same position. (This is how the format is read, not a repair; assimp's own
-// join keeps STL's per-face normals apart.)
-void merge_exact_positions(TriangleMesh* m) {
+// STL stores every triangle's corners separately, and assimp splits OBJ and PLY vertices per
+// face corner: connectivity is read by merging corners at exactly the same position. The count
+// is reported with the part (CadPart::merged_vertices).
+int merge_exact_positions(TriangleMesh* m) {
   std::map<std::array<double, 3>, int> index;
   std::vector<Eigen::Vector3d> unique;
   std::vector<int> id(m->vertices.size());
@@ -34,7 +34,9 @@ void merge_exact_positions(TriangleMesh* m) {
   }
   for (auto& t : m->triangles)
     for (int& k : t) k = id[k];
+  const int merged = static_cast<int>(m->vertices.size() - unique.size());
   m->vertices = std::move(unique);
+  return merged;
 }
 
 void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, double scale,
@@ -104,7 +106,6 @@ CadFile read_mesh_file(const std::string& path, LengthUnit units_if_unstated) {
     out.units = units_if_unstated;
   }
   Assimp::Importer importer;
-  // Indexed formats keep their vertices as written, so their duplicates show in the health check.
   const unsigned flags = aiProcess_Triangulate | aiProcess_ValidateDataStructure;
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(path, flags);
@@ -112,8 +113,7 @@ CadFile read_mesh_file(const std::string& path, LengthUnit units_if_unstated) {
     throw CadError(fmt::format("{}: cannot read the mesh: {}", path, importer.GetErrorString()));
   }
   collect(scene, scene->mRootNode, aiMatrix4x4(), metres_per(out.units), &out.parts);
-  if (out.format == "STL")
-    for (auto& p : out.parts) merge_exact_positions(&p.mesh);
+  for (auto& p : out.parts) p.merged_vertices = merge_exact_positions(&p.mesh);
   if (out.parts.empty()) throw CadError(fmt::format("{}: the file holds no triangles", path));
   return out;
 }

@@ -111,23 +111,29 @@ struct Tessellate {
   TriangleMesh revolve(double ro, double ri, double l, int axis) const {
     TriangleMesh m;
     const double h = l / 2;
+    const bool hollow = ri > 0;
+    const int per = hollow ? 4 : 2;  // vertices per angle: outer bottom/top (+ inner bottom/top)
     for (int i = 0; i < n; ++i) {
       const double a = 2 * kPi * i / n, c = std::cos(a), s = std::sin(a);
       m.vertices.push_back(along(axis, ro * c, ro * s, -h));
       m.vertices.push_back(along(axis, ro * c, ro * s, h));
-      m.vertices.push_back(along(axis, ri * c, ri * s, -h));
-      m.vertices.push_back(along(axis, ri * c, ri * s, h));
+      if (hollow) {
+        m.vertices.push_back(along(axis, ri * c, ri * s, -h));
+        m.vertices.push_back(along(axis, ri * c, ri * s, h));
+      }
     }
     const int c0 = static_cast<int>(m.vertices.size());
-    m.vertices.push_back(along(axis, 0, 0, -h));
-    m.vertices.push_back(along(axis, 0, 0, h));
+    if (!hollow) {
+      m.vertices.push_back(along(axis, 0, 0, -h));
+      m.vertices.push_back(along(axis, 0, 0, h));
+    }
     // (u, v, w) is right-handed for every axis choice above, so one winding serves all.
     for (int i = 0; i < n; ++i) {
       const int j = (i + 1) % n;
-      const int o0 = 4 * i, o1 = 4 * i + 1, i0 = 4 * i + 2, i1 = 4 * i + 3;
-      const int p0 = 4 * j, p1 = 4 * j + 1, q0 = 4 * j + 2, q1 = 4 * j + 3;
+      const int o0 = per * i, o1 = per * i + 1, p0 = per * j, p1 = per * j + 1;
       quad(m, o0, p0, p1, o1);  // outer wall
-      if (ri > 0) {
+      if (hollow) {
+        const int i0 = per * i + 2, i1 = per * i + 3, q0 = per * j + 2, q1 = per * j + 3;
         quad(m, i0, i1, q1, q0);  // inner wall
         quad(m, o0, i0, q0, p0);  // bottom ring
         quad(m, o1, p1, q1, i1);  // top ring

@@ -59,6 +59,7 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
               {"outward", h.outward},       {"self_intersections", h.self_intersection_checked ? json(h.self_intersections) : json(nullptr)},
               {"degenerate_faces", h.degenerate_faces}, {"duplicate_vertices", h.duplicate_vertices},
               {"boundary_edges", h.boundary_edges},     {"nonmanifold_edges", h.nonmanifold_edges},
+              {"merged_on_read", part.merged_vertices},
               {"bounding_box_m", {vec(box.min), vec(box.max)}}};
     json problems = json::array();
     for (const auto& pr : h.problems()) problems.push_back(pr);
@@ -66,6 +67,7 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
     text += fmt::format("  {}: {} triangles, box [{:.3f}, {:.3f}, {:.3f}] .. [{:.3f}, {:.3f}, {:.3f}] mm\n", part.name,
                         h.triangles, box.min.x() * 1e3, box.min.y() * 1e3, box.min.z() * 1e3, box.max.x() * 1e3,
                         box.max.y() * 1e3, box.max.z() * 1e3);
+    if (part.merged_vertices > 0) text += fmt::format("    {} coincident corners merged on reading\n", part.merged_vertices);
     text += fmt::format("    closed {}, manifold {}, outward {}, self-intersections {}, degenerate {}\n", h.closed,
                         h.manifold, h.outward, h.self_intersection_checked ? std::to_string(h.self_intersections) : "n/a",
                         h.degenerate_faces);

@@ -57,20 +57,28 @@ int describe_command(const std::string& robot_arg) {
              robot.servo.stall_torque_Nm, units::Nm_to_kgcm(robot.servo.stall_torque_Nm),
              units::rad_to_deg(robot.servo.min_angle_rad), units::rad_to_deg(robot.servo.max_angle_rad));
   fmt::print("capacity: {:.2f} N ({:.2f} kgf)\n", robot.capacity_N, units::N_to_kgf(robot.capacity_N));
-  fmt::print("bodies (mass from shape and material, or the declared mass):\n");
+  // Mass reconciliation: each part's mass from its geometry and material against the mass the
+  // robot file declares (for STEWIE: the paper's table).
+  fmt::print("mass reconciliation (geometry x density vs declared):\n");
+  fmt::print("  {:<20} {:<8} {:>12} {:>11} {:>11} {:>9}  {}\n", "body.part", "material", "volume mm3", "geometry g",
+             "declared g", "diff", "shape");
+  for (const geometry::Body* b : {&robot.plate, &robot.crank, &robot.rod, &robot.base}) {
+    for (const auto& p : b->parts) {
+      const double geo_g = units::kg_to_g(geometry::part_geometric_mass_kg(p));
+      const std::string declared = p.declared_mass_kg ? fmt::format("{:.2f}", units::kg_to_g(*p.declared_mass_kg)) : "-";
+      const std::string diff = p.declared_mass_kg ? fmt::format("{:+.1f} %", 100.0 * (geo_g / units::kg_to_g(*p.declared_mass_kg) - 1.0)) : "";
+      fmt::print("  {:<20} {:<8} {:>12.1f} {:>11.2f} {:>11} {:>9}  {}\n", b->name + "." + p.name, p.material,
+                 geometry::volume_m3(p.shape) * 1e9, geo_g, declared, diff, geometry::describe(p.shape));
+    }
+  }
+  fmt::print("bodies (with the declared masses):\n");
   for (const geometry::Body* b : {&robot.plate, &robot.crank, &robot.rod, &robot.base}) {
     const auto mp = geometry::body_mass_properties(*b);
     fmt::print("  {:<6} {:8.2f} g  com [{:.2f}, {:.2f}, {:.2f}] mm{}\n", b->name, units::kg_to_g(mp.mass_kg),
                m_to_mm(mp.p_BoBcm_B.x()), m_to_mm(mp.p_BoBcm_B.y()), m_to_mm(mp.p_BoBcm_B.z()),
                b == &robot.base ? "  (fixed)" : (b == &robot.plate ? "" : "  (x3)"));
-    for (const auto& p : b->parts) {
-      fmt::print("         {:<13} {:<10} {:7.2f} g from shape, {}  {}\n", p.name, p.material,
-                 units::kg_to_g(geometry::part_geometric_mass_kg(p)),
-                 p.declared_mass_kg ? fmt::format("{:.2f} g declared", units::kg_to_g(*p.declared_mass_kg))
-                                    : std::string("no declared mass"),
-                 geometry::describe(p.shape));
-    }
   }
+  for (const auto& note : robot.notes) fmt::print("  cad: {}\n", note);
   fmt::print("moving mass: {:.2f} g (plate + 3 cranks + 3 rods)\n", units::kg_to_g(dynamics::moving_mass_kg(robot)));
   return kExitOk;
 }

@@ -1,0 +1,319 @@
+// CAD import, mass properties of meshes, mesh health, repair, clearance and export, against
+// closed forms and against each other.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+
+#include "geometry/cad_import.h"
+#include "geometry/clearance.h"
+#include "geometry/mesh_export.h"
+#include "geometry/mesh_health.h"
+#include "geometry/reference_cad.h"
+#include "geometry/shapes.h"
+#include "geometry/units.h"
+
+namespace stewie::geometry {
+namespace {
+namespace fs = std::filesystem;
+using Eigen::Vector3d;
+constexpr double kPi = units::kPi;
+
+// Round-off of sums over a few thousand tetrahedra: 1e-12 relative.
+constexpr double kExact = 1e-12;
+
+double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+fs::path temp_dir(const std::string& tag) {
+  const fs::path d = fs::temp_directory_path() / ("stewie-" + tag + "-" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(MeshMass, BoxMeshIsExactlyTheBox) {
+  const Box box{Vector3d(0.03, 0.02, 0.01)};
+  const MassProperties mesh = polyhedron_unit_properties(tessellate(box));
+  const MassProperties exact = unit_density_properties(box);
+  EXPECT_LT(rel(mesh.mass_kg, exact.mass_kg), kExact);
+  EXPECT_LT(mesh.p_BoBcm_B.norm(), 1e-15);
+  EXPECT_LT((mesh.I_Bcm_B - exact.I_Bcm_B).norm() / exact.I_Bcm_B.norm(), kExact);
+}
+
+TEST(MeshMass, PolygonalPrismAndTubeMatchTheirClosedForms) {
+  // An n-gon prism of circumradius r: V = (n/2) r^2 sin(2 pi / n) L, exactly.
+  const int n = 48;
+  const double r = 0.0125, L = 0.04, ri = 0.008;
+  const double k = 0.5 * n * std::sin(2 * kPi / n);
+  const MassProperties prism = polyhedron_unit_properties(tessellate(Cylinder{r, L, 0}, n));
+  EXPECT_LT(rel(prism.mass_kg, k * r * r * L), kExact);
+  // A hollow part: the tube's polygon ring, V = k (r^2 - ri^2) L.
+  const MassProperties tube = polyhedron_unit_properties(tessellate(Tube{r, ri, L, 1}, n));
+  EXPECT_LT(rel(tube.mass_kg, k * (r * r - ri * ri) * L), kExact);
+  // Its axial inertia: a regular polygon's polar moment is (n r^4 / 12) sin(2 pi/n)(2 + cos(2 pi/n))
+  // per unit length, so the ring's is the difference of two.
+  auto polar = [&](double R) { return n * std::pow(R, 4) / 12.0 * std::sin(2 * kPi / n) * (2 + std::cos(2 * kPi / n)); };
+  EXPECT_LT(rel(tube.I_Bcm_B(1, 1), (polar(r) - polar(ri)) * L), 1e-10);
+  EXPECT_LT(tube.p_BoBcm_B.norm(), 1e-15);
+  // Approaching the circle: the 48-gon's area is within (2/3)(pi/n)^2 of pi r^2.
+  EXPECT_LT(rel(prism.mass_kg, kPi * r * r * L), 2.0 / 3.0 * std::pow(kPi / n, 2));
+}
+
+TEST(MeshMass, HollowBoxIsOuterMinusInner) {
+  // A box with a cubic cavity: the inner surface faces into the cavity (reversed winding).
+  TriangleMesh outer = tessellate(Box{Vector3d(0.04, 0.04, 0.04)});
+  TriangleMesh inner = tessellate(Box{Vector3d(0.02, 0.02, 0.02)});
+  inner = transformed(inner, Eigen::Isometry3d(Eigen::Translation3d(0.005, 0, 0)));
+  const int offset = static_cast<int>(outer.vertices.size());
+  for (const auto& v : inner.vertices) outer.vertices.push_back(v);
+  for (const auto& t : inner.triangles) outer.triangles.push_back({t[0] + offset, t[2] + offset, t[1] + offset});
+  const MassProperties hollow = polyhedron_unit_properties(outer);
+  EXPECT_NEAR(hollow.mass_kg, 0.04 * 0.04 * 0.04 - 0.02 * 0.02 * 0.02, 1e-18);
+  // Centroid shifts away from the offset cavity: -(V_i x_i) / V.
+  EXPECT_NEAR(hollow.p_BoBcm_B.x(), -(8e-6 * 0.005) / (6.4e-5 - 8e-6), 1e-15);
+  EXPECT_TRUE(check_mesh(outer).is_solid());
+}
+
+TEST(MeshMass, RigidMotionMovesCentroidAndRotatesInertia) {
+  const TriangleMesh box = tessellate(Box{Vector3d(0.04, 0.01, 0.02)});
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.rotate(Eigen::AngleAxisd(0.7, Vector3d(1, 2, 3).normalized()));
+  X.pretranslate(Vector3d(0.1, -0.2, 0.05));
+  const MassProperties moved = polyhedron_unit_properties(transformed(box, X));
+  const MassProperties expected = reexpress(unit_density_properties(Box{Vector3d(0.04, 0.01, 0.02)}), X);
+  EXPECT_LT((moved.p_BoBcm_B - expected.p_BoBcm_B).norm(), 1e-14);
+  EXPECT_LT((moved.I_Bcm_B - expected.I_Bcm_B).norm() / expected.I_Bcm_B.norm(), 1e-10);
+}
+
+TEST(MeshMass, SimpleSolidMeshesAreClosedAndOutward) {
+  for (const Shape& s : std::vector<Shape>{Box{Vector3d(0.01, 0.02, 0.03)}, Cylinder{0.01, 0.02, 0}, Cylinder{0.01, 0.02, 1},
+                                           Tube{0.01, 0.005, 0.02, 2}, Sphere{0.01}}) {
+    const MeshHealth h = check_mesh(tessellate(s));
+    EXPECT_TRUE(h.is_solid()) << describe(s) << ": " << (h.problems().empty() ? "" : h.problems().front());
+  }
+}
+
+// The reference CAD, written once per test binary.
+const CadFile& reference_step() {
+  static const CadFile file = [] {
+    const fs::path dir = temp_dir("cad");
+    ReferenceCadParams p;
+    for (double a : {90.0, 210.0, 330.0}) p.socket_xy_m.emplace_back(0.037 * std::cos(units::deg_to_rad(a)), 0.037 * std::sin(units::deg_to_rad(a)));
+    write_reference_step(p, {{"top_plate", Eigen::Isometry3d::Identity()}}, (dir / "ref.step").string());
+    return read_step((dir / "ref.step").string());
+  }();
+  return file;
+}
+const CadPart& part(const CadFile& f, const std::string& name) {
+  for (const auto& p : f.parts)
+    if (p.name == name) return p;
+  throw std::runtime_error("no part " + name);
+}
+
+TEST(StepImport, ProductNamesSurviveTheAssembly) {
+  std::set<std::string> names;
+  for (const auto& p : reference_step().parts) names.insert(p.name);
+  EXPECT_EQ(names, (std::set<std::string>{"top_plate", "link1", "link2", "ball_joint", "base_plate", "middle_plate", "servo"}));
+  EXPECT_EQ(reference_step().format, "STEP");
+  EXPECT_TRUE(reference_step().units_from_file);
+  for (const auto& p : reference_step().parts) EXPECT_TRUE(check_mesh(p.mesh).is_solid()) << p.name;
+}
+
+// Tessellation bound for curved parts: with chordal deviation 1 um and angular 0.05 rad, a facet
+// spans at most 2 alpha of a circle of radius r, alpha = min(sqrt(2 delta / r), 0.025); the
+// inscribed polygon's area is short by (2/3) alpha^2 = 4.2e-4 relative at r = 2.5 mm. 1e-3
+// bounds it (the sphere's error is of the same order), 2e-3 for r^4 inertias.
+constexpr double kTessellationVolume = 1e-3;
+constexpr double kTessellationInertia = 2e-3;
+
+TEST(StepImport, CurvedPartsMatchClosedFormsWithinTheTessellationBound) {
+  const CadPart& rod = part(reference_step(), "link2");  // r 2.5 mm, 64 mm along x
+  const double r = 0.0025, L = 0.064, V = kPi * r * r * L;
+  const MassProperties mesh = polyhedron_unit_properties(rod.mesh);
+  EXPECT_LT(rel(mesh.mass_kg, V), kTessellationVolume);
+  EXPECT_LT(rel(mesh.I_Bcm_B(0, 0), V * r * r / 2), kTessellationInertia);
+  EXPECT_NEAR(mesh.p_BoBcm_B.x(), L / 2, 1e-9);
+  // OpenCASCADE's exact B-rep integration agrees with the closed form to round-off.
+  ASSERT_TRUE(rod.exact_unit_properties.has_value());
+  EXPECT_LT(rel(rod.exact_unit_properties->mass_kg, V), 1e-9);
+  EXPECT_LT(rel(rod.exact_unit_properties->I_Bcm_B(0, 0), V * r * r / 2), 1e-9);
+  const CadPart& ball = part(reference_step(), "ball_joint");  // r 6 mm
+  const double Vs = 4.0 / 3.0 * kPi * std::pow(0.006, 3);
+  EXPECT_LT(rel(polyhedron_unit_properties(ball.mesh).mass_kg, Vs), kTessellationVolume);
+  EXPECT_LT(rel(ball.exact_unit_properties->mass_kg, Vs), 1e-9);
+  // A polyhedral part (the servo box) is exact.
+  const CadPart& servo = part(reference_step(), "servo");
+  EXPECT_LT(rel(polyhedron_unit_properties(servo.mesh).mass_kg, 0.0118 * 0.0222 * 0.0227), kExact);
+  // Every part: tessellated mesh against B-rep, volume and centroid.
+  for (const auto& p : reference_step().parts) {
+    const MassProperties m = polyhedron_unit_properties(p.mesh);
+    EXPECT_LT(rel(m.mass_kg, p.exact_unit_properties->mass_kg), kTessellationVolume) << p.name;
+    EXPECT_LT((m.p_BoBcm_B - p.exact_unit_properties->p_BoBcm_B).norm(), 1e-6) << p.name;
+  }
+}
+
+TEST(MeshImport, SamePartFromStepStlObjPlyAgrees) {
+  const fs::path dir = temp_dir("formats");
+  const CadPart& crank = part(reference_step(), "link1");
+  const MassProperties step = polyhedron_unit_properties(crank.mesh);
+  write_stl(crank.mesh, (dir / "link1.stl").string(), LengthUnit::kMillimetre);
+  write_obj(crank.mesh, (dir / "link1.obj").string(), LengthUnit::kMillimetre);
+  write_ply(crank.mesh, (dir / "link1.ply").string(), LengthUnit::kMillimetre);
+  for (const char* f : {"link1.stl", "link1.obj", "link1.ply"}) {
+    const CadFile file = read_mesh_file((dir / f).string(), LengthUnit::kMillimetre);
+    ASSERT_EQ(file.parts.size(), 1u) << f;
+    const MeshHealth h = check_mesh(file.parts[0].mesh);
+    EXPECT_TRUE(h.is_solid()) << f;
+    EXPECT_EQ(h.duplicate_vertices, 0) << f;
+    const MassProperties m = polyhedron_unit_properties(file.parts[0].mesh);
+    // STL stores float32 (7 digits); OBJ and PLY 9 digits: 1e-6 relative covers both.
+    EXPECT_LT(rel(m.mass_kg, step.mass_kg), 1e-6) << f;
+    EXPECT_LT((m.p_BoBcm_B - step.p_BoBcm_B).norm(), 1e-9) << f;
+    EXPECT_LT((m.I_Bcm_B - step.I_Bcm_B).norm() / step.I_Bcm_B.norm(), 1e-5) << f;
+  }
+  // The same file read as metres is 1000x larger: units come from the caller for STL.
+  const CadFile as_m = read_mesh_file((dir / "link1.stl").string(), LengthUnit::kMetre);
+  EXPECT_NEAR(polyhedron_unit_properties(as_m.parts[0].mesh).mass_kg / step.mass_kg, 1e9, 1e3);
+  fs::remove_all(dir);
+}
+
+TEST(MeshImport, GltfExportReadsBackInMetres) {
+  const fs::path dir = temp_dir("gltf");
+  const CadPart& plate = part(reference_step(), "top_plate");
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translate(Vector3d(0, 0, 0.1));
+  write_gltf({{"plate", &plate.mesh, X}}, (dir / "a.gltf").string());
+  const CadFile back = read_mesh_file((dir / "a.gltf").string(), LengthUnit::kMillimetre);  // glTF: metres
+  ASSERT_EQ(back.parts.size(), 1u);
+  EXPECT_EQ(back.units, LengthUnit::kMetre);
+  EXPECT_EQ(back.parts[0].mesh.triangles.size(), plate.mesh.triangles.size());
+  const Box3 b = bounding_box(back.parts[0].mesh), a = bounding_box(transformed(plate.mesh, X));
+  EXPECT_LT((b.min - a.min).norm() + (b.max - a.max).norm(), 1e-7);  // float32 positions
+  fs::remove_all(dir);
+}
+
+TEST(BrokenFiles, ClearErrorsAndNoCrash) {
+  const fs::path dir = temp_dir("broken");
+  auto error_of = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const CadError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  // Empty and missing.
+  std::ofstream(dir / "empty.step").close();
+  EXPECT_NE(error_of([&] { read_step((dir / "empty.step").string()); }).find("the file is empty"), std::string::npos);
+  EXPECT_NE(error_of([&] { read_cad((dir / "none.stl").string(), LengthUnit::kMillimetre); }).find("no such file"), std::string::npos);
+  // Truncated STEP: the first third of a real file.
+  {
+    const fs::path src = fs::path(STEWIE_SOURCE_DIR) / "studies/robots/cad/stewie.step";
+    std::ifstream in(src);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(dir / "cut.step") << text.substr(0, text.size() / 3);
+    const std::string e = error_of([&] { read_step((dir / "cut.step").string()); });
+    EXPECT_NE(e.find("cut.step"), std::string::npos) << e;
+  }
+  // Garbage in a mesh extension.
+  std::ofstream(dir / "junk.stl") << "this is not a mesh\n";
+  EXPECT_NE(error_of([&] { read_mesh_file((dir / "junk.stl").string(), LengthUnit::kMillimetre); }).find("junk.stl"),
+            std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(MeshHealth, OpenNonManifoldAndSelfIntersectingMeshesAreReported) {
+  TriangleMesh open = tessellate(Box{Vector3d(0.01, 0.01, 0.01)});
+  open.triangles.pop_back();
+  const MeshHealth h = check_mesh(open);
+  EXPECT_FALSE(h.closed);
+  EXPECT_EQ(h.boundary_edges, 3);
+  EXPECT_FALSE(h.is_solid());
+  ASSERT_FALSE(h.problems().empty());
+  EXPECT_NE(h.problems().front().find("open"), std::string::npos);
+  ASSERT_FALSE(h.faults.empty());
+
+  TriangleMesh fin = tessellate(Box{Vector3d(0.01, 0.01, 0.01)});
+  fin.vertices.emplace_back(0.0, 0.0, 0.02);  // a fin on an existing edge: three faces on one edge
+  fin.triangles.push_back({0, 1, static_cast<int>(fin.vertices.size()) - 1});
+  const MeshHealth hf = check_mesh(fin);
+  EXPECT_GE(hf.nonmanifold_edges, 1);
+  EXPECT_FALSE(hf.is_solid());
+
+  TriangleMesh two = tessellate(Box{Vector3d(0.01, 0.01, 0.01)});
+  const TriangleMesh other = transformed(tessellate(Box{Vector3d(0.01, 0.01, 0.01)}),
+                                         Eigen::Isometry3d(Eigen::Translation3d(0.004, 0.003, 0.002)));
+  const int off = static_cast<int>(two.vertices.size());
+  for (const auto& v : other.vertices) two.vertices.push_back(v);
+  for (const auto& t : other.triangles) two.triangles.push_back({t[0] + off, t[1] + off, t[2] + off});
+  const MeshHealth hs = check_mesh(two);
+  EXPECT_TRUE(hs.closed);
+  EXPECT_GT(hs.self_intersections, 0);
+  EXPECT_FALSE(hs.is_solid());
+}
+
+TEST(MeshHealth, SafeRepairsAreReportedAndNothingElseChanges) {
+  const TriangleMesh good = tessellate(Cylinder{0.01, 0.02, 2}, 24);
+  const double V = polyhedron_unit_properties(good).mass_kg;
+  // Flip three triangles: inconsistent orientation.
+  TriangleMesh flipped = good;
+  for (int i : {0, 5, 9}) std::swap(flipped.triangles[i][1], flipped.triangles[i][2]);
+  const MeshHealth h = check_mesh(flipped);
+  EXPECT_FALSE(h.consistently_oriented);
+  const RepairResult r = repair_mesh(flipped);
+  EXPECT_TRUE(check_mesh(r.mesh).is_solid());
+  EXPECT_NEAR(polyhedron_unit_properties(r.mesh).mass_kg, V, 1e-15);
+  ASSERT_FALSE(r.actions.empty());
+  // Inward-facing: reversed as a whole, and said so.
+  TriangleMesh inward = good;
+  for (auto& t : inward.triangles) std::swap(t[1], t[2]);
+  EXPECT_FALSE(check_mesh(inward).outward);
+  const RepairResult ri = repair_mesh(inward);
+  EXPECT_TRUE(check_mesh(ri.mesh).outward);
+  EXPECT_NE(ri.actions.back().find("outward"), std::string::npos);
+  // Duplicate vertices are counted, then merged by the repair.
+  TriangleMesh dup = good;
+  dup.vertices.push_back(dup.vertices[dup.triangles[0][0]]);
+  dup.triangles[0][0] = static_cast<int>(dup.vertices.size()) - 1;
+  EXPECT_EQ(check_mesh(dup).duplicate_vertices, 1);
+  const RepairResult rd = repair_mesh(dup);
+  EXPECT_EQ(check_mesh(rd.mesh).duplicate_vertices, 0);
+  EXPECT_NE(rd.actions.front().find("merged 1 duplicate"), std::string::npos);
+  // A good mesh needs no repair.
+  EXPECT_TRUE(repair_mesh(good).actions.empty());
+}
+
+TEST(Clearance, KnownDistancesAndInterference) {
+  const double spacing = 0.5e-3;
+  ClearanceModel model({tessellate(Box{Vector3d(0.01, 0.01, 0.01)}), tessellate(Box{Vector3d(0.01, 0.01, 0.01)})}, spacing);
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  // Face to face, 3 mm apart: exact.
+  const ClearanceResult faces = model.distance(0, I, 1, Eigen::Isometry3d(Eigen::Translation3d(0.013, 0.002, 0)));
+  EXPECT_FALSE(faces.intersecting);
+  EXPECT_NEAR(faces.distance_m, 0.003, 1e-12);
+  // Crossed edges: A turned 45 deg about x puts an edge along x on top, at z = 5 sqrt(2) mm;
+  // B turned 45 deg about y puts an edge along y at its bottom. With B's centre 2 mm higher than
+  // touching, the closest points are the two edges' midpoints (edge interiors, not vertices),
+  // 2 mm apart: the samples find it to within spacing / 2, never below.
+  const double h = 0.005 * std::sqrt(2.0);
+  Eigen::Isometry3d XA = Eigen::Isometry3d::Identity();
+  XA.rotate(Eigen::AngleAxisd(kPi / 4, Vector3d::UnitX()));
+  Eigen::Isometry3d XB = Eigen::Isometry3d::Identity();
+  XB.translate(Vector3d(0, 0, 2 * h + 0.002));
+  XB.rotate(Eigen::AngleAxisd(kPi / 4, Vector3d::UnitY()));
+  const ClearanceResult edges = model.distance(0, XA, 1, XB);
+  EXPECT_FALSE(edges.intersecting);
+  EXPECT_GE(edges.distance_m, 0.002 - 1e-12);
+  EXPECT_LE(edges.distance_m, 0.002 + spacing / 2);
+  // Overlap: exact intersection.
+  const ClearanceResult hit = model.distance(0, I, 1, Eigen::Isometry3d(Eigen::Translation3d(0.009, 0, 0)));
+  EXPECT_TRUE(hit.intersecting);
+  EXPECT_EQ(hit.distance_m, 0.0);
+  // A cutoff below the distance leaves it unresolved but never smaller.
+  EXPECT_EQ(model.distance(0, I, 1, Eigen::Isometry3d(Eigen::Translation3d(0.013, 0, 0)), 0.001).distance_m, 0.001);
+}
+
+}  // namespace
+}  // namespace stewie::geometry

@@ -1,0 +1,201 @@
+// The reference robot through the CAD path: its STEP matches the generator, its study agrees in
+// kind with the simple-solid robot, its clearance matches a hand calculation, and a user's bad
+// CAD gets a clear error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "geometry/cad_import.h"
+#include "geometry/mesh_export.h"
+#include "geometry/shapes.h"
+#include "studies/config.h"
+#include "studies/geometry_commands.h"
+#include "studies/robot_file.h"
+#include "studies/run.h"
+
+namespace stewie::studies {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path temp_dir(const std::string& tag) {
+  const fs::path d = fs::temp_directory_path() / ("stewie-" + tag + "-" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ReferenceCad, CommittedStepMatchesTheGenerator) {
+  // Regenerate from the parametric robot and compare every product with the committed file.
+  const fs::path dir = temp_dir("regen");
+  make_reference_cad(reference_solids_robot_path(), dir.string());
+  const auto fresh = geometry::read_step((dir / "stewie.step").string());
+  const auto committed = geometry::read_step(std::string(STEWIE_SOURCE_DIR) + "/studies/robots/cad/stewie.step");
+  ASSERT_EQ(fresh.parts.size(), committed.parts.size());
+  for (std::size_t i = 0; i < fresh.parts.size(); ++i) {
+    EXPECT_EQ(fresh.parts[i].name, committed.parts[i].name);
+    const auto& a = *fresh.parts[i].exact_unit_properties;
+    const auto& b = *committed.parts[i].exact_unit_properties;
+    EXPECT_NEAR(a.mass_kg, b.mass_kg, 1e-9 * b.mass_kg) << fresh.parts[i].name;
+    EXPECT_LT((a.p_BoBcm_B - b.p_BoBcm_B).norm(), 1e-9) << fresh.parts[i].name;
+  }
+  for (const char* f : {"top_plate.stl", "link1.obj", "link2.ply"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  fs::remove_all(dir);
+}
+
+TEST(ReferenceCad, StudyOnCadBodiesAgreesInKindWithSimpleSolids) {
+  const fs::path dir = temp_dir("kind");
+  std::string study = slurp(fs::path(STEWIE_SOURCE_DIR) / "studies/altair-loads.yaml");
+  study = study.substr(0, study.find("  # Clearance between parts"));  // load cases only
+  std::ofstream(dir / "cad.yaml") << std::regex_replace(study, std::regex("robot: stewie\n"), "robot: " + reference_robot_path() + "\n");
+  std::ofstream(dir / "solids.yaml") << std::regex_replace(study, std::regex("robot: stewie\n"), "robot: " + reference_solids_robot_path() + "\n");
+  const StudyReport cad = run_study((dir / "cad.yaml").string(), nullptr);
+  const StudyReport solids = run_study((dir / "solids.yaml").string(), nullptr);
+  ASSERT_EQ(cad.cases.size(), solids.cases.size());
+  EXPECT_NEAR(cad.moving_mass_kg, solids.moving_mass_kg, 1e-15);  // masses are the paper's in both
+  for (std::size_t i = 0; i < cad.cases.size(); ++i) {
+    const auto& a = std::get<loads::CaseResult>(cad.cases[i]);
+    const auto& b = std::get<loads::CaseResult>(solids.cases[i]);
+    ASSERT_TRUE(a.ok && b.ok) << a.error << b.error;
+    EXPECT_EQ(a.pass, b.pass) << a.input.name;
+    double largest = 0.0;
+    for (int s = 0; s < 3; ++s) largest = std::max(largest, std::abs(b.servos[s].torque_Nm));
+    for (int s = 0; s < 3; ++s) {
+      // Statics sees only masses and centres of mass; the CAD crank's hub moves its centre of
+      // mass 0.6 mm toward the servo axis (and 0.4 mm along it). At n g that changes a torque
+      // by about m_crank n g 0.6 mm, under 1 % of the case's largest torque; 5 % bounds it.
+      EXPECT_NEAR(a.servos[s].torque_Nm, b.servos[s].torque_Nm, 0.05 * largest + 1e-9) << a.input.name << " servo " << s;
+    }
+    EXPECT_NEAR(a.capacity.applied_N, b.capacity.applied_N, 1e-9 * b.capacity.applied_N + 1e-12);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(ReferenceCad, HomeClearanceMatchesTheHandCalculation) {
+  // At home each rod is vertical under its 6 mm socket hole; the rod end (r 2.5 mm) sits 4 mm
+  // below the plate's underside, so its rim is sqrt(0.5^2 + 4^2) = 4.031 mm from the hole's edge.
+  const fs::path dir = temp_dir("clear");
+  std::ofstream(dir / "s.yaml") << "robot: " << reference_robot_path()
+                                << "\ncases:\n  - {name: home, type: clearance_sweep, roll_deg: [0, 0, 1], pitch_deg: [0, 0, 1], heave_mm: [0, 0, 1]}\n";
+  const StudyReport r = run_study((dir / "s.yaml").string(), nullptr);
+  const auto& c = std::get<loads::ClearanceSweepResult>(r.cases[0]);
+  ASSERT_TRUE(c.ok) << c.error;
+  const double hand = std::sqrt(0.5 * 0.5 + 4.0 * 4.0) * 1e-3;
+  // Facets of the 1 um tessellation are inside the true surfaces by at most 1 um each; the
+  // sampled distance is at most spacing / 2 = 0.25 mm above the true one.
+  EXPECT_GE(c.min_clearance_m, hand - 2e-6);
+  EXPECT_LE(c.min_clearance_m, hand + loads::ClearanceChecker::kSampleSpacing_m / 2);
+  EXPECT_NE(c.part_a.find("top_plate"), std::string::npos);
+  EXPECT_NE(c.part_b.find("rod.link2"), std::string::npos);
+  EXPECT_TRUE(c.pass);
+  fs::remove_all(dir);
+}
+
+TEST(ReferenceCad, InterferenceFailsTheCase) {
+  // The solids robot with its balls raised into the plate and the rod-plate pair checked.
+  const fs::path dir = temp_dir("interfere");
+  std::string robot = slurp(reference_solids_robot_path());
+  robot = std::regex_replace(robot, std::regex("ball_below_plate_mm: 8"), "ball_below_plate_mm: 2");
+  robot += "clearance:\n  ignore: [base/crank, crank/rod, rod.ball_joint/plate]\n";
+  std::ofstream(dir / "r.yaml") << robot;
+  std::ofstream(dir / "s.yaml") << "robot: r.yaml\ncases:\n  - {name: sweep, type: clearance_sweep, roll_deg: [-5, 5, 3]}\n";
+  const StudyReport r = run_study((dir / "s.yaml").string(), nullptr);
+  const auto& c = std::get<loads::ClearanceSweepResult>(r.cases[0]);
+  ASSERT_TRUE(c.ok) << c.error;
+  EXPECT_TRUE(c.interference);
+  EXPECT_EQ(c.min_clearance_m, 0.0);
+  EXPECT_FALSE(c.pass);
+  fs::remove_all(dir);
+}
+
+// A robot file whose plate is a user's mesh file.
+std::string robot_with_plate_mesh(const fs::path& dir, const std::string& mesh_spec) {
+  std::string robot = slurp(reference_solids_robot_path());
+  robot = std::regex_replace(robot, std::regex(R"(shape: \{cylinder: \{radius_mm: 42.5, length_mm: 4, axis: z\}\}   # ASSUMPTION: 85 mm disc)"),
+                             "shape: {mesh: " + mesh_spec + "}");
+  const fs::path p = dir / "robot.yaml";
+  std::ofstream(p) << robot;
+  return p.string();
+}
+
+TEST(UserCad, MeshPartsGiveTheirVolumeOrAClearError) {
+  const fs::path dir = temp_dir("usercad");
+  geometry::TriangleMesh disc = geometry::tessellate(geometry::Cylinder{0.0425, 0.004, 2}, 96);
+  geometry::write_stl(disc, (dir / "plate.stl").string(), geometry::LengthUnit::kMillimetre);
+  // Good: the mesh is read in mm and the declared 53 g keeps the mass.
+  const dynamics::Robot good = load_robot(robot_with_plate_mesh(dir, "{file: plate.stl, units: mm}"));
+  EXPECT_NEAR(geometry::body_mass_properties(good.plate).mass_kg, 0.053, 1e-15);
+  // Wrong units: the same file said to be in metres is 85 m across.
+  std::string e = error_of([&] { load_robot(robot_with_plate_mesh(dir, "{file: plate.stl, units: m}")); });
+  EXPECT_NE(e.find("wrong units?"), std::string::npos) << e;
+  EXPECT_NE(e.find("bodies.plate.parts[0].shape.mesh.file"), std::string::npos) << e;
+  // Open: one triangle removed.
+  disc.triangles.pop_back();
+  geometry::write_stl(disc, (dir / "open.stl").string(), geometry::LengthUnit::kMillimetre);
+  e = error_of([&] { load_robot(robot_with_plate_mesh(dir, "{file: open.stl}")); });
+  EXPECT_NE(e.find("cannot give a volume or inertia"), std::string::npos) << e;
+  EXPECT_NE(e.find("boundary edges: the mesh is open"), std::string::npos) << e;
+  EXPECT_NE(e.find("robot.yaml:"), std::string::npos) << e;
+  // Missing file, and a STEP product that is not there.
+  e = error_of([&] { load_robot(robot_with_plate_mesh(dir, "{file: nope.stl}")); });
+  EXPECT_NE(e.find("no such file"), std::string::npos) << e;
+  std::string robot = slurp(reference_robot_path());
+  robot = std::regex_replace(robot, std::regex("product: top_plate"), "product: lid");
+  robot = std::regex_replace(robot, std::regex("file: cad/"), "file: " + std::string(STEWIE_SOURCE_DIR) + "/studies/robots/cad/");
+  std::ofstream(dir / "r2.yaml") << robot;
+  e = error_of([&] { load_robot((dir / "r2.yaml").string()); });
+  EXPECT_NE(e.find("shape.step.product: expected a part in"), std::string::npos) << e;
+  EXPECT_NE(e.find("top_plate"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
+TEST(UserCad, InspectJsonAndExitCodes) {
+  const fs::path dir = temp_dir("inspect");
+  geometry::TriangleMesh box = geometry::tessellate(geometry::Box{Eigen::Vector3d(0.01, 0.02, 0.03)});
+  geometry::write_obj(box, (dir / "box.obj").string(), geometry::LengthUnit::kMillimetre);
+  box.triangles.pop_back();
+  geometry::write_ply(box, (dir / "open.ply").string(), geometry::LengthUnit::kMillimetre);
+  std::ofstream(dir / "junk.step") << "ISO-10303-21;\nHEADER;\n";
+  auto run = [&](const std::string& args, std::string* out) {
+    const fs::path log = dir / "log.txt";
+    const int st = std::system((std::string(STEWIE_BINARY) + " geometry inspect " + args + " > " + log.string() + " 2>&1").c_str());
+    *out = slurp(log);
+    return WEXITSTATUS(st);
+  };
+  std::string out;
+  ASSERT_EQ(run((dir / "box.obj").string() + " --json", &out), 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("units"), "mm");
+  const auto& p = j.at("parts").at(0);
+  EXPECT_EQ(p.at("triangles"), 12);
+  EXPECT_TRUE(p.at("closed").get<bool>());
+  EXPECT_TRUE(p.at("outward").get<bool>());
+  EXPECT_EQ(p.at("self_intersections"), 0);
+  EXPECT_NEAR(p.at("volume_m3").get<double>(), 6e-6, 1e-18);
+  EXPECT_EQ(p.at("inertia_per_density_m5").size(), 3u);
+  EXPECT_EQ(run((dir / "box.obj").string() + " --units m --json", &out), 0);
+  EXPECT_EQ(nlohmann::json::parse(out).at("units_source"), "--units");
+  EXPECT_EQ(run((dir / "open.ply").string() + " --json", &out), 1);
+  EXPECT_TRUE(nlohmann::json::parse(out).at("parts").at(0).at("volume_m3").is_null());
+  EXPECT_EQ(run((dir / "junk.step").string(), &out), 2);
+  EXPECT_NE(out.find("junk.step"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace stewie::studies
