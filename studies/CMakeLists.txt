@@ -17,3 +17,12 @@ set_target_properties(stewie PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 # GCC 12 reports a false -Wstringop-overflow inside fmt 9's own core.h for one of config.cpp's
 # format calls; the warning is in the library header, not in our code.
 set_source_files_properties(config.cpp PROPERTIES COMPILE_OPTIONS "-Wno-stringop-overflow")
+
+# The reference CAD's meshes, generated at build time from the parametric robot through the
+# same STEP path (the STEP itself is committed: studies/robots/cad/stewie.step).
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/cad/stewie.step
+                   COMMAND stewie geometry make-reference --robot ${STEWIE_ROOT}/studies/robots/stewie-solids.yaml
+                           --out ${CMAKE_BINARY_DIR}/cad
+                   DEPENDS stewie ${STEWIE_ROOT}/studies/robots/stewie-solids.yaml
+                   COMMENT "Generating the reference CAD (STEP, STL, OBJ, PLY) in build/cad")
+add_custom_target(reference_cad ALL DEPENDS ${CMAKE_BINARY_DIR}/cad/stewie.step)

@@ -18,6 +18,7 @@ add_dependencies(studies_test stewie)
 
 add_executable(stewie_bench benchmarks/quasi_static_bench.cpp)
 target_link_libraries(stewie_bench PRIVATE stewie_studies benchmark::benchmark)
+target_compile_definitions(stewie_bench PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT}")
 
 # control/: host unit tests (the library is linked exactly as the firmware links it).
 add_executable(control_test control/fmath_test.cpp control/estimator_test.cpp control/pid_test.cpp

@@ -1,7 +1,10 @@
 // Speed of the quasi-static path. Run with ./stewie bench.
 #include <benchmark/benchmark.h>
 
+#include "geometry/cad_import.h"
+#include "geometry/mesh_health.h"
 #include "geometry/units.h"
+#include "loads/clearance_sweep.h"
 #include "loads/quasi_static.h"
 #include "tests/test_support.h"
 
@@ -45,6 +48,29 @@ void BM_SimbodyStaticSolve(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(model.solve_static(config, load));
 }
 BENCHMARK(BM_SimbodyStaticSolve)->Unit(benchmark::kMicrosecond);
+void BM_ReadReferenceStep(benchmark::State& state) {
+  const std::string path = std::string(STEWIE_SOURCE_DIR) + "/studies/robots/cad/stewie.step";
+  for (auto _ : state) benchmark::DoNotOptimize(geometry::read_step(path));
+}
+BENCHMARK(BM_ReadReferenceStep)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_CheckReferenceMeshes(benchmark::State& state) {
+  const auto cad = geometry::read_step(std::string(STEWIE_SOURCE_DIR) + "/studies/robots/cad/stewie.step");
+  for (auto _ : state)
+    for (const auto& p : cad.parts) benchmark::DoNotOptimize(geometry::check_mesh(p.mesh));
+}
+BENCHMARK(BM_CheckReferenceMeshes)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_ClearancePerPose(benchmark::State& state) {
+  const loads::ClearanceChecker checker(testing::reference_model().kinematics());
+  loads::ClearanceSweepCase c;
+  c.name = "bench";
+  c.roll_rad = {-0.1, 0.1, 3};
+  c.pitch_rad = {-0.1, 0.1, 3};
+  for (auto _ : state) benchmark::DoNotOptimize(checker.sweep(c));
+  state.counters["poses"] = 9;
+}
+BENCHMARK(BM_ClearancePerPose)->Unit(benchmark::kMillisecond);
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -179,6 +179,27 @@ TEST(MeshImport, SamePartFromStepStlObjPlyAgrees) {
   fs::remove_all(dir);
 }
 
+TEST(MeshImport, AsciiStlAndOffReadAsTheSameTetrahedron) {
+  // A right tetrahedron with legs 10 mm: V = 1000/6 mm3, centroid at 2.5 mm on each axis.
+  const fs::path dir = temp_dir("ascii");
+  std::ofstream(dir / "t.stl") << "solid t\n"
+      "facet normal 0 0 -1\n outer loop\n vertex 0 0 0\n vertex 0 10 0\n vertex 10 0 0\n endloop\nendfacet\n"
+      "facet normal 0 -1 0\n outer loop\n vertex 0 0 0\n vertex 10 0 0\n vertex 0 0 10\n endloop\nendfacet\n"
+      "facet normal -1 0 0\n outer loop\n vertex 0 0 0\n vertex 0 0 10\n vertex 0 10 0\n endloop\nendfacet\n"
+      "facet normal 1 1 1\n outer loop\n vertex 10 0 0\n vertex 0 10 0\n vertex 0 0 10\n endloop\nendfacet\n"
+      "endsolid t\n";
+  std::ofstream(dir / "t.off") << "OFF\n4 4 0\n0 0 0\n10 0 0\n0 10 0\n0 0 10\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  for (const char* f : {"t.stl", "t.off"}) {
+    const CadFile file = read_mesh_file((dir / f).string(), LengthUnit::kMillimetre);
+    ASSERT_EQ(file.parts.size(), 1u) << f;
+    EXPECT_TRUE(check_mesh(file.parts[0].mesh).is_solid()) << f;
+    const MassProperties m = polyhedron_unit_properties(file.parts[0].mesh);
+    EXPECT_NEAR(m.mass_kg, 1e-6 / 6.0, 1e-18) << f;
+    EXPECT_LT((m.p_BoBcm_B - Vector3d::Constant(0.0025)).norm(), 1e-15) << f;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(MeshImport, GltfExportReadsBackInMetres) {
   const fs::path dir = temp_dir("gltf");
   const CadPart& plate = part(reference_step(), "top_plate");
