@@ -1,0 +1,76 @@
+// The reference study against its golden results: catches silent drift in any layer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "studies/run.h"
+
+namespace stewie::studies {
+namespace {
+using nlohmann::json;
+
+const std::string kGolden = std::string(STEWIE_SOURCE_DIR) + "/tests/golden/altair-loads.json";
+
+// Statics is deterministic to round-off in one build (1e-9 relative leaves room for a compiler
+// or library update); the clearance depends on the tessellation and the sampling, and is held
+// to 1 um, well inside its 0.25 mm sampling bound, so a change of either shows.
+constexpr double kStaticsRelative = 1e-9;
+constexpr double kClearance_m = 1e-6;
+
+TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
+  const json report = report_json(run_study(std::string(STEWIE_SOURCE_DIR) + "/studies/altair-loads.yaml", nullptr));
+  if (std::getenv("STEWIE_UPDATE_GOLDEN")) {
+    json g = {{"study", "altair-loads"}, {"cases", json::array()}};
+    std::ifstream in(kGolden);
+    if (in) g["note"] = json::parse(in).value("note", "");
+    for (const auto& c : report.at("cases")) {
+      if (c.at("type") == "quasi_static") {
+        double worst = 0.0;
+        for (const auto& j : c.at("joints")) worst = std::max(worst, j.at("force_magnitude_N").get<double>());
+        json torques = json::array();
+        for (const auto& s : c.at("servos")) torques.push_back(s.at("torque_Nm"));
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"servo_torque_Nm", torques},
+                              {"applied_N", c.at("capacity").at("applied_N")}, {"max_joint_force_N", worst}});
+      } else {
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
+                              {"min_clearance_m", c.at("clearance").at("min_clearance_m")},
+                              {"pair", c.at("clearance").at("pair")}});
+      }
+    }
+    std::ofstream(kGolden) << g.dump(1) << "\n";
+    GTEST_SKIP() << "golden results rewritten";
+  }
+  std::ifstream in(kGolden);
+  ASSERT_TRUE(in) << kGolden;
+  const json golden = json::parse(in);
+  ASSERT_EQ(golden.at("cases").size(), report.at("cases").size());
+  for (std::size_t i = 0; i < golden.at("cases").size(); ++i) {
+    const json& g = golden.at("cases")[i];
+    const json& c = report.at("cases")[i];
+    SCOPED_TRACE(g.at("name").get<std::string>());
+    EXPECT_EQ(g.at("name"), c.at("name"));
+    EXPECT_EQ(g.at("pass"), c.at("pass"));
+    if (g.contains("servo_torque_Nm")) {
+      double scale = 0.0;
+      for (const auto& t : g.at("servo_torque_Nm")) scale = std::max(scale, std::abs(t.get<double>()));
+      for (int s = 0; s < 3; ++s) {
+        EXPECT_NEAR(c.at("servos")[s].at("torque_Nm").get<double>(), g.at("servo_torque_Nm")[s].get<double>(),
+                    kStaticsRelative * scale);
+      }
+      EXPECT_NEAR(c.at("capacity").at("applied_N").get<double>(), g.at("applied_N").get<double>(),
+                  kStaticsRelative * g.at("applied_N").get<double>());
+      double worst = 0.0;
+      for (const auto& j : c.at("joints")) worst = std::max(worst, j.at("force_magnitude_N").get<double>());
+      EXPECT_NEAR(worst, g.at("max_joint_force_N").get<double>(), kStaticsRelative * worst);
+    } else {
+      EXPECT_NEAR(c.at("clearance").at("min_clearance_m").get<double>(), g.at("min_clearance_m").get<double>(), kClearance_m);
+      EXPECT_EQ(c.at("clearance").at("pair"), g.at("pair"));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace stewie::studies
