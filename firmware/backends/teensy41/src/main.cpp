@@ -20,45 +20,35 @@ control::ControllerConfig config = [] {
 firmware::FlightApp app(hal, config);
 SemaphoreHandle_t app_mutex;
 
-void control_loop(void*) {
+// One FreeRTOS task per rate group: run its steps under the mutex, then wait for the period.
+struct RateGroup {
+  void (*steps)();
+  uint32_t period_us;
+};
+
+void rate_group_task(void* arg) {
+  const RateGroup& group = *static_cast<const RateGroup*>(arg);
   TickType_t wake = xTaskGetTickCount();
   for (;;) {
     xSemaphoreTake(app_mutex, portMAX_DELAY);
-    app.imu_task();
-    app.control_task();
+    group.steps();
     xSemaphoreGive(app_mutex);
-    vTaskDelayUntil(&wake, pdMS_TO_TICKS(firmware::kControlPeriodUs / 1000));
+    vTaskDelayUntil(&wake, pdMS_TO_TICKS(group.period_us / 1000));
   }
 }
 
-void servo_loop(void*) {
-  TickType_t wake = xTaskGetTickCount();
-  for (;;) {
-    xSemaphoreTake(app_mutex, portMAX_DELAY);
-    app.servo_task();
-    xSemaphoreGive(app_mutex);
-    vTaskDelayUntil(&wake, pdMS_TO_TICKS(firmware::kServoPeriodUs / 1000));
-  }
-}
-
-void log_loop(void*) {
-  TickType_t wake = xTaskGetTickCount();
-  for (;;) {
-    xSemaphoreTake(app_mutex, portMAX_DELAY);
-    app.log_task();
-    xSemaphoreGive(app_mutex);
-    vTaskDelayUntil(&wake, pdMS_TO_TICKS(firmware::kLogPeriodUs / 1000));
-  }
-}
+const RateGroup kControl{[] { app.imu_task(); app.control_task(); }, firmware::kControlPeriodUs};
+const RateGroup kServo{[] { app.servo_task(); }, firmware::kServoPeriodUs};
+const RateGroup kLog{[] { app.log_task(); }, firmware::kLogPeriodUs};
 }  // namespace
 
 FLASHMEM __attribute__((noinline)) void setup() {
   hal.begin();
   app.start();
   app_mutex = xSemaphoreCreateMutex();
-  xTaskCreate(control_loop, "control", 4096, nullptr, 4, nullptr);
-  xTaskCreate(servo_loop, "servo", 1024, nullptr, 3, nullptr);
-  xTaskCreate(log_loop, "log", 2048, nullptr, 2, nullptr);
+  xTaskCreate(rate_group_task, "control", 4096, const_cast<RateGroup*>(&kControl), 4, nullptr);
+  xTaskCreate(rate_group_task, "servo", 1024, const_cast<RateGroup*>(&kServo), 3, nullptr);
+  xTaskCreate(rate_group_task, "log", 2048, const_cast<RateGroup*>(&kLog), 2, nullptr);
   vTaskStartScheduler();
 }
 
