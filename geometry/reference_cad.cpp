@@ -6,6 +6,7 @@
 #include <BRepPrimAPI_MakeSphere.hxx>
 #include <Interface_Static.hxx>
 #include <STEPCAFControl_Writer.hxx>
+#include <STEPControl_Controller.hxx>
 #include <TDataStd_Name.hxx>
 #include <TDocStd_Document.hxx>
 #include <XCAFApp_Application.hxx>
@@ -91,7 +92,7 @@ gp_Trsf to_trsf(const Eigen::Isometry3d& X) {
 }  // namespace
 
 void write_reference_step(const ReferenceCadParams& params, const std::vector<ProductInstance>& instances,
-                          const std::string& path) {
+                          const std::string& path, StepSchema schema) {
   Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));  // no transfer chatter
   Handle(TDocStd_Document) doc;
   XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
@@ -110,7 +111,9 @@ void write_reference_step(const ReferenceCadParams& params, const std::vector<Pr
     tool->AddComponent(assembly, it->second, TopLoc_Location(to_trsf(inst.X_WP)));
   }
   tool->UpdateAssemblies();
-  Interface_Static::SetCVal("write.step.schema", "AP214IS");
+  STEPControl_Controller::Init();  // registers the write.step.* parameters before they are set
+  Interface_Static::SetCVal("write.step.schema",
+                            schema == StepSchema::kAP203 ? "AP203" : schema == StepSchema::kAP242 ? "AP242DIS" : "AP214IS");
   Interface_Static::SetCVal("write.step.unit", "MM");
   STEPCAFControl_Writer writer;
   writer.SetNameMode(true);

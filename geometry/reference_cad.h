@@ -42,9 +42,13 @@ struct ProductInstance {
   Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
 };
 
+/// STEP application protocols the writer can produce.
+enum class StepSchema { kAP203, kAP214, kAP242 };
+
 /// Writes the products top_plate, link1, link2, ball_joint, base_plate, middle_plate and servo
-/// as a STEP AP214 assembly "stewie" with the given instances. Throws CadError on failure.
+/// as a STEP assembly "stewie" (AP214 by default) with the given instances, lengths in mm.
+/// Throws CadError on failure.
 void write_reference_step(const ReferenceCadParams& params, const std::vector<ProductInstance>& instances,
-                          const std::string& path);
+                          const std::string& path, StepSchema schema = StepSchema::kAP214);
 
 }  // namespace stewie::geometry

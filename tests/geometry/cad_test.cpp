@@ -128,6 +128,26 @@ TEST(StepImport, ProductNamesSurviveTheAssembly) {
 constexpr double kTessellationVolume = 1e-3;
 constexpr double kTessellationInertia = 2e-3;
 
+TEST(StepImport, Ap203Ap214Ap242AllReadWithTheirNames) {
+  const fs::path dir = temp_dir("schemas");
+  ReferenceCadParams p;
+  p.socket_xy_m = {{0.0, 0.037}};
+  // FILE_SCHEMA names: AP203 is CONFIG_CONTROL_DESIGN, AP214 AUTOMOTIVE_DESIGN, AP242 AP242_...
+  for (const auto& [schema, tag] : std::vector<std::pair<StepSchema, std::string>>{
+           {StepSchema::kAP203, "CONFIG_CONTROL_DESIGN"}, {StepSchema::kAP214, "AUTOMOTIVE_DESIGN"}, {StepSchema::kAP242, "AP242"}}) {
+    const std::string path = (dir / (tag + ".step")).string();
+    write_reference_step(p, {{"link2", Eigen::Isometry3d::Identity()}}, path, schema);
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find(tag), std::string::npos) << "schema line for " << tag;
+    const CadFile f = read_step(path);
+    EXPECT_EQ(f.parts.size(), 7u) << tag;
+    const CadPart& rod = part(f, "link2");
+    EXPECT_LT(rel(rod.exact_unit_properties->mass_kg, kPi * 0.0025 * 0.0025 * 0.064), 1e-9) << tag;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(StepImport, CurvedPartsMatchClosedFormsWithinTheTessellationBound) {
   const CadPart& rod = part(reference_step(), "link2");  // r 2.5 mm, 64 mm along x
   const double r = 0.0025, L = 0.064, V = kPi * r * r * L;
