@@ -37,6 +37,15 @@ void FlightApp::log_task() {
   r.plate_pitch_rad = output_.plate.pitch;
   r.base_roll_rad = output_.base.roll;
   r.base_pitch_rad = output_.base.pitch;
+  auto copy = [](control::Vec3 v, float out[3]) {
+    out[0] = v.x;
+    out[1] = v.y;
+    out[2] = v.z;
+  };
+  copy(top_.gyro_radps, r.top_gyro_radps);
+  copy(top_.accel_mps2, r.top_accel_mps2);
+  copy(base_.gyro_radps, r.base_gyro_radps);
+  copy(base_.accel_mps2, r.base_accel_mps2);
   const control::FaultCounters& f = controller_.faults();
   r.fault_total = f.imu_stale[0] + f.imu_stale[1] + f.imu_nan[0] + f.imu_nan[1] + f.imu_range[0] +
                   f.imu_range[1] + f.output_saturated + f.deadline_missed;

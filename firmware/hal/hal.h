@@ -16,6 +16,8 @@ struct LogRecord {
   float servo_angle_rad[3];
   float plate_roll_rad, plate_pitch_rad;
   float base_roll_rad, base_pitch_rad;
+  float top_gyro_radps[3], top_accel_mps2[3];    ///< the latest samples, as the paper logged them
+  float base_gyro_radps[3], base_accel_mps2[3];
   uint32_t fault_total;  ///< sum of all fault counters
 };
 

@@ -55,13 +55,17 @@ void ReplayHal::pwm_write(uint8_t channel, uint32_t pulse_ticks) {
 }
 
 void ReplayHal::log(const LogRecord& r) {
-  fprintf(out_, "log %lu %08lx %08lx %08lx %08lx %08lx %08lx %08lx %08lx %08lx %lu\n",
-          static_cast<unsigned long>(r.time_us), static_cast<unsigned long>(r.status),
-          static_cast<unsigned long>(bits(r.servo_angle_rad[0])), static_cast<unsigned long>(bits(r.servo_angle_rad[1])),
-          static_cast<unsigned long>(bits(r.servo_angle_rad[2])), static_cast<unsigned long>(bits(r.plate_roll_rad)),
-          static_cast<unsigned long>(bits(r.plate_pitch_rad)), static_cast<unsigned long>(bits(r.base_roll_rad)),
-          static_cast<unsigned long>(bits(r.base_pitch_rad)), static_cast<unsigned long>(r.pulse_ticks[0]),
-          static_cast<unsigned long>(r.fault_total));
+  fprintf(out_, "log %lu %08lx %lu %lu %lu", static_cast<unsigned long>(r.time_us), static_cast<unsigned long>(r.status),
+          static_cast<unsigned long>(r.pulse_ticks[0]), static_cast<unsigned long>(r.pulse_ticks[1]),
+          static_cast<unsigned long>(r.pulse_ticks[2]));
+  // Floats as their bit patterns: the host and the Cortex-M7 outputs are compared byte for byte.
+  const float values[] = {r.servo_angle_rad[0], r.servo_angle_rad[1], r.servo_angle_rad[2], r.plate_roll_rad,
+                          r.plate_pitch_rad, r.base_roll_rad, r.base_pitch_rad};
+  for (float v : values) fprintf(out_, " %08lx", static_cast<unsigned long>(bits(v)));
+  const float* imu[] = {r.top_gyro_radps, r.top_accel_mps2, r.base_gyro_radps, r.base_accel_mps2};
+  for (const float* v : imu)
+    for (int i = 0; i < 3; ++i) fprintf(out_, " %08lx", static_cast<unsigned long>(bits(v[i])));
+  fprintf(out_, " %lu\n", static_cast<unsigned long>(r.fault_total));
 }
 
 void ReplayHal::write_fault_summary(const control::FaultCounters& f) {
