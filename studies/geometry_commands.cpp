@@ -64,6 +64,9 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
     json problems = json::array();
     for (const auto& pr : h.problems()) problems.push_back(pr);
     p["problems"] = problems;
+    json faults = json::array();
+    for (const auto& f : h.faults) faults.push_back({{"triangle", f.triangle}, {"point_m", vec(f.point)}});
+    p["fault_examples"] = faults;
     text += fmt::format("  {}: {} triangles, box [{:.3f}, {:.3f}, {:.3f}] .. [{:.3f}, {:.3f}, {:.3f}] mm\n", part.name,
                         h.triangles, box.min.x() * 1e3, box.min.y() * 1e3, box.min.z() * 1e3, box.max.x() * 1e3,
                         box.max.y() * 1e3, box.max.z() * 1e3);
@@ -101,6 +104,27 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
   j["parts"] = parts;
   fmt::print("{}", as_json ? j.dump(2) + "\n" : text);
   return all_solid ? 0 : 1;
+}
+
+int repair_geometry(const std::string& in, const std::string& out, geometry::LengthUnit units_if_unstated) {
+  const geometry::CadFile file = geometry::read_mesh_file(in, units_if_unstated);
+  if (file.parts.size() != 1) {
+    throw geometry::CadError(fmt::format("{}: holds {} parts; repair takes a file with one", in, file.parts.size()));
+  }
+  const geometry::RepairResult r = geometry::repair_mesh(file.parts[0].mesh);
+  if (file.parts[0].merged_vertices > 0)
+    fmt::print("{} coincident corners merged on reading\n", file.parts[0].merged_vertices);
+  for (const auto& a : r.actions) fmt::print("repaired: {}\n", a);
+  if (r.actions.empty()) fmt::print("nothing to repair\n");
+  const geometry::MeshHealth h = geometry::check_mesh(r.mesh);
+  for (const auto& p : h.problems()) fmt::print("still wrong: {}\n", p);
+  const std::string ext = fs::path(out).extension().string();
+  if (ext == ".stl") geometry::write_stl(r.mesh, out, file.units);
+  else if (ext == ".obj") geometry::write_obj(r.mesh, out, file.units);
+  else if (ext == ".ply") geometry::write_ply(r.mesh, out, file.units);
+  else throw geometry::CadError(fmt::format("{}: write .stl, .obj or .ply", out));
+  fmt::print("wrote {} ({} triangles, units {})\n", out, r.mesh.triangles.size(), geometry::unit_name(file.units));
+  return h.is_solid() ? 0 : 1;
 }
 
 void make_reference_cad(const std::string& robot_path, const std::string& out_dir) {

@@ -13,6 +13,11 @@ namespace stewie::studies {
 /// Throws geometry::CadError when the file cannot be read.
 int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unstated, bool units_given, bool json);
 
+/// Applies the safe repairs (merge duplicate vertices, orient consistently, face outward) to a
+/// one-part mesh file and writes the result (.stl, .obj or .ply, in the file's units), listing
+/// each repair and anything still wrong. Returns 0 when the result bounds a solid, else 1.
+int repair_geometry(const std::string& in, const std::string& out, geometry::LengthUnit units_if_unstated);
+
 /// Builds STEWIE's parts as OpenCASCADE solids from a robot file's parametric description and
 /// writes DIR/stewie.step plus <product>.stl / .obj / .ply (mm) for each product.
 void make_reference_cad(const std::string& robot_path, const std::string& out_dir);

@@ -111,6 +111,11 @@ int main(int argc, char** argv) {
                         ->check(CLI::IsMember({"mm", "m", "in"}))
                         ->capture_default_str();
   inspect->add_flag("--json", as_json, "Print JSON");
+  std::string repair_in, repair_out;
+  auto* repair = geometry->add_subcommand("repair", "Apply the safe repairs to a mesh file and write the result");
+  repair->add_option("file", repair_in, "Mesh file with one part")->required();
+  repair->add_option("out", repair_out, "Repaired mesh (.stl, .obj or .ply)")->required();
+  repair->add_option("--units", units, "Units of a file that states none (mm, m, in)")->check(CLI::IsMember({"mm", "m", "in"}));
   std::string cad_out = "cad", solids_robot = studies::reference_solids_robot_path();
   auto* make_ref = geometry->add_subcommand("make-reference", "Write STEWIE's parts as a STEP assembly and meshes");
   make_ref->add_option("--robot", solids_robot, "Robot file with the parametric (simple-solid) description")->capture_default_str();
@@ -127,6 +132,7 @@ int main(int argc, char** argv) {
     if (*run) return run_command(study_files, out_dir, strict);
     if (*describe) return describe_command(robot_arg);
     if (*inspect) return studies::inspect_geometry(cad_file, *geometry::parse_unit(units), units_opt->count() > 0, as_json);
+    if (*repair) return studies::repair_geometry(repair_in, repair_out, *geometry::parse_unit(units));
     if (*make_ref) return studies::make_reference_cad(solids_robot, cad_out), kExitOk;
     if (*export_cmd) {
       return studies::export_gltf(studies::resolve_robot(robot_arg, "."), units::deg_to_rad(pose_deg_mm[0]),

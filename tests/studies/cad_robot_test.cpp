@@ -194,6 +194,24 @@ TEST(UserCad, InspectJsonAndExitCodes) {
   EXPECT_TRUE(nlohmann::json::parse(out).at("parts").at(0).at("volume_m3").is_null());
   EXPECT_EQ(run((dir / "junk.step").string(), &out), 2);
   EXPECT_NE(out.find("junk.step"), std::string::npos) << out;
+  ASSERT_FALSE(nlohmann::json::parse((run((dir / "open.ply").string() + " --json", &out), out))
+                   .at("parts").at(0).at("fault_examples").empty());
+  // Repair: an inward-facing box is turned outward and written; an open one stays broken.
+  geometry::TriangleMesh inward = geometry::tessellate(geometry::Box{Eigen::Vector3d(0.01, 0.02, 0.03)});
+  for (auto& t : inward.triangles) std::swap(t[1], t[2]);
+  geometry::write_obj(inward, (dir / "inward.obj").string(), geometry::LengthUnit::kMillimetre);
+  auto repair = [&](const std::string& args, std::string* o) {
+    const fs::path log = dir / "log.txt";
+    const int st = std::system((std::string(STEWIE_BINARY) + " geometry repair " + args + " > " + log.string() + " 2>&1").c_str());
+    *o = slurp(log);
+    return WEXITSTATUS(st);
+  };
+  EXPECT_EQ(repair((dir / "inward.obj").string() + " " + (dir / "fixed.stl").string(), &out), 0) << out;
+  EXPECT_NE(out.find("repaired: reversed every triangle so the surface faces outward"), std::string::npos) << out;
+  EXPECT_EQ(run((dir / "fixed.stl").string() + " --json", &out), 0);
+  EXPECT_TRUE(nlohmann::json::parse(out).at("parts").at(0).at("outward").get<bool>());
+  EXPECT_EQ(repair((dir / "open.ply").string() + " " + (dir / "still.stl").string(), &out), 1) << out;
+  EXPECT_NE(out.find("still wrong: 3 boundary edges"), std::string::npos) << out;
   fs::remove_all(dir);
 }
 
