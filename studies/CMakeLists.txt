@@ -4,6 +4,7 @@ add_library(stewie_studies
   robot_file.cpp
   study_file.cpp
   report.cpp
+  report_html.cpp
   run.cpp
   geometry_commands.cpp)
 target_include_directories(stewie_studies PUBLIC ${STEWIE_ROOT})
@@ -14,9 +15,6 @@ add_executable(stewie main.cpp)
 target_compile_definitions(stewie PRIVATE STEWIE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(stewie PRIVATE stewie_studies CLI11::CLI11)
 set_target_properties(stewie PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-# GCC 12 reports a false -Wstringop-overflow inside fmt 9's own core.h for one of config.cpp's
-# format calls; the warning is in the library header, not in our code.
-set_source_files_properties(config.cpp PROPERTIES COMPILE_OPTIONS "-Wno-stringop-overflow")
 
 # The reference CAD's meshes, generated at build time from the parametric robot through the
 # same STEP path (the STEP itself is committed: studies/robots/cad/stewie.step).

@@ -1,11 +1,17 @@
 #include "studies/config.h"
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
 #include <cmath>
 
 namespace stewie::studies {
+namespace {
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+}  // namespace
 
 ConfigNode ConfigNode::load_file(const std::string& path) {
   YAML::Node root;
@@ -117,7 +123,7 @@ std::string ConfigNode::choice(const std::string& key, const std::vector<std::st
   const std::string v = string(key);
   for (const auto& c : choices)
     if (c == v) return v;
-  fail(key, fmt::format("one of: {}", fmt::join(choices, ", ")));
+  fail(key, "one of: " + joined(choices));
 }
 
 std::string ConfigNode::choice(const std::string& key, const std::vector<std::string>& choices,
@@ -200,7 +206,7 @@ void ConfigNode::finish() const {
     const std::string key = kv.first.Scalar();
     if (!read_.count(key)) {
       throw InputError(fmt::format("{}: {}: unknown key '{}' (expected one of: {})",
-                                   where(kv.first), key_path(""), key, fmt::join(known, ", ")));
+                                   where(kv.first), key_path(""), key, joined(known)));
     }
   }
 }

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "geometry/units.h"
+#include "studies/report_html.h"
 
 namespace stewie::studies {
 namespace {
@@ -243,6 +244,7 @@ std::string write_report(const StudyReport& report, const std::string& out_dir) 
 
   write_file(tmp_dir / "report.json", report_json(report).dump(2) + "\n");
   write_file(tmp_dir / "report.md", report_markdown(report));
+  write_file(tmp_dir / "report.html", report_html(report));
 
   std::string joints = "case,joint,kind,parent,child,point_x_m,point_y_m,point_z_m,force_x_N,force_y_N,force_z_N,"
                        "force_magnitude_N,moment_x_Nm,moment_y_Nm,moment_z_Nm\n";

@@ -1,6 +1,6 @@
 #pragma once
-// Writes a study's results: report.json (the contract other tools read), report.md (for a
-// person), joints.csv and servos.csv. Everything lands in DIR/<study>/ at once: files are
+// Writes a study's results: report.json (the contract other tools read), report.md and
+// report.html (for a person; studies/report_html.cpp), joints.csv and servos.csv. Everything lands in DIR/<study>/ at once: files are
 // written into a temporary directory that is renamed into place, so a reader never sees a
 // partial report.
 
@@ -32,7 +32,7 @@ nlohmann::json report_json(const StudyReport& report);
 /// The human-readable report.md.
 std::string report_markdown(const StudyReport& report);
 
-/// Writes DIR/<study>/{report.json, report.md, joints.csv, servos.csv} atomically and returns
+/// Writes DIR/<study>/{report.json, report.md, report.html, joints.csv, servos.csv} atomically and returns
 /// the directory. Throws std::runtime_error when the directory cannot be written.
 std::string write_report(const StudyReport& report, const std::string& out_dir);
 

@@ -58,7 +58,7 @@ TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
   fs::create_directories(out / "altair-loads");
   std::ofstream(out / "altair-loads" / "stale.txt") << "from an earlier run";
   const std::string dir = write_report(report, out.string());
-  for (const char* f : {"report.json", "report.md", "joints.csv", "servos.csv"}) EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
+  for (const char* f : {"report.json", "report.md", "report.html", "joints.csv", "servos.csv"}) EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
   EXPECT_FALSE(fs::exists(fs::path(dir) / "stale.txt"));  // the old directory was replaced whole
   int entries = 0;
   for (const auto& e : fs::directory_iterator(out)) entries += e.path().filename().string()[0] == '.' ? 100 : 1;
