@@ -30,7 +30,7 @@ int run_command(const std::vector<std::string>& studies_in, const std::string& o
     int failed = 0;
     for (const auto& c : report.cases) failed += studies::outcome_pass(c) ? 0 : 1;
     failed_total += failed;
-    fmt::print("{}: {} ({} of {} cases fail), {:.1f} ms; report in {}/report.{{json,md}}\n", report.study.name,
+    fmt::print("{}: {} ({} of {} cases fail), {:.1f} ms; report in {}/report.{{json,md,html}}\n", report.study.name,
                failed == 0 ? "PASS" : "FAIL", failed, report.cases.size(), report.elapsed_s * 1e3, dir);
   }
   return strict && failed_total > 0 ? kExitCaseFailed : kExitOk;
