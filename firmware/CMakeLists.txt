@@ -1,12 +1,14 @@
 # firmware: the flight application around control/, its HAL and its backends.
-#  - host: the application and the replay HAL built natively (stewie_fw_host)
+#  - host: the application with the replay HAL (stewie_fw_host) and the simulator's HAL
+#    (backends/host/sim_hal.h) built natively
 #  - qemu-mps2-an500: the same sources cross-built for the Cortex-M7 (an external project)
 #  - teensy41: the board, built with PlatformIO outside CI (backends/teensy41/README.md)
 add_library(stewie_firmware_app STATIC
   app/flight_app.cpp
   app/mpu6050.cpp
   app/stewie_params.cpp
-  backends/replay/replay_hal.cpp)
+  backends/replay/replay_hal.cpp
+  backends/host/sim_hal.cpp)
 target_include_directories(stewie_firmware_app PUBLIC ${STEWIE_ROOT})
 target_compile_options(stewie_firmware_app PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off -fno-math-errno)
 target_link_libraries(stewie_firmware_app PUBLIC stewie_control)

@@ -23,7 +23,8 @@ target_compile_definitions(stewie_bench PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT
 
 # control/: host unit tests (the library is linked exactly as the firmware links it).
 add_executable(control_test control/fmath_test.cpp control/estimator_test.cpp control/pid_test.cpp
-               control/attitude_filter_test.cpp control/servo_output_test.cpp control/flight_controller_test.cpp)
+               control/attitude_filter_test.cpp control/servo_output_test.cpp control/flight_controller_test.cpp
+               firmware/sim_hal_test.cpp)
 target_link_libraries(control_test PRIVATE stewie_firmware_app Eigen3::Eigen GTest::gtest_main)
 gtest_discover_tests(control_test DISCOVERY_TIMEOUT 60)
 add_test(NAME control_freestanding

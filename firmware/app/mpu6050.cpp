@@ -25,6 +25,25 @@ control::ImuSample decode_mpu6050(const uint8_t raw[14], uint32_t timestamp_us) 
   return s;
 }
 
+void encode_mpu6050(const control::Vec3& gyro_radps, const control::Vec3& accel_mps2, uint8_t raw[14]) {
+  auto put = [](uint8_t* p, float counts) {
+    const float r = counts >= 0.0f ? counts + 0.5f : counts - 0.5f;
+    const int32_t v = r > 32767.0f ? 32767 : (r < -32768.0f ? -32768 : static_cast<int32_t>(r));
+    const uint16_t u = static_cast<uint16_t>(static_cast<int16_t>(v));
+    p[0] = static_cast<uint8_t>(u >> 8);
+    p[1] = static_cast<uint8_t>(u & 0xFF);
+  };
+  const float a = kAccelLsbPerG / control::kStandardGravity_mps2;
+  const float g = kGyroLsbPerDegps / kDegToRad;
+  put(raw + 0, accel_mps2.x * a);
+  put(raw + 2, accel_mps2.y * a);
+  put(raw + 4, accel_mps2.z * a);
+  put(raw + 6, 0.0f);
+  put(raw + 8, gyro_radps.x * g);
+  put(raw + 10, gyro_radps.y * g);
+  put(raw + 12, gyro_radps.z * g);
+}
+
 bool Mpu6050::configure() {
   bool ok = hal_.i2c_write(address_, kRegPwrMgmt1, 0x01);  // wake, PLL on gyro X
   ok = hal_.i2c_write(address_, kRegConfig, 0x03) && ok;   // DLPF 44 Hz

@@ -28,6 +28,10 @@ inline constexpr float kGyroLsbPerDegps = 16.4f;
 /// the controller's range check sees it.
 control::ImuSample decode_mpu6050(const uint8_t raw[14], uint32_t timestamp_us);
 
+/// The inverse, for simulated sensors: SI values to the 14 register bytes, rounded to the ADC's
+/// counts and clipped at its end stops as the real sensor is. Temperature reads 0.
+void encode_mpu6050(const control::Vec3& gyro_radps, const control::Vec3& accel_mps2, uint8_t raw[14]);
+
 class Mpu6050 {
  public:
   Mpu6050(Hal& hal, uint8_t address) : hal_(hal), address_(address) {}

@@ -51,16 +51,10 @@ void to_body(const Q& q, const double v[3], double out[3]) {
   out[1] = r.y;
   out[2] = r.z;
 }
-void put16(uint8_t* p, double v) {
-  const double r = std::round(v);
-  const int16_t i = static_cast<int16_t>(r > 32767 ? 32767 : (r < -32768 ? -32768 : r));
-  p[0] = static_cast<uint8_t>(static_cast<uint16_t>(i) >> 8);
-  p[1] = static_cast<uint8_t>(static_cast<uint16_t>(i) & 0xFF);
-}
 void encode(const double f[3], const double w[3], uint8_t raw[14]) {
-  for (int i = 0; i < 3; ++i) put16(raw + 2 * i, f[i] / kG * stewie::firmware::kAccelLsbPerG);
-  put16(raw + 6, 0);  // temperature
-  for (int i = 0; i < 3; ++i) put16(raw + 8 + 2 * i, w[i] / kDeg * stewie::firmware::kGyroLsbPerDegps);
+  const stewie::control::Vec3 gyro{static_cast<float>(w[0]), static_cast<float>(w[1]), static_cast<float>(w[2])};
+  const stewie::control::Vec3 accel{static_cast<float>(f[0]), static_cast<float>(f[1]), static_cast<float>(f[2])};
+  stewie::firmware::encode_mpu6050(gyro, accel, raw);
 }
 }  // namespace
 

@@ -6,6 +6,7 @@
 
 #include "control/flight_controller.h"
 #include "firmware/app/stewie_params.h"
+#include "tests/control/toy_plate.h"
 
 namespace stewie::control {
 namespace {
@@ -95,69 +96,25 @@ TEST(FlightController, MissedDeadlineIsCounted) {
   EXPECT_EQ(c.faults().deadline_missed, 1u);
 }
 
-// A quasi-static plate on three servos with a first-order lag: ball heights are
-// d_j + r sin(theta_j); the plate attitude follows from the three ball points and the top IMU
-// reads gravity in the plate frame.
-struct Plate {
-  ControllerConfig cfg;
-  float theta[3] = {0, 0, 0};
-  float disturbance_m[3];
-  Euler attitude() const {
-    double p[3][3];
-    for (int j = 0; j < 3; ++j) {
-      p[j][0] = cfg.geometry.ball_T[j].x;
-      p[j][1] = cfg.geometry.ball_T[j].y;
-      p[j][2] = disturbance_m[j] + 0.015 * std::sin(theta[j]);
-    }
-    double a[3], b[3], n[3];
-    for (int i = 0; i < 3; ++i) {
-      a[i] = p[1][i] - p[0][i];
-      b[i] = p[2][i] - p[0][i];
-    }
-    n[0] = a[1] * b[2] - a[2] * b[1];
-    n[1] = a[2] * b[0] - a[0] * b[2];
-    n[2] = a[0] * b[1] - a[1] * b[0];
-    const double nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * (n[2] < 0 ? -1 : 1);
-    // R e_z = n with R = Ry(pitch) Rx(roll): n = (cos r sin p, -sin r, cos r cos p).
-    return {static_cast<float>(-std::asin(n[1] / nn)), static_cast<float>(std::atan2(n[0], n[2])), 0.0f};
-  }
-  Euler last;
-  // Top IMU: gravity in the plate frame, and the plate's rate (small angles: Euler rates).
-  ImuSample top(uint32_t t) {
-    const Euler e = attitude();
-    ImuSample s = level_sample(t);
-    s.gyro_radps = {(e.roll - last.roll) / 0.005f, (e.pitch - last.pitch) / 0.005f, 0.0f};
-    last = e;
-    // Gravity reaction in the plate frame: R^T (0, 0, g).
-    s.accel_mps2 = {static_cast<float>(-std::sin(e.pitch) * kStandardGravity_mps2),
-                    static_cast<float>(std::cos(e.pitch) * std::sin(e.roll) * kStandardGravity_mps2),
-                    static_cast<float>(std::cos(e.pitch) * std::cos(e.roll) * kStandardGravity_mps2)};
-    return s;
-  }
-  float spread_m() const {
-    float z[3];
-    for (int j = 0; j < 3; ++j) z[j] = disturbance_m[j] + 0.015f * std::sin(theta[j]);
-    return std::max({z[0], z[1], z[2]}) - std::min({z[0], z[1], z[2]});
-  }
-};
-
 float run_closed_loop(ErrorMode mode, uint32_t* saturated_steps) {
-  Plate plate;
-  plate.cfg = firmware::stewie_controller_config(mode);
-  plate.disturbance_m[0] = 0.002f;  // the base mounted 2 mm high at leg1, 1 mm low at leg2
-  plate.disturbance_m[1] = -0.001f;
-  plate.disturbance_m[2] = 0.0f;
-  FlightController c(plate.cfg);
+  const ControllerConfig cfg = firmware::stewie_controller_config(mode);
+  testing::ToyPlate plate(cfg.geometry, {0.002, -0.001, 0.0});  // base 2 mm high at leg1, 1 mm low at leg2
+  FlightController c(cfg);
   uint32_t t = 0;
-  plate.last = plate.attitude();
-  c.reset(plate.top(t), level_sample(t), t);
+  auto sample = [&](uint32_t time) {
+    ImuSample s = level_sample(time);
+    s.gyro_radps = plate.gyro_radps(0.005);
+    s.accel_mps2 = plate.accel_mps2();
+    return s;
+  };
+  c.reset(sample(t), level_sample(t), t);
   for (int k = 0; k < 10 * 200; ++k) {
     t += 5000;
-    const ControlOutput out = c.step(plate.top(t), level_sample(t), t);
-    for (int j = 0; j < 3; ++j) plate.theta[j] += (out.servo_angle_rad[j] - plate.theta[j]) * (0.005f / 0.02f);
+    const ControlOutput out = c.step(sample(t), level_sample(t), t);
+    plate.servo_step(out.servo_angle_rad, 0.005);
   }
   *saturated_steps = c.faults().output_saturated;
-  return plate.spread_m();
+  return static_cast<float>(plate.spread_m());
 }
 
 TEST(FlightController, SignedErrorLevelsThePlateAndThePaperFormCannot) {

@@ -1,0 +1,63 @@
+// The flight application on the simulator's HAL: the real MPU6050 driver, tasks and pulse
+// output in a closed loop with a known-answer plate, and a bus dropout.
+#include <gtest/gtest.h>
+
+#include "control/servo_output.h"
+#include "firmware/app/flight_app.h"
+#include "firmware/app/stewie_params.h"
+#include "firmware/backends/host/sim_hal.h"
+#include "tests/control/toy_plate.h"
+
+namespace stewie::firmware {
+namespace {
+
+TEST(SimHal, FlightAppLevelsAPlateThroughTheRealDriverAndPulses) {
+  const control::ControllerConfig cfg = stewie_controller_config();
+  testing::ToyPlate plate(cfg.geometry, {0.002, -0.001, 0.0});
+  SimHal hal;
+  FlightApp app(hal, cfg);
+  const control::Vec3 level{0.0f, 0.0f, control::kStandardGravity_mps2};
+  hal.set_imu(kMpuAddressLow, plate.gyro_radps(0.005), plate.accel_mps2());
+  hal.set_imu(kMpuAddressHigh, {}, level);
+  app.start();
+  float commanded[3] = {0, 0, 0};
+  for (uint32_t tick = 1; tick <= 10000; ++tick) {  // 10 s of 1 ms ticks
+    hal.set_time_us(tick * 1000);
+    if (tick % 5 == 0) {
+      hal.set_imu(kMpuAddressLow, plate.gyro_radps(0.005), plate.accel_mps2());
+      hal.set_imu(kMpuAddressHigh, {}, level);
+    }
+    run_tasks_for_tick(app, tick);
+    // The servos see only the 50 Hz pulses, decoded with each servo's calibration.
+    if (tick % 20 == 0)
+      for (uint8_t j = 0; j < 3; ++j)
+        commanded[j] = control::pulse_to_angle(static_cast<float>(hal.pulse_ticks(j)) * cfg.servo[j].tick_us, cfg.servo[j]);
+    if (tick % 5 == 0) plate.servo_step(commanded, 0.005);
+  }
+  // Level to within 0.1 mm (the 50 Hz pulse frame adds lag and 1/150 us quantisation).
+  EXPECT_LT(plate.spread_m(), 1e-4);
+  EXPECT_EQ(app.controller().faults().imu_stale[0], 0u);
+  EXPECT_EQ(hal.log_count(), 10000u / 20u);
+  EXPECT_NEAR(hal.last_log().top_accel_mps2[2], control::kStandardGravity_mps2, 0.05f);
+}
+
+TEST(SimHal, BusDropoutIsCountedAndTheOutputHeld) {
+  SimHal hal;
+  FlightApp app(hal, stewie_controller_config());
+  const control::Vec3 level{0.0f, 0.0f, control::kStandardGravity_mps2};
+  hal.set_imu(kMpuAddressLow, {}, level);
+  hal.set_imu(kMpuAddressHigh, {}, level);
+  app.start();
+  hal.set_imu_offline(kMpuAddressLow, true);
+  for (uint32_t tick = 1; tick <= 100; ++tick) {
+    hal.set_time_us(tick * 1000);
+    if (tick % 5 == 0) hal.set_imu(kMpuAddressHigh, {}, level);
+    run_tasks_for_tick(app, tick);
+  }
+  EXPECT_GT(app.controller().faults().imu_stale[0], 0u);
+  EXPECT_TRUE(app.output().status & control::kTopImuStale);
+  EXPECT_EQ(app.controller().faults().imu_stale[1], 0u);
+}
+
+}  // namespace
+}  // namespace stewie::firmware
