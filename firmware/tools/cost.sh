@@ -6,12 +6,13 @@
 #   ram_bytes: N
 set -euo pipefail
 build="${1:?usage: cost.sh BUILD_DIR}"
+build="$(realpath "$build")"
 elf="$build/firmware/m7/stewie_fw_qemu.elf"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 "$build/firmware/gen_imu_sequence" "$work/imu.bin" 20
-( cd "$work" && timeout 300 qemu-system-arm -M mps2-an500 -nographic -monitor none \
-    -semihosting-config enable=on,target=native -icount shift=0,sleep=off -kernel "$elf" > qemu.log )
+( cd "$work" && timeout 300 qemu-system-arm -M mps2-an500 -display none -serial null -monitor none \
+    -semihosting-config enable=on,target=native -icount shift=0,sleep=off -kernel "$elf" < /dev/null > qemu.log )
 grep -E '^instructions_per_control_step(_max)?:|^control_steps:' "$work/qemu.log"
 # text+data live in flash; data+bss in RAM (the 16 KiB stack reserve is reported apart).
 read -r text data bss _ < <(arm-none-eabi-size "$elf" | tail -n 1)

@@ -2,15 +2,16 @@
 # The same IMU sequence through the flight application built for the host and for the
 # Cortex-M7 (under QEMU's mps2-an500): the servo commands and log must be identical, byte for
 # byte. control/ uses only IEEE-exact operations (its own sin/cos/atan2, no FMA contraction),
-# so the stated bound is 0 ulp.
+# so the stated bound is 0 ulp. QEMU gets no console (-serial null, stdin /dev/null): CI may
+# run without a standard input, and the I/O is semihosting files.
 set -euo pipefail
-gen="$1" host="$2" elf="$3"
+gen="$(realpath "$1")" host="$(realpath "$2")" elf="$(realpath "$3")"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 "$gen" "$work/imu.bin" 20
 "$host" "$work/imu.bin" "$work/host.txt"
-( cd "$work" && timeout 300 qemu-system-arm -M mps2-an500 -nographic -monitor none \
-    -semihosting-config enable=on,target=native -icount shift=0,sleep=off -kernel "$elf" > qemu.log )
+( cd "$work" && timeout 300 qemu-system-arm -M mps2-an500 -display none -serial null -monitor none \
+    -semihosting-config enable=on,target=native -icount shift=0,sleep=off -kernel "$elf" < /dev/null > qemu.log )
 cat "$work/qemu.log"
 lines=$(wc -l < "$work/host.txt")
 [ "$lines" -gt 3000 ] || { echo "host output too short: $lines lines"; exit 1; }
