@@ -231,6 +231,21 @@ BodyPoses Kinematics::body_poses(const Configuration& c) const {
   return poses;
 }
 
+std::vector<PlacedPart> place_parts(const Robot& robot, const BodyPoses& poses) {
+  std::vector<PlacedPart> out;
+  auto add = [&](const geometry::Body& body, BodyKind kind, int leg) {
+    const std::string prefix = (leg >= 0 ? robot.legs[leg].name + "." : std::string()) + body.name + ".";
+    for (const auto& p : body.parts) out.push_back({prefix + p.name, kind, leg, &body, &p, poses.of(kind, leg) * p.X_BS});
+  };
+  add(robot.base, BodyKind::kBase, -1);
+  add(robot.plate, BodyKind::kPlate, -1);
+  for (int i = 0; i < kNumLegs; ++i) {
+    add(robot.crank, BodyKind::kCrank, i);
+    add(robot.rod, BodyKind::kRod, i);
+  }
+  return out;
+}
+
 double Kinematics::locked_conditioning(const Configuration& config) const {
   const double scale = robot_.legs[0].p_PBall_P.head<2>().norm();
   Eigen::Matrix<double, 6, 6> J;

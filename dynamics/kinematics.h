@@ -3,6 +3,7 @@
 // Simbody model exactly, and as the independent answer its reactions are checked against.
 
 #include <string>
+#include <vector>
 
 #include "dynamics/robot.h"
 
@@ -26,12 +27,37 @@ struct Configuration {
   PlatePose plate;
 };
 
+/// The robot's bodies: the base, the plate, and a crank and a rod per leg.
+enum class BodyKind { kBase, kPlate, kCrank, kRod };
+
 /// Where every moving body is: crank frames C, rod frames R, plate frame P, in B.
 struct BodyPoses {
   Eigen::Isometry3d X_BC[kNumLegs];
   Eigen::Isometry3d X_BR[kNumLegs];
   Eigen::Isometry3d X_BP;
+  /// The pose of one body (identity for the base; `leg` is used for cranks and rods).
+  Eigen::Isometry3d of(BodyKind body, int leg) const {
+    switch (body) {
+      case BodyKind::kPlate: return X_BP;
+      case BodyKind::kCrank: return X_BC[leg];
+      case BodyKind::kRod: return X_BR[leg];
+      default: return Eigen::Isometry3d::Identity();
+    }
+  }
 };
+
+/// One part of the robot where a configuration puts it: every part of every body, with the
+/// leg bodies once per leg. `name` is "base.servo1", "plate.top_plate", "leg2.rod.link2".
+struct PlacedPart {
+  std::string name;
+  BodyKind body;
+  int leg;                      ///< -1 for the base and the plate
+  const geometry::Body* owner;  ///< the body description, in the Robot
+  const geometry::Part* part;   ///< points into the Robot
+  Eigen::Isometry3d X_BS;       ///< the part's shape frame in B
+};
+/// Every part placed at `poses` (base first, then plate, then per leg crank and rod parts).
+std::vector<PlacedPart> place_parts(const Robot& robot, const BodyPoses& poses);
 
 /// A kinematics answer: either a configuration or the reason there is none.
 struct KinematicsResult {

@@ -83,7 +83,9 @@ std::vector<std::string> MeshHealth::problems() const {
   return out;
 }
 
-MeshHealth check_mesh(const TriangleMesh& mesh) {
+// The cheap part of the check: vertex duplicates, the edge topology and outwardness, without
+// CGAL. Enough for the repair decisions.
+static MeshHealth check_topology(const TriangleMesh& mesh) {
   MeshHealth h;
   h.vertices = static_cast<int>(mesh.vertices.size());
   h.triangles = static_cast<int>(mesh.triangles.size());
@@ -124,7 +126,18 @@ MeshHealth check_mesh(const TriangleMesh& mesh) {
   h.manifold = h.nonmanifold_edges == 0;
   h.consistently_oriented = h.misoriented_edges == 0;
 
-  // CGAL on a merged, oriented copy: degenerate faces, self-intersections, outwardness.
+  // Outward: the enclosed signed volume of the mesh as given is positive.
+  if (h.closed && h.manifold && h.consistently_oriented) h.outward = polyhedron_unit_properties(mesh).mass_kg > 0.0;
+  return h;
+}
+
+MeshHealth check_mesh(const TriangleMesh& mesh) {
+  MeshHealth h = check_topology(mesh);
+  auto note = [&](int t) {
+    if (h.faults.size() < kMaxFaultExamples) h.faults.push_back({t, centroid(mesh, t)});
+  };
+
+  // CGAL on a merged, oriented copy: degenerate faces and self-intersections.
   Soup soup = to_soup(mesh);
   PMP::merge_duplicate_points_in_polygon_soup(soup.points, soup.polygons);
   PMP::orient_polygon_soup(soup.points, soup.polygons);
@@ -140,8 +153,6 @@ MeshHealth check_mesh(const TriangleMesh& mesh) {
     for (const auto& c : crossings) note(static_cast<int>(c.first.idx()));
     h.self_intersection_checked = true;
   }
-  // Outward: the enclosed signed volume of the mesh as given is positive.
-  if (h.closed && h.manifold && h.consistently_oriented) h.outward = polyhedron_unit_properties(mesh).mass_kg > 0.0;
   return h;
 }
 
@@ -150,14 +161,14 @@ RepairResult repair_mesh(const TriangleMesh& mesh) {
   Soup soup = to_soup(mesh);
   const std::size_t merged = PMP::merge_duplicate_points_in_polygon_soup(soup.points, soup.polygons);
   if (merged > 0) r.actions.push_back(fmt::format("merged {} duplicate vertices", merged));
-  const MeshHealth before = check_mesh(from_soup(soup, mesh.name));
+  const MeshHealth before = check_topology(from_soup(soup, mesh.name));
   if (!before.consistently_oriented) {
     const bool clean = PMP::orient_polygon_soup(soup.points, soup.polygons);
     r.actions.push_back(clean ? "oriented the triangles consistently"
                               : "oriented the triangles consistently (non-manifold vertices were duplicated)");
   }
   r.mesh = from_soup(soup, mesh.name);
-  const MeshHealth mid = check_mesh(r.mesh);
+  const MeshHealth mid = check_topology(r.mesh);
   if (mid.closed && mid.manifold && mid.consistently_oriented && !mid.outward) {
     for (auto& t : r.mesh.triangles) std::swap(t[1], t[2]);
     r.actions.push_back("reversed every triangle so the surface faces outward");

@@ -1,6 +1,7 @@
 #include "loads/clearance_sweep.h"
 
 #include <algorithm>
+#include <map>
 #include <fmt/format.h>
 
 namespace stewie::loads {
@@ -10,6 +11,7 @@ struct ClearanceChecker::Instance {
   std::string name;   // "leg2.rod.link2"
   std::string body;   // "rod"
   std::string part;   // "link2"
+  dynamics::BodyKind kind;
   int leg = -1;
   int mesh = 0;
   Eigen::Isometry3d X_BodyPart;
@@ -38,33 +40,31 @@ bool ignored(const std::vector<std::string>& rules, const std::string& b1, const
 
 ClearanceChecker::ClearanceChecker(const dynamics::Kinematics& kinematics) : kin_(kinematics) {
   const dynamics::Robot& robot = kin_.robot();
+  // Every part once per placement; a part shared by the three legs has one mesh. With the
+  // body poses at identity, place_parts gives each part's pose in its own body frame.
+  dynamics::BodyPoses identity;
+  for (int i = 0; i < dynamics::kNumLegs; ++i) identity.X_BC[i] = identity.X_BR[i] = Eigen::Isometry3d::Identity();
+  identity.X_BP = Eigen::Isometry3d::Identity();
   std::vector<geometry::TriangleMesh> meshes;
-  auto add_body = [&](const geometry::Body& body, const std::string& body_name, int legs) {
-    for (const auto& part : body.parts) {
-      const int mesh = static_cast<int>(meshes.size());
-      meshes.push_back(geometry::tessellate(part.shape));
-      for (int leg = 0; leg < std::max(legs, 1); ++leg) {
-        Instance inst;
-        inst.body = body_name;
-        inst.part = part.name;
-        inst.leg = legs > 0 ? leg : -1;
-        inst.name = (legs > 0 ? robot.legs[leg].name + "." : std::string()) + body_name + "." + part.name;
-        inst.mesh = mesh;
-        inst.X_BodyPart = part.X_BS;
-        instances_.push_back(inst);
-      }
-    }
-  };
-  add_body(robot.base, "base", 0);
-  add_body(robot.plate, "plate", 0);
-  add_body(robot.crank, "crank", dynamics::kNumLegs);
-  add_body(robot.rod, "rod", dynamics::kNumLegs);
+  std::map<const geometry::Part*, int> mesh_of;
+  for (const dynamics::PlacedPart& placed : dynamics::place_parts(robot, identity)) {
+    auto [it, added] = mesh_of.emplace(placed.part, static_cast<int>(meshes.size()));
+    if (added) meshes.push_back(geometry::tessellate(placed.part->shape));
+    Instance inst;
+    inst.name = placed.name;
+    inst.kind = placed.body;
+    inst.body = placed.owner->name;
+    inst.part = placed.part->name;
+    inst.leg = placed.leg;
+    inst.mesh = it->second;
+    inst.X_BodyPart = placed.X_BS;
+    instances_.push_back(inst);
+  }
   model_ = std::make_unique<geometry::ClearanceModel>(std::move(meshes), kSampleSpacing_m);
   for (int i = 0; i < static_cast<int>(instances_.size()); ++i) {
     for (int j = i + 1; j < static_cast<int>(instances_.size()); ++j) {
       const Instance &a = instances_[i], &b = instances_[j];
-      if (a.body == b.body && a.leg == b.leg) continue;  // parts of one rigid body
-      if (a.body == "base" && b.body == "base") continue;
+      if (a.kind == b.kind && a.leg == b.leg) continue;  // parts of one rigid body
       if (ignored(robot.clearance_ignore, a.body, a.part, a.leg, b.body, b.part, b.leg)) continue;
       pairs_.push_back({i, j});
     }
@@ -78,6 +78,9 @@ ClearanceSweepResult ClearanceChecker::sweep(const ClearanceSweepCase& c) const 
   out.input = c;
   out.pairs = static_cast<int>(pairs_.size());
   out.min_clearance_m = std::numeric_limits<double>::infinity();
+  std::vector<Eigen::Isometry3d> X_B(instances_.size());
+  std::vector<std::pair<double, const Pair*>> order;
+  order.reserve(pairs_.size());
   for (int i = 0; i < c.roll_rad.steps; ++i) {
     for (int j = 0; j < c.pitch_rad.steps; ++j) {
       for (int k = 0; k < c.heave_m.steps; ++k) {
@@ -87,26 +90,20 @@ ClearanceSweepResult ClearanceChecker::sweep(const ClearanceSweepCase& c) const 
           continue;
         }
         ++out.poses_checked;
+        // Each part's pose at this configuration, once.
         const dynamics::BodyPoses bodies = kin_.body_poses(pose.config);
-        auto X_B = [&](const Instance& inst) -> Eigen::Isometry3d {
-          if (inst.body == "plate") return bodies.X_BP * inst.X_BodyPart;
-          if (inst.body == "crank") return bodies.X_BC[inst.leg] * inst.X_BodyPart;
-          if (inst.body == "rod") return bodies.X_BR[inst.leg] * inst.X_BodyPart;
-          return inst.X_BodyPart;
-        };
+        for (std::size_t n = 0; n < instances_.size(); ++n)
+          X_B[n] = bodies.of(instances_[n].kind, instances_[n].leg) * instances_[n].X_BodyPart;
         // Closest candidates first, so the smallest clearance so far prunes the rest.
-        std::vector<std::pair<double, const Pair*>> order;
-        order.reserve(pairs_.size());
+        order.clear();
         for (const Pair& p : pairs_) {
-          order.push_back({model_->lower_bound(instances_[p.a].mesh, X_B(instances_[p.a]), instances_[p.b].mesh,
-                                               X_B(instances_[p.b])),
-                           &p});
+          order.push_back({model_->lower_bound(instances_[p.a].mesh, X_B[p.a], instances_[p.b].mesh, X_B[p.b]), &p});
         }
         std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
         for (const auto& [lower, p] : order) {
           if (lower >= out.min_clearance_m) break;
           const Instance &a = instances_[p->a], &b = instances_[p->b];
-          const geometry::ClearanceResult d = model_->distance(a.mesh, X_B(a), b.mesh, X_B(b), out.min_clearance_m);
+          const geometry::ClearanceResult d = model_->distance(a.mesh, X_B[p->a], b.mesh, X_B[p->b], out.min_clearance_m);
           if (d.distance_m < out.min_clearance_m) {
             out.min_clearance_m = d.distance_m;
             out.part_a = a.name;

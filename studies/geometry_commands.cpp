@@ -20,22 +20,6 @@ namespace fs = std::filesystem;
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 json mat(const Eigen::Matrix3d& m) { return json::array({vec(m.row(0)), vec(m.row(1)), vec(m.row(2))}); }
 
-// Where each body's parts sit at a configuration: (part, X_B_part) for every part instance.
-struct PlacedPart {
-  std::string body;
-  const geometry::Part* part;
-  Eigen::Isometry3d X_BS;
-};
-std::vector<PlacedPart> place_parts(const dynamics::Robot& robot, const dynamics::BodyPoses& poses) {
-  std::vector<PlacedPart> out;
-  for (const auto& p : robot.base.parts) out.push_back({"base", &p, p.X_BS});
-  for (const auto& p : robot.plate.parts) out.push_back({"plate", &p, poses.X_BP * p.X_BS});
-  for (int i = 0; i < dynamics::kNumLegs; ++i) {
-    for (const auto& p : robot.crank.parts) out.push_back({robot.legs[i].name + ".crank", &p, poses.X_BC[i] * p.X_BS});
-    for (const auto& p : robot.rod.parts) out.push_back({robot.legs[i].name + ".rod", &p, poses.X_BR[i] * p.X_BS});
-  }
-  return out;
-}
 }  // namespace
 
 int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unstated, bool units_given, bool as_json) {
@@ -137,7 +121,7 @@ void make_reference_cad(const std::string& robot_path, const std::string& out_di
   // Each robot part maps to the product of its name (servo1..3 are one product, "servo").
   std::vector<geometry::ProductInstance> instances;
   const auto home = kin.body_poses(kin.forward(Eigen::Vector3d::Zero()).config);
-  for (const auto& placed : place_parts(robot, home)) {
+  for (const auto& placed : dynamics::place_parts(robot, home)) {
     std::string product = placed.part->name;
     if (product.rfind("servo", 0) == 0) product = "servo";
     instances.push_back({product, placed.X_BS});
@@ -166,13 +150,13 @@ void export_gltf(const std::string& robot_path, double roll, double pitch, doubl
   const dynamics::KinematicsResult pose = kin.inverse(roll, pitch, heave);
   if (!pose.ok) throw InputError("the pose for the glTF export: " + pose.error);
   std::vector<geometry::TriangleMesh> meshes;
-  const auto placed = place_parts(robot, kin.body_poses(pose.config));
+  const auto placed = dynamics::place_parts(robot, kin.body_poses(pose.config));
   meshes.reserve(placed.size());
   std::vector<geometry::PlacedMesh> scene;
   for (const auto& pp : placed) {
     meshes.push_back(geometry::tessellate(pp.part->shape));
-    const bool moving = pp.body != "base";
-    scene.push_back({pp.body + "." + pp.part->name, &meshes.back(), pp.X_BS,
+    const bool moving = pp.body != dynamics::BodyKind::kBase;
+    scene.push_back({pp.name, &meshes.back(), pp.X_BS,
                      moving ? Eigen::Vector3d(0.85, 0.55, 0.2) : Eigen::Vector3d(0.5, 0.5, 0.55)});
   }
   geometry::write_gltf(scene, out_path);

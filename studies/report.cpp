@@ -1,5 +1,6 @@
 #include "studies/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -95,7 +96,6 @@ json clearance_json(const loads::ClearanceSweepResult& r) {
   return c;
 }
 
-std::string fmt_margin(double m) { return std::isfinite(m) ? fmt::format("{:+.2f}", m) : "inf"; }
 
 void write_file(const fs::path& p, const std::string& text) {
   std::ofstream f(p, std::ios::binary);
@@ -104,6 +104,28 @@ void write_file(const fs::path& p, const std::string& text) {
   if (!f) throw std::runtime_error(fmt::format("{}: cannot write the file", p.string()));
 }
 }  // namespace
+
+SplitCases split_cases(const StudyReport& report) {
+  SplitCases out;
+  for (const auto& c : report.cases) {
+    out.failed += outcome_pass(c) ? 0 : 1;
+    if (const auto* q = std::get_if<loads::CaseResult>(&c)) out.quasi_static.push_back(q);
+    else out.clearance.push_back(&std::get<loads::ClearanceSweepResult>(c));
+  }
+  return out;
+}
+
+const loads::ServoMargin& weakest_servo(const loads::CaseResult& c) {
+  return *std::min_element(c.servos.begin(), c.servos.end(),
+                           [](const auto& a, const auto& b) { return a.margin < b.margin; });
+}
+
+const dynamics::JointReaction& most_loaded_joint(const loads::CaseResult& c) {
+  return *std::max_element(c.joints.begin(), c.joints.end(),
+                           [](const auto& a, const auto& b) { return a.force_B_N.norm() < b.force_B_N.norm(); });
+}
+
+std::string format_margin(double m) { return std::isfinite(m) ? fmt::format("{:+.2f}", m) : "inf"; }
 
 bool outcome_pass(const CaseOutcome& c) {
   return std::visit([](const auto& r) { return r.pass; }, c);
@@ -134,14 +156,10 @@ json report_json(const StudyReport& report) {
 }
 
 std::string report_markdown(const StudyReport& report) {
-  int failed = 0;
-  std::vector<const loads::CaseResult*> qs;
-  std::vector<const loads::ClearanceSweepResult*> cl;
-  for (const auto& c : report.cases) {
-    failed += outcome_pass(c) ? 0 : 1;
-    if (const auto* q = std::get_if<loads::CaseResult>(&c)) qs.push_back(q);
-    else cl.push_back(&std::get<loads::ClearanceSweepResult>(c));
-  }
+  const SplitCases split = split_cases(report);
+  const auto& qs = split.quasi_static;
+  const auto& cl = split.clearance;
+  const int failed = split.failed;
   std::string md;
   md += fmt::format("# Study `{}`: {}\n\n", report.study.name,
                     failed == 0 ? "PASS" : fmt::format("FAIL ({} of {} cases)", failed, report.cases.size()));
@@ -167,16 +185,12 @@ std::string report_markdown(const StudyReport& report) {
         md += fmt::format("| {} | {} | {:g} | | | | | | | **ERROR** |\n", c.input.name, lf, c.input.payload_kg);
         continue;
       }
-      const dynamics::JointReaction* worst = &c.joints.front();
-      for (const auto& j : c.joints)
-        if (j.force_B_N.norm() > worst->force_B_N.norm()) worst = &j;
-      const loads::ServoMargin* ws = &c.servos.front();
-      for (const auto& s : c.servos)
-        if (s.margin < ws->margin) ws = &s;
+      const dynamics::JointReaction* worst = &most_loaded_joint(c);
+      const loads::ServoMargin* ws = &weakest_servo(c);
       md += fmt::format("| {} | {} | {:g} | {} | {:.2f} | {:.4f} / {:.3f} ({}) | {} | {:.2f} | {} | {} |\n",
                         c.input.name, lf, c.input.payload_kg, worst->name, worst->force_B_N.norm(),
-                        ws->torque_Nm, Nm_to_kgcm(ws->torque_Nm), ws->name, fmt_margin(ws->margin),
-                        c.capacity.applied_N, fmt_margin(c.capacity.margin), c.pass ? "pass" : "**FAIL**");
+                        ws->torque_Nm, Nm_to_kgcm(ws->torque_Nm), ws->name, format_margin(ws->margin),
+                        c.capacity.applied_N, format_margin(c.capacity.margin), c.pass ? "pass" : "**FAIL**");
     }
     md += "\n";
   }
@@ -224,12 +238,12 @@ std::string report_markdown(const StudyReport& report) {
     md += "\n| servo | torque (N m) | torque (kg-cm) | stall (kg-cm) | margin |\n|---|---|---|---|---|\n";
     for (const auto& s : c.servos) {
       md += fmt::format("| {} | {:.4f} | {:.3f} | {:.2f} | {} |\n", s.name, s.torque_Nm,
-                        Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), fmt_margin(s.margin));
+                        Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), format_margin(s.margin));
     }
     md += fmt::format("\nPlate load {:.2f} N against {:.2f} N ({:.2f} kgf) rated: margin {}. "
                       "Equilibrium residual {:.1e}.\n\n",
                       c.capacity.applied_N, c.capacity.allowable_N,
-                      units::N_to_kgf(c.capacity.allowable_N), fmt_margin(c.capacity.margin),
+                      units::N_to_kgf(c.capacity.allowable_N), format_margin(c.capacity.margin),
                       c.checks.equilibrium_residual);
   }
   return md;

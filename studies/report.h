@@ -26,6 +26,20 @@ struct StudyReport {
   double elapsed_s = 0.0;
 };
 
+/// Helpers both human-readable reports use.
+/// The cases of each type, in study order.
+struct SplitCases {
+  std::vector<const loads::CaseResult*> quasi_static;
+  std::vector<const loads::ClearanceSweepResult*> clearance;
+  int failed = 0;
+};
+SplitCases split_cases(const StudyReport& report);
+/// The servo with the smallest margin and the joint with the largest force (case must be ok).
+const loads::ServoMargin& weakest_servo(const loads::CaseResult& c);
+const dynamics::JointReaction& most_loaded_joint(const loads::CaseResult& c);
+/// "+0.25", or "inf" when nothing is applied.
+std::string format_margin(double margin);
+
 /// The report.json document ("stewie-report/1"). All vectors in the base frame, SI units.
 nlohmann::json report_json(const StudyReport& report);
 

@@ -73,18 +73,13 @@ std::string svg_bars(const Bars& b) {
   return s + "</svg>";
 }
 
-std::string fmt_margin(double m) { return std::isfinite(m) ? fmt::format("{:+.2f}", m) : "inf"; }
 }  // namespace
 
 std::string report_html(const StudyReport& report) {
-  std::vector<const loads::CaseResult*> qs;
-  std::vector<const loads::ClearanceSweepResult*> cl;
-  int failed = 0;
-  for (const auto& c : report.cases) {
-    failed += outcome_pass(c) ? 0 : 1;
-    if (const auto* q = std::get_if<loads::CaseResult>(&c)) qs.push_back(q);
-    else cl.push_back(&std::get<loads::ClearanceSweepResult>(c));
-  }
+  const SplitCases split = split_cases(report);
+  const auto& qs = split.quasi_static;
+  const auto& cl = split.clearance;
+  const int failed = split.failed;
   std::string h = R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>stewie: )" + escape(report.study.name) + R"(</title>
 <style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}table{border-collapse:collapse;margin:1em 0}
 td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#eee}td:first-child{text-align:left}
@@ -108,15 +103,12 @@ td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#eee}
                          escape(c->input.name), n.x(), n.y(), n.z(), c->input.payload_kg, escape(c->error));
         continue;
       }
-      const auto* ws = &c->servos.front();
-      for (const auto& s : c->servos)
-        if (s.margin < ws->margin) ws = &s;
-      double worst = 0.0;
-      for (const auto& j : c->joints) worst = std::max(worst, j.force_B_N.norm());
+      const auto* ws = &weakest_servo(*c);
+      const double worst = most_loaded_joint(*c).force_B_N.norm();
       h += fmt::format("<tr><td>{}</td><td>[{:g}, {:g}, {:g}]</td><td>{:g}</td><td>{:.4f} ({})</td><td>{}</td><td>{:.2f}</td>"
                        "<td>{}</td><td>{:.2f}</td><td class={}>{}</td></tr>",
                        escape(c->input.name), n.x(), n.y(), n.z(), c->input.payload_kg, ws->torque_Nm, ws->name,
-                       fmt_margin(ws->margin), c->capacity.applied_N, fmt_margin(c->capacity.margin), worst,
+                       format_margin(ws->margin), c->capacity.applied_N, format_margin(c->capacity.margin), worst,
                        c->pass ? "pass" : "fail", c->pass ? "pass" : "FAIL");
       torque.rows.push_back(c->input.name);
       torque.values.push_back({c->servos[0].torque_Nm, c->servos[1].torque_Nm, c->servos[2].torque_Nm});

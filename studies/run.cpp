@@ -29,22 +29,22 @@ StudyReport run_study(const std::string& study_path, std::FILE* progress) {
   for (std::size_t i = 0; i < n; ++i) {
     const CaseSpec& spec = report.study.cases[i];
     const auto tc = std::chrono::steady_clock::now();
-    std::string status, error;
+    std::string error;
     if (const auto* qs = std::get_if<loads::QuasiStaticCase>(&spec)) {
       const loads::CaseResult r = loads::evaluate(*model, *qs);
-      status = !r.ok ? "ERROR" : r.pass ? "pass" : "FAIL";
       error = r.error;
       report.cases.push_back(r);
     } else {
       if (!clearance) clearance = std::make_unique<loads::ClearanceChecker>(model->kinematics());
       const loads::ClearanceSweepResult r = clearance->sweep(std::get<loads::ClearanceSweepCase>(spec));
-      status = !r.ok ? "ERROR" : r.pass ? "pass" : "FAIL";
       error = r.ok ? fmt::format("min clearance {:.3f} mm ({} / {}) over {} poses", r.min_clearance_m * 1e3, r.part_a,
                                  r.part_b, r.poses_checked)
                    : r.error;
       report.cases.push_back(r);
     }
     if (progress) {
+      const char* status = std::visit([](const auto& r) { return !r.ok ? "ERROR" : r.pass ? "pass" : "FAIL"; },
+                                      report.cases.back());
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tc).count();
       fmt::print(progress, "[{}/{}] {:<28} {:<5} {:.2f} ms{}\n", i + 1, n, case_name(spec), status, ms,
                  error.empty() ? "" : "  " + error);
