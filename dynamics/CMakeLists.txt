@@ -1,11 +1,30 @@
-# dynamics: robot description, kinematics (Eigen only) and the Simbody model (model.cpp is the
-# only file here that includes Simbody).
+# dynamics: the robot description and its plants. Simbody lives only in simbody_model.cpp,
+# CVODE only in fast_simulator.cpp, KINSOL only in equilibrium.cpp; everything else is Eigen.
+find_package(SUNDIALS REQUIRED)
+
 add_library(stewie_dynamics
   robot.cpp
+  robot_builder.cpp
   kinematics.cpp
-  model.cpp)
+  servo_model.cpp
+  base_motion.cpp
+  reactions.cpp
+  reduced_model.cpp
+  simulator.cpp
+  simbody_model.cpp
+  fast_simulator.cpp
+  equilibrium.cpp
+  plant.cpp)
 target_include_directories(stewie_dynamics PUBLIC ${STEWIE_ROOT})
-target_include_directories(stewie_dynamics PRIVATE ${Simbody_INCLUDE_DIR})
-target_link_libraries(stewie_dynamics PUBLIC stewie_geometry PRIVATE ${Simbody_LIBRARIES})
+target_include_directories(stewie_dynamics SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+# SUNDIALS is linked statically and ahead of Simbody: Debian's libSimTKmath exports its own,
+# older copies of SUNDIALS' N_Vector functions (N_VNew_Serial, ...) for its CPodes integrator.
+# Against the shared SUNDIALS the dynamic linker binds our calls to Simbody's copies, whose
+# structures differ, and SUNLinSol_Dense rejects the vector. Bound statically, our calls never
+# reach Simbody's symbols, and Simbody's own calls stay inside libSimTKmath.
+target_link_libraries(stewie_dynamics PUBLIC stewie_geometry
+                      PRIVATE SUNDIALS::cvode_static SUNDIALS::kinsol_static SUNDIALS::nvecserial_static
+                              SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static SUNDIALS::generic_static
+                              ${Simbody_LIBRARIES})
 # Debian's Simbody was built without NDEBUG; its clients must be too (see TOOLCHAIN.md).
-set_source_files_properties(model.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
+set_source_files_properties(simbody_model.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")

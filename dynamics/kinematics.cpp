@@ -168,14 +168,12 @@ KinematicsResult Kinematics::inverse(double roll, double pitch, double heave_m) 
   return out;
 }
 
-KinematicsResult Kinematics::forward(const Vector3d& servo_rad) const {
-  KinematicsResult out;
+bool Kinematics::solve_plate(const Vector3d& servo_rad, PlatePose* plate_io) const {
   const double L = robot_.rod_length_m;
-  PlatePose plate = home_.plate;
+  PlatePose& plate = *plate_io;
   Vector3d elbow[kNumLegs];
   for (int i = 0; i < kNumLegs; ++i) elbow[i] = elbow_point_B(i, servo_rad[i]);
-  bool converged = false;
-  for (int it = 0; it < kMaxNewtonIterations && !converged; ++it) {
+  for (int it = 0; it < kMaxNewtonIterations; ++it) {
     // Residuals: ball in leg plane (3) and rod length (3), both in metres.
     Eigen::Matrix<double, 6, 1> res;
     Eigen::Matrix<double, 6, 6> J;
@@ -188,21 +186,29 @@ KinematicsResult Kinematics::forward(const Vector3d& servo_rad) const {
       J.row(i) << n.transpose(), Rb.cross(n).transpose();
       J.row(3 + i) << d.transpose() / L, Rb.cross(d).transpose() / L;
     }
-    const Eigen::Matrix<double, 6, 1> step = J.fullPivLu().solve(-res);
-    if (!step.allFinite()) break;
+    const Eigen::Matrix<double, 6, 1> step = J.partialPivLu().solve(-res);
+    if (!step.allFinite()) return false;
     plate.p_BP_B += step.head<3>();
     plate.R_BP = skew_exp(step.tail<3>()) * plate.R_BP;
-    converged = res.cwiseAbs().maxCoeff() < kNewtonTolerance_m && step.cwiseAbs().maxCoeff() < 1e-13;
+    if (res.cwiseAbs().maxCoeff() < kNewtonTolerance_m && step.cwiseAbs().maxCoeff() < 1e-13) {
+      // Re-orthonormalise the accumulated rotation.
+      plate.R_BP = Eigen::Quaterniond(plate.R_BP).normalized().toRotationMatrix();
+      return true;
+    }
   }
-  if (!converged) {
+  return false;
+}
+
+KinematicsResult Kinematics::forward(const Vector3d& servo_rad) const {
+  KinematicsResult out;
+  PlatePose plate = home_.plate;
+  if (!solve_plate(servo_rad, &plate)) {
     out.error = fmt::format(
         "forward kinematics did not converge for servo angles [{:.2f}, {:.2f}, {:.2f}] deg: "
         "the mechanism cannot be assembled there",
         rad_to_deg(servo_rad[0]), rad_to_deg(servo_rad[1]), rad_to_deg(servo_rad[2]));
     return out;
   }
-  // Re-orthonormalise the accumulated rotation.
-  plate.R_BP = Eigen::Quaterniond(plate.R_BP).normalized().toRotationMatrix();
   out.config = complete(servo_rad, plate);
   out.error = check_travel(servo_rad);
   out.ok = out.error.empty();

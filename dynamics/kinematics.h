@@ -84,6 +84,15 @@ class Kinematics {
   /// when a servo angle is beyond travel or Newton does not converge.
   KinematicsResult forward(const Eigen::Vector3d& servo_rad) const;
 
+  /// The plate pose for servo angles by Newton from `*plate` (a warm start: the pose of a
+  /// nearby configuration), in place; no travel check. Returns false when Newton does not
+  /// converge. Cost: about 1 us per iteration; from a close start, one or two iterations.
+  bool solve_plate(const Eigen::Vector3d& servo_rad, PlatePose* plate) const;
+
+  /// The whole configuration (elbow angles added) of servo angles and a plate pose that closes
+  /// the loops with them.
+  Configuration complete(const Eigen::Vector3d& servo_rad, const PlatePose& plate) const;
+
   /// Crank tip (elbow axis point) of a leg, in B.
   Eigen::Vector3d elbow_point_B(int leg, double servo_rad) const;
   /// Ball centre of a leg for a plate pose, in B.
@@ -106,7 +115,6 @@ class Kinematics {
   Eigen::Vector3d leg_plane_normal(int leg) const { return robot_.legs[leg].axis_B; }
   Eigen::Vector3d crank_up_B(int leg) const;  // axis x crank_zero: direction of +angle at 0
   double elbow_angle(int leg, double servo_rad, const Eigen::Vector3d& ball_B) const;
-  Configuration complete(const Eigen::Vector3d& servo_rad, const PlatePose& plate) const;
 
   Robot robot_;
   Configuration home_;

@@ -1,6 +1,6 @@
 #pragma once
 // The robot description: geometry, bodies and servo of a 3-RRS, in SI units and the base
-// frame B. Built once from a robot file and then never changed.
+// frame B. Built once (by RobotBuilder, from a robot file or in C++) and then never changed.
 //
 // Frames (see docs/conventions.md):
 //   B  base: origin at the centre of the three servo axes, z up (from base toward plate).
@@ -12,6 +12,8 @@
 //      z normal to the plate.
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,23 +29,78 @@ struct Leg {
   Eigen::Vector3d axis_B;          ///< servo (and elbow) axis, unit; positive angle raises the crank tip
   Eigen::Vector3d crank_zero_B;    ///< crank direction at servo angle 0, unit, perpendicular to axis
   Eigen::Vector3d p_PBall_P;       ///< ball centre in the plate frame
+  /// +1 when a longer PWM pulse turns the crank toward positive angles (raises the tip), -1
+  /// when the servo is mounted the other way round.
+  double pwm_direction = 1.0;
 };
 
+/// A hobby position servo: its limits, its PWM calibration and the dynamics of its position
+/// loop. The torque law is dynamics/servo_model.h.
 struct ServoSpec {
   std::string model;
   double stall_torque_Nm = 0.0;
-  double no_load_speed_radps = 0.0;
+  double no_load_speed_radps = 0.0;  ///< infinite: no torque-speed limit (tests only)
   double min_angle_rad = 0.0;  ///< travel limits, measured from the crank's zero direction
   double max_angle_rad = 0.0;
   double pwm_min_us = 0.0;
-  double pwm_neutral_us = 0.0;
+  double pwm_neutral_us = 0.0;   ///< the pulse of angle 0
   double pwm_max_us = 0.0;
+  double pwm_range_rad = 0.0;    ///< the angle the pulses from min to max sweep
   double mass_kg = 0.0;
+
+  // The position loop (see servo_model.h). Defaults are derived from the limits by
+  // RobotBuilder where the robot file gives none.
+  double position_gain_Nm_per_rad = 0.0;  ///< stiffness below saturation
+  double damping_Nms_per_rad = 0.0;       ///< viscous damping beyond the back-EMF's
+  double deadband_us = 0.0;               ///< total width of the dead band, as a pulse
+  double rotor_inertia_kgm2 = 0.0;        ///< motor and gears, reflected to the output shaft
+  double frame_hz = 50.0;                 ///< the command is sampled and held once per frame
+  double backlash_rad = 0.0;              ///< total free play at the output
+  double friction_Nm = 0.0;               ///< Coulomb friction at the output
+
+  double us_per_rad() const { return (pwm_max_us - pwm_min_us) / pwm_range_rad; }
+  double deadband_rad() const { return deadband_us / us_per_rad(); }
+  /// Slope of the torque-speed line (the motor's back-EMF), N m s/rad: stall / no-load speed.
+  double back_emf_damping_Nms_per_rad() const {
+    return std::isfinite(no_load_speed_radps) ? stall_torque_Nm / no_load_speed_radps : 0.0;
+  }
+};
+
+/// A payload rigidly fixed to the plate: its mass, its centre of mass Q in the plate frame
+/// (from the plate reference point), and its inertia about Q in the plate's axes.
+struct Payload {
+  double mass_kg = 0.0;
+  Eigen::Vector3d p_PQ_P = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I_Q_P = Eigen::Matrix3d::Zero();
+
+  /// A point mass at the plate reference point (the `payload_kg:` shorthand).
+  static Payload point(double mass_kg) {
+    Payload p;
+    p.mass_kg = mass_kg;
+    return p;
+  }
+  geometry::MassProperties mass_properties() const { return {mass_kg, p_PQ_P, I_Q_P}; }
+  bool operator==(const Payload& o) const {
+    return mass_kg == o.mass_kg && p_PQ_P == o.p_PQ_P && I_Q_P == o.I_Q_P;
+  }
+};
+
+/// Three identical legs on a circle: leg i in the vertical plane at azimuth psi_i, its crank
+/// pointing outward at servo angle 0, its servo axis along -tangent (so a positive angle lifts
+/// the crank tip), its ball centre on a circle in the plate.
+struct RadialLayout {
+  std::array<double, kNumLegs> leg_azimuth_rad = {0.0, 0.0, 0.0};
+  double servo_axis_radius_m = 0.0;
+  double ball_radius_m = 0.0;
+  double ball_below_plate_m = 0.0;  ///< ball centres below the plate reference point
+  double crank_length_m = 0.0;
+  double rod_length_m = 0.0;
 };
 
 struct Robot {
   std::string name;
-  std::string source_file;  ///< the robot file it was read from (for messages)
+  std::string source_file;  ///< the robot file it was read from (for messages); "" if built in C++
+  RadialLayout layout;        ///< what the legs were built from
   double crank_length_m = 0.0;
   double rod_length_m = 0.0;  ///< elbow axis to ball centre
   double ground_to_base_m = 0.0;  ///< height of frame B above the ground (reporting only)
@@ -64,5 +121,21 @@ struct Robot {
 
 /// Mass of every body that moves relative to the base: plate, 3 cranks, 3 rods.
 double moving_mass_kg(const Robot& robot);
+
+// ---- Joints, by integer id ---------------------------------------------------------------
+// Nine joints, numbered leg by leg: 3 i + {0 servo, 1 elbow, 2 ball} for leg i (0-based).
+
+inline constexpr int kNumJoints = 3 * kNumLegs;
+enum class JointType : int { kServo = 0, kElbow = 1, kBall = 2 };
+constexpr int joint_id(int leg, JointType type) { return 3 * leg + static_cast<int>(type); }
+constexpr int joint_leg(int id) { return id / 3; }
+constexpr JointType joint_type(int id) { return static_cast<JointType>(id % 3); }
+/// "leg1.servo", "leg2.elbow", "leg3.ball".
+const std::string& joint_name(int id);
+/// "revolute" or "ball".
+const char* joint_kind(int id);
+/// The body on each side: "base" / "leg1.crank" / "leg1.rod" / "plate".
+const std::string& joint_parent_name(int id);
+const std::string& joint_child_name(int id);
 
 }  // namespace stewie::dynamics

@@ -73,8 +73,10 @@ ClearanceChecker::ClearanceChecker(const dynamics::Kinematics& kinematics) : kin
 
 ClearanceChecker::~ClearanceChecker() = default;
 
-ClearanceSweepResult ClearanceChecker::sweep(const ClearanceSweepCase& c) const {
-  ClearanceSweepResult out;
+ClearanceOutcome ClearanceChecker::sweep(const ClearanceSweepCase& c) const {
+  ClearanceOutcome out;
+  out.name = c.name;
+  out.type = "clearance_sweep";
   out.input = c;
   out.pairs = static_cast<int>(pairs_.size());
   out.min_clearance_m = std::numeric_limits<double>::infinity();
@@ -120,11 +122,18 @@ ClearanceSweepResult ClearanceChecker::sweep(const ClearanceSweepCase& c) const 
     }
   }
   if (out.poses_checked == 0) {
+    out.verdict = Verdict::kError;
     out.error = fmt::format("case '{}': no pose of the sweep is reachable ({} tried)", c.name, out.poses_unreachable);
+    out.headline = out.error;
     return out;
   }
-  out.ok = true;
-  out.pass = !out.interference && out.min_clearance_m >= c.allowable_m;
+  const bool pass = !out.interference && out.min_clearance_m >= c.allowable_m;
+  out.verdict = pass ? Verdict::kPass : Verdict::kFail;
+  out.margin = c.allowable_m > 0.0 ? out.min_clearance_m / c.allowable_m - 1.0
+                                   : (out.interference ? -1.0 : std::numeric_limits<double>::infinity());
+  out.governing.consider("clearance", out.part_a + "/" + out.part_b, out.margin);
+  out.headline = fmt::format("min clearance {:.3f} mm ({} / {}) over {} poses", out.min_clearance_m * 1e3, out.part_a,
+                             out.part_b, out.poses_checked);
   return out;
 }
 

@@ -9,6 +9,7 @@
 
 #include "dynamics/kinematics.h"
 #include "geometry/clearance.h"
+#include "loads/analysis.h"
 
 namespace stewie::loads {
 
@@ -25,10 +26,8 @@ struct ClearanceSweepCase {
   double allowable_m = 0.0;  ///< the smallest clearance that passes (0: only interference fails)
 };
 
-struct ClearanceSweepResult {
+struct ClearanceOutcome final : Outcome {
   ClearanceSweepCase input;
-  bool ok = false;
-  std::string error;
   int poses_checked = 0;
   int poses_unreachable = 0;  ///< grid points beyond the workspace or the servo travel (skipped)
   int pairs = 0;              ///< part pairs checked at every pose
@@ -39,7 +38,8 @@ struct ClearanceSweepResult {
   double worst_heave_m = 0.0;
   Eigen::Vector3d point_B = Eigen::Vector3d::Zero();  ///< where, in the base frame
   bool interference = false;
-  bool pass = false;
+  /// min_clearance / allowable - 1 (allowable > 0); else -1 on interference, infinite without.
+  double margin = 0.0;
 };
 
 /// The robot's part meshes and the pairs to check, built once; sweeps reuse them.
@@ -51,8 +51,8 @@ class ClearanceChecker {
   explicit ClearanceChecker(const dynamics::Kinematics& kinematics);
   ~ClearanceChecker();
 
-  /// Never throws for the case's own problems: they come back as ok = false.
-  ClearanceSweepResult sweep(const ClearanceSweepCase& c) const;
+  /// Never throws for the case's own problems: they come back as Verdict::kError.
+  ClearanceOutcome sweep(const ClearanceSweepCase& c) const;
 
  private:
   struct Instance;
@@ -61,6 +61,19 @@ class ClearanceChecker {
   std::unique_ptr<geometry::ClearanceModel> model_;
   std::vector<Instance> instances_;
   std::vector<Pair> pairs_;
+};
+
+class ClearanceSweepAnalysis final : public Analysis {
+ public:
+  explicit ClearanceSweepAnalysis(ClearanceSweepCase c) : case_(std::move(c)) {}
+  const std::string& name() const override { return case_.name; }
+  const char* type() const override { return "clearance_sweep"; }
+  std::unique_ptr<Outcome> run(const RunContext& context) const override {
+    return std::make_unique<ClearanceOutcome>(context.clearance().sweep(case_));
+  }
+
+ private:
+  ClearanceSweepCase case_;
 };
 
 }  // namespace stewie::loads

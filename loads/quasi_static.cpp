@@ -1,10 +1,13 @@
 #include "loads/quasi_static.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 
 namespace stewie::loads {
 namespace {
+using dynamics::JointType;
+
 // Below this sigma_min/sigma_max the locked mechanism is singular: the plate could move with
 // the servos held and the reactions are unbounded. Well-conditioned poses of STEWIE sit near
 // 0.1; 1e-8 leaves room for poses that are merely poor, which show as large forces.
@@ -18,75 +21,123 @@ dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const P
   return kin.inverse(pose.roll_rad, pose.pitch_rad, pose.heave_m);
 }
 
-CaseResult evaluate(const dynamics::Model& model, const QuasiStaticCase& c) {
-  CaseResult out;
+const ServoMargin& QuasiStaticOutcome::weakest_servo() const {
+  return *std::min_element(servos.begin(), servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
+}
+
+const dynamics::JointReaction& QuasiStaticOutcome::most_loaded_joint() const {
+  return *std::max_element(joints.begin(), joints.end(),
+                           [](const auto& a, const auto& b) { return a.force_B_N.norm() < b.force_B_N.norm(); });
+}
+
+QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase& c) {
+  QuasiStaticOutcome out;
+  out.name = c.name;
+  out.type = "quasi_static";
   out.input = c;
-  const dynamics::Robot& robot = model.robot();
-  auto fail = [&](const std::string& why) {
-    out.ok = false;
-    out.pass = false;
+  const dynamics::Robot& robot = plant.robot();
+  const dynamics::Kinematics& kin = plant.kinematics();
+  auto error = [&](const std::string& why) {
+    out.verdict = Verdict::kError;
     out.error = fmt::format("case '{}': {}", c.name, why);
+    out.headline = out.error;
     return out;
   };
 
-  const dynamics::KinematicsResult pose = resolve_pose(model.kinematics(), c.pose);
-  if (!pose.ok) return fail(pose.error);
+  const dynamics::KinematicsResult pose = resolve_pose(kin, c.pose);
+  if (!pose.ok) return error(pose.error);
   out.config = pose.config;
-  out.plate_rpy_rad = dynamics::rpy_from_rotation(pose.config.plate.R_BP);
-  out.checks.locked_conditioning = model.kinematics().locked_conditioning(pose.config);
-  if (out.checks.locked_conditioning < kSingularConditioning) {
-    return fail(fmt::format("the pose is singular (conditioning {:.2e}): with the servos held the "
-                            "plate is not fixed, so the reactions are unbounded",
-                            out.checks.locked_conditioning));
+  auto singular = [&]() {
+    out.checks.locked_conditioning = kin.locked_conditioning(out.config);
+    return out.checks.locked_conditioning < kSingularConditioning;
+  };
+  const char* kSingular =
+      "the pose is singular (conditioning {:.2e}): with the servos held the plate is not fixed, so the reactions are "
+      "unbounded";
+  if (singular()) return error(fmt::format(kSingular, out.checks.locked_conditioning));
+
+  // Compliant: the servos hold the pose's angles as commands, and the plate sags.
+  std::optional<dynamics::EquilibriumResult> eq;
+  if (c.compliant) {
+    eq = dynamics::solve_compliant_equilibrium(kin, dynamics::MovingMasses::of(robot, c.payload), pose.config.servo_rad,
+                                               c.gravity_B_mps2, c.plate_force_B_N);
+    CompliantResult& cr = out.compliant.emplace();
+    cr.equilibrium = eq->ok;
+    cr.reason = eq->why;
+    cr.commanded = pose.config;
+    cr.iterations = eq->iterations;
+    if (eq->ok) {
+      out.config = eq->config;
+      cr.sag_m = pose.config.plate.p_BP_B.z() - out.config.plate.p_BP_B.z();
+      const double c_n = pose.config.plate.R_BP.col(2).dot(out.config.plate.R_BP.col(2));
+      cr.tilt_change_rad = std::acos(std::clamp(c_n, -1.0, 1.0));
+      if (singular()) return error(fmt::format(kSingular, out.checks.locked_conditioning));
+    }
+    // With no equilibrium the rigid answer at the commanded pose still shows what the servos
+    // would have to hold, and their failing margins.
   }
+  out.plate_rpy_rad = dynamics::rpy_from_rotation(out.config.plate.R_BP);
 
   dynamics::StaticLoad load;
   load.gravity_B_mps2 = c.gravity_B_mps2;
-  // A point mass at rest under apparent gravity g loads its point with m g.
-  load.plate_force_B_N = c.plate_force_B_N + c.payload_kg * c.gravity_B_mps2;
-  const dynamics::StaticSolution sol = model.solve_static(pose.config, load);
+  load.plate_force_B_N = c.plate_force_B_N;
+  load.payload = c.payload;
+  const dynamics::StaticSolution sol = plant.simbody().solve_static(out.config, load);
   out.checks.constraint_error_m = sol.constraint_error_m;
   out.checks.plate_free_reaction_N = sol.plate_free_reaction.tail<3>().norm();
   if (sol.constraint_error_m > kMaxConstraintError_m) {
-    return fail(fmt::format("the mechanism does not close at this pose (loop error {:.3e} m)",
-                            sol.constraint_error_m));
+    return error(fmt::format("the mechanism does not close at this pose (loop error {:.3e} m)", sol.constraint_error_m));
   }
   for (const auto& j : sol.joints) {
-    if (!j.force_B_N.allFinite() || !j.moment_B_Nm.allFinite())
-      return fail("the static solution is not finite: the pose is singular");
+    if (!j.force_B_N.allFinite() || !j.moment_B_Nm.allFinite()) return error("the static solution is not finite: the pose is singular");
   }
-  out.joints = sol.joints;
+  out.joints.assign(sol.joints.begin(), sol.joints.end());
 
   // Equilibrium of the whole mechanism: the base (through the three servo joints) carries the
   // weight of every moving body, the payload and the plate force.
   const double m_moving = dynamics::moving_mass_kg(robot);
-  const Eigen::Vector3d external = (m_moving + c.payload_kg) * c.gravity_B_mps2 + c.plate_force_B_N;
+  const Eigen::Vector3d external = (m_moving + c.payload.mass_kg) * c.gravity_B_mps2 + c.plate_force_B_N;
   Eigen::Vector3d through_servos = Eigen::Vector3d::Zero();
   Eigen::Vector3d on_plate = Eigen::Vector3d::Zero();
   for (const auto& j : sol.joints) {
-    if (j.parent == "base") through_servos += j.force_B_N;
-    if (j.child == "plate") on_plate += j.force_B_N;
+    const JointType t = dynamics::joint_type(j.id);
+    if (t == JointType::kServo) through_servos += j.force_B_N;
+    if (t == JointType::kBall) on_plate += j.force_B_N;
   }
   const double scale = std::max(external.norm(), 1e-12);
   out.checks.equilibrium_residual = (through_servos + external).norm() / scale;
 
-  bool pass = true;
+  bool pass = !eq || eq->ok;
   for (int i = 0; i < dynamics::kNumLegs; ++i) {
     ServoMargin s;
     s.name = robot.legs[i].name;
     s.torque_Nm = sol.servo_torque_Nm[i];
     s.stall_torque_Nm = robot.servo.stall_torque_Nm;
     s.margin = margin_of_safety(s.stall_torque_Nm, c.factor_of_safety, std::abs(s.torque_Nm));
+    if (eq && eq->ok) s.deflection_rad = out.config.servo_rad[i] - pose.config.servo_rad[i];
     pass = pass && s.margin >= 0.0;
+    out.governing.consider("servo", s.name, s.margin);
     out.servos.push_back(s);
   }
+  if (eq && eq->ok) out.checks.compliant_residual_Nm = (sol.servo_torque_Nm - eq->servo_torque_Nm).cwiseAbs().maxCoeff();
   out.capacity.allowable_N = robot.capacity_N;
   out.capacity.applied_N = on_plate.norm();
   out.capacity.margin = margin_of_safety(robot.capacity_N, c.factor_of_safety, out.capacity.applied_N);
+  out.governing.consider("capacity", "plate", out.capacity.margin);
   pass = pass && out.capacity.margin >= 0.0;
-  out.ok = true;
-  out.pass = pass;
+  out.verdict = pass ? Verdict::kPass : Verdict::kFail;
+  if (eq && !eq->ok) out.governing = {"compliant_equilibrium", "plate", out.governing.margin};
+  const ServoMargin& w = out.weakest_servo();
+  out.headline = fmt::format("worst servo {} {:.4f} N m (margin {:+.2f}), plate load {:.2f} N (margin {:+.2f}){}", w.name,
+                             w.torque_Nm, w.margin, out.capacity.applied_N, out.capacity.margin,
+                             eq ? (eq->ok ? fmt::format(", sag {:.3f} mm", out.compliant->sag_m * 1e3)
+                                          : ", no compliant equilibrium: " + eq->why)
+                                : "");
   return out;
+}
+
+std::unique_ptr<Outcome> QuasiStaticAnalysis::run(const RunContext& context) const {
+  return std::make_unique<QuasiStaticOutcome>(evaluate(context.plant(), case_));
 }
 
 }  // namespace stewie::loads

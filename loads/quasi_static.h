@@ -1,12 +1,16 @@
 #pragma once
 // Quasi-static load cases: the servos hold a pose while an apparent gravity (a load factor),
-// a payload and a plate force act. Produces every joint reaction and the margins.
+// a payload and a plate force act. Produces every joint reaction and the margins. Rigid by
+// default (the servos locked at the pose); with `compliant`, the servos hold the pose's
+// commands through their position loops and the plate sags into the compliant equilibrium.
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "dynamics/model.h"
+#include "dynamics/equilibrium.h"
+#include "loads/analysis.h"
 
 namespace stewie::loads {
 
@@ -22,11 +26,12 @@ struct PoseSpec {
 
 struct QuasiStaticCase {
   std::string name;
-  Eigen::Vector3d gravity_B_mps2 = Eigen::Vector3d::Zero();  ///< apparent gravity, base frame
-  double payload_kg = 0.0;                                   ///< point mass at the plate point
+  Eigen::Vector3d gravity_B_mps2 = Eigen::Vector3d::Zero();   ///< apparent gravity, base frame
+  dynamics::Payload payload;                                  ///< fixed to the plate
   Eigen::Vector3d plate_force_B_N = Eigen::Vector3d::Zero();  ///< at the plate point
   PoseSpec pose;
   double factor_of_safety = 1.5;
+  bool compliant = false;  ///< solve the servos' compliant equilibrium (KINSOL)
 };
 
 struct ServoMargin {
@@ -34,6 +39,8 @@ struct ServoMargin {
   double torque_Nm = 0.0;        ///< torque the servo applies to its crank, about its axis
   double stall_torque_Nm = 0.0;
   double margin = 0.0;
+  /// Compliant cases: the servo's angle less its command (negative: the load pushed it down).
+  double deflection_rad = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Capacity {
@@ -44,23 +51,35 @@ struct Capacity {
 
 /// Independent checks computed for every case (not inputs to the verdict).
 struct CaseChecks {
-  double equilibrium_residual = 0.0;  ///< |sum servo reactions + loads| / |loads|
+  double equilibrium_residual = 0.0;   ///< |sum servo reactions + loads| / |loads|
   double plate_free_reaction_N = 0.0;  ///< force across the plate's Free mobilizer (should be 0)
   double constraint_error_m = 0.0;
-  double locked_conditioning = 0.0;  ///< 0 = singular pose
+  double locked_conditioning = 0.0;    ///< 0 = singular pose
+  /// Compliant cases: |Simbody's holding torque - the servo law's torque| at the answer.
+  double compliant_residual_Nm = std::numeric_limits<double>::quiet_NaN();
 };
 
-struct CaseResult {
+struct CompliantResult {
+  bool equilibrium = false;
+  std::string reason;                 ///< when there is none
+  dynamics::Configuration commanded;  ///< the pose the servos were commanded to
+  long iterations = 0;
+  double sag_m = 0.0;                 ///< plate point drop along base z, from the commanded pose
+  double tilt_change_rad = 0.0;       ///< angle between the commanded and deflected plate normals
+};
+
+struct QuasiStaticOutcome final : Outcome {
   QuasiStaticCase input;
-  bool ok = false;    ///< false: the case could not be evaluated, see error
-  std::string error;
-  dynamics::Configuration config;
+  dynamics::Configuration config;  ///< the pose the loads act in (the deflected one if compliant)
   Eigen::Vector3d plate_rpy_rad = Eigen::Vector3d::Zero();
-  std::vector<dynamics::JointReaction> joints;
+  std::vector<dynamics::JointReaction> joints;  ///< empty when the case could not be evaluated
   std::vector<ServoMargin> servos;
   Capacity capacity;
   CaseChecks checks;
-  bool pass = false;  ///< ok and every margin >= 0
+  std::optional<CompliantResult> compliant;
+
+  const ServoMargin& weakest_servo() const;
+  const dynamics::JointReaction& most_loaded_joint() const;
 };
 
 /// NASA-STD-5001 style margin of safety: allowable / (fos * applied) - 1. Infinite when
@@ -73,8 +92,20 @@ inline double margin_of_safety(double allowable, double fos, double applied) {
 /// Pose for a case, by inverse or forward kinematics, or the reason it has none.
 dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const PoseSpec& pose);
 
-/// Evaluates one case. Never throws for a case's own problems (unreachable, singular): those
-/// come back as ok = false with the reason, naming the case.
-CaseResult evaluate(const dynamics::Model& model, const QuasiStaticCase& c);
+/// Evaluates one case. Never throws for a case's own problems (unreachable, singular, no
+/// equilibrium): those come back in the verdict with the reason, naming the case.
+QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase& c);
+
+class QuasiStaticAnalysis final : public Analysis {
+ public:
+  explicit QuasiStaticAnalysis(QuasiStaticCase c) : case_(std::move(c)) {}
+  const std::string& name() const override { return case_.name; }
+  const char* type() const override { return "quasi_static"; }
+  std::unique_ptr<Outcome> run(const RunContext& context) const override;
+  const QuasiStaticCase& spec() const { return case_; }
+
+ private:
+  QuasiStaticCase case_;
+};
 
 }  // namespace stewie::loads

@@ -1,10 +1,16 @@
-# studies: study and robot files, reports, and the stewie command line (the top layer).
+# studies: study and robot files, the case kinds (reading and rendering each case type), the
+# reports, and the stewie command line (the top layer).
 add_library(stewie_studies
   config.cpp
   robot_file.cpp
+  case_reading.cpp
+  case_kind.cpp
+  cases/quasi_static_kind.cpp
+  cases/clearance_sweep_kind.cpp
+  cases/transient_kind.cpp
   study_file.cpp
   report.cpp
-  report_html.cpp
+  svg_plot.cpp
   run.cpp
   geometry_commands.cpp)
 target_include_directories(stewie_studies PUBLIC ${STEWIE_ROOT})

@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "dynamics/model.h"
+#include "dynamics/simbody_model.h"
 #include "geometry/units.h"
 #include "studies/config.h"
 #include "studies/geometry_commands.h"
@@ -27,11 +27,10 @@ int run_command(const std::vector<std::string>& studies_in, const std::string& o
     fmt::print(stderr, "study {}\n", path);
     const studies::StudyReport report = studies::run_study(path, stderr);
     const std::string dir = studies::write_report(report, out_dir);
-    int failed = 0;
-    for (const auto& c : report.cases) failed += studies::outcome_pass(c) ? 0 : 1;
-    failed_total += failed;
-    fmt::print("{}: {} ({} of {} cases fail), {:.1f} ms; report in {}/report.{{json,md,html}}\n", report.study.name,
-               failed == 0 ? "PASS" : "FAIL", failed, report.cases.size(), report.elapsed_s * 1e3, dir);
+    const auto n = report.counts();
+    failed_total += n.fail + n.error;
+    fmt::print("{}: {}, {:.1f} ms; report in {}/report.{{json,md,html}}\n", report.study.name, report.verdict_line(),
+               report.elapsed_s * 1e3, dir);
   }
   return strict && failed_total > 0 ? kExitCaseFailed : kExitOk;
 }
@@ -39,7 +38,7 @@ int run_command(const std::vector<std::string>& studies_in, const std::string& o
 int describe_command(const std::string& robot_arg) {
   const std::string path = studies::resolve_robot(robot_arg, ".");
   const dynamics::Robot robot = studies::load_robot(path);
-  const dynamics::Model model(robot);
+  const dynamics::SimbodyModel model(robot);
   const dynamics::Topology& t = model.topology();
   using units::m_to_mm;
   fmt::print("robot: {} ({})\n", robot.name, path);
@@ -56,6 +55,13 @@ int describe_command(const std::string& robot_arg) {
              m_to_mm(robot.crank_length_m), m_to_mm(robot.rod_length_m), robot.servo.model,
              robot.servo.stall_torque_Nm, units::Nm_to_kgcm(robot.servo.stall_torque_Nm),
              units::rad_to_deg(robot.servo.min_angle_rad), units::rad_to_deg(robot.servo.max_angle_rad));
+  const dynamics::ServoSpec& sv = robot.servo;
+  fmt::print("servo loop: gain {:.3f} N m/rad, damping {:.4f} + back-EMF {:.4f} N m s/rad, rotor {:.3g} kg m^2, dead band "
+             "{:g} us ({:.2f} deg), {:g} Hz frames; PWM {:g}/{:g}/{:g} us over {:g} deg, directions [{:+g}, {:+g}, {:+g}]\n",
+             sv.position_gain_Nm_per_rad, sv.damping_Nms_per_rad, sv.back_emf_damping_Nms_per_rad(), sv.rotor_inertia_kgm2,
+             sv.deadband_us, units::rad_to_deg(sv.deadband_rad()), sv.frame_hz, sv.pwm_min_us, sv.pwm_neutral_us,
+             sv.pwm_max_us, units::rad_to_deg(sv.pwm_range_rad), robot.legs[0].pwm_direction, robot.legs[1].pwm_direction,
+             robot.legs[2].pwm_direction);
   fmt::print("capacity: {:.2f} N ({:.2f} kgf)\n", robot.capacity_N, units::N_to_kgf(robot.capacity_N));
   // Mass reconciliation: each part's mass from its geometry and material against the mass the
   // robot file declares (for STEWIE: the paper's table).

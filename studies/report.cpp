@@ -1,6 +1,5 @@
 #include "studies/report.h"
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -8,94 +7,14 @@
 #include <unistd.h>
 
 #include "geometry/units.h"
-#include "studies/report_html.h"
+#include "studies/case_kind.h"
+#include "studies/report_format.h"
+#include "studies/svg_plot.h"
 
 namespace stewie::studies {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-using units::Nm_to_kgcm;
-
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-// Infinite margins (nothing applied) have no JSON number: they are written as null.
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json quasi_static_json(const loads::CaseResult& r) {
-  json c;
-  c["name"] = r.input.name;
-  c["type"] = "quasi_static";
-  c["ok"] = r.ok;
-  if (!r.ok) c["error"] = r.error;
-  c["inputs"] = {{"load_factor_g", vec(r.input.gravity_B_mps2 / units::kStandardGravity_mps2)},
-                 {"payload_kg", r.input.payload_kg},
-                 {"plate_force_N", vec(r.input.plate_force_B_N)},
-                 {"factor_of_safety", r.input.factor_of_safety}};
-  if (r.ok) {
-    c["pose"] = {{"servo_angles_rad", vec(r.config.servo_rad)},
-                 {"plate_origin_m", vec(r.config.plate.p_BP_B)},
-                 {"plate_rpy_rad", vec(r.plate_rpy_rad)},
-                 {"elbow_angles_rad", vec(r.config.elbow_rad)}};
-    json joints = json::array();
-    for (const auto& j : r.joints) {
-      json jj = {{"name", j.name},           {"kind", j.kind},
-                 {"parent", j.parent},       {"child", j.child},
-                 {"point_m", vec(j.p_BJ_B)}, {"force_N", vec(j.force_B_N)},
-                 {"moment_Nm", vec(j.moment_B_Nm)}, {"force_magnitude_N", j.force_B_N.norm()}};
-      if (j.kind == "revolute") jj["axis"] = vec(j.axis_B);
-      joints.push_back(jj);
-    }
-    c["joints"] = joints;
-    json servos = json::array();
-    for (const auto& s : r.servos) {
-      servos.push_back({{"name", s.name},
-                        {"torque_Nm", s.torque_Nm},
-                        {"stall_torque_Nm", s.stall_torque_Nm},
-                        {"margin", number(s.margin)}});
-    }
-    c["servos"] = servos;
-    c["capacity"] = {{"allowable_N", r.capacity.allowable_N},
-                     {"applied_N", r.capacity.applied_N},
-                     {"margin", number(r.capacity.margin)}};
-    c["checks"] = {{"equilibrium_residual", r.checks.equilibrium_residual},
-                   {"plate_free_reaction_N", r.checks.plate_free_reaction_N},
-                   {"constraint_error_m", r.checks.constraint_error_m},
-                   {"locked_conditioning", r.checks.locked_conditioning}};
-  }
-  c["pass"] = r.pass;
-  return c;
-}
-
-json clearance_json(const loads::ClearanceSweepResult& r) {
-  const auto& in = r.input;
-  auto range = [](const loads::Range& x, double scale) { return json::array({x.min * scale, x.max * scale, x.steps}); };
-  json c;
-  c["name"] = in.name;
-  c["type"] = "clearance_sweep";
-  c["ok"] = r.ok;
-  if (!r.ok) c["error"] = r.error;
-  c["inputs"] = {{"roll_deg", range(in.roll_rad, units::rad_to_deg(1.0))},
-                 {"pitch_deg", range(in.pitch_rad, units::rad_to_deg(1.0))},
-                 {"heave_mm", range(in.heave_m, 1e3)},
-                 {"min_clearance_mm", in.allowable_m * 1e3}};
-  if (r.ok) {
-    c["clearance"] = {{"min_clearance_m", r.min_clearance_m},
-                      {"allowable_m", in.allowable_m},
-                      {"pair", {r.part_a, r.part_b}},
-                      {"point_m", vec(r.point_B)},
-                      {"interference", r.interference},
-                      {"poses_checked", r.poses_checked},
-                      {"poses_unreachable", r.poses_unreachable},
-                      {"pairs_checked", r.pairs},
-                      {"sample_error_bound_m", loads::ClearanceChecker::kSampleSpacing_m / 2}};
-    c["pose"] = {{"servo_angles_rad", vec(r.worst.servo_rad)},
-                 {"plate_origin_m", vec(r.worst.plate.p_BP_B)},
-                 {"plate_rpy_rad", vec(r.worst_rpy_rad)},
-                 {"heave_m", r.worst_heave_m}};
-  }
-  c["pass"] = r.pass;
-  return c;
-}
-
 
 void write_file(const fs::path& p, const std::string& text) {
   std::ofstream f(p, std::ios::binary);
@@ -103,32 +22,57 @@ void write_file(const fs::path& p, const std::string& text) {
   f.close();
   if (!f) throw std::runtime_error(fmt::format("{}: cannot write the file", p.string()));
 }
-}  // namespace
 
-SplitCases split_cases(const StudyReport& report) {
-  SplitCases out;
-  for (const auto& c : report.cases) {
-    out.failed += outcome_pass(c) ? 0 : 1;
-    if (const auto* q = std::get_if<loads::CaseResult>(&c)) out.quasi_static.push_back(q);
-    else out.clearance.push_back(&std::get<loads::ClearanceSweepResult>(c));
+const CaseKind& kind_of(const loads::Outcome& o) {
+  const CaseKind* k = find_case_kind(o.type);
+  if (!k) throw std::logic_error("an outcome of unknown type '" + o.type + "'");
+  return *k;
+}
+
+// The outcomes of each kind, in study order, kinds in registry order.
+std::vector<std::pair<const CaseKind*, std::vector<const loads::Outcome*>>> by_kind(const StudyReport& r) {
+  std::vector<std::pair<const CaseKind*, std::vector<const loads::Outcome*>>> out;
+  for (const CaseKind* k : case_kinds()) {
+    std::vector<const loads::Outcome*> cases;
+    for (const auto& o : r.cases)
+      if (o->type == k->type()) cases.push_back(o.get());
+    if (!cases.empty()) out.emplace_back(k, std::move(cases));
   }
   return out;
 }
-
-const loads::ServoMargin& weakest_servo(const loads::CaseResult& c) {
-  return *std::min_element(c.servos.begin(), c.servos.end(),
-                           [](const auto& a, const auto& b) { return a.margin < b.margin; });
-}
-
-const dynamics::JointReaction& most_loaded_joint(const loads::CaseResult& c) {
-  return *std::max_element(c.joints.begin(), c.joints.end(),
-                           [](const auto& a, const auto& b) { return a.force_B_N.norm() < b.force_B_N.norm(); });
-}
+}  // namespace
 
 std::string format_margin(double m) { return std::isfinite(m) ? fmt::format("{:+.2f}", m) : "inf"; }
+std::string html_margin(double m) {
+  return m < 0 ? "<span class=\"neg\">" + format_margin(m) + "</span>" : format_margin(m);
+}
+std::string md_margin(double m) { return m < 0 ? "**" + format_margin(m) + "**" : format_margin(m); }
+std::string format_vec(const Eigen::Vector3d& v, const char* spec) {
+  return "[" + fmt::format(fmt::runtime(spec), v.x()) + ", " + fmt::format(fmt::runtime(spec), v.y()) + ", " +
+         fmt::format(fmt::runtime(spec), v.z()) + "]";
+}
 
-bool outcome_pass(const CaseOutcome& c) {
-  return std::visit([](const auto& r) { return r.pass; }, c);
+std::string& ReportFiles::table(const std::string& file, const std::string& header) {
+  auto it = files_.find(file);
+  if (it == files_.end()) it = files_.emplace(file, header).first;
+  return it->second;
+}
+void ReportFiles::add(const std::string& file, std::string content) { files_[file] = std::move(content); }
+
+StudyReport::Counts StudyReport::counts() const {
+  Counts c;
+  for (const auto& o : cases) {
+    if (o->verdict == loads::Verdict::kPass) ++c.pass;
+    else if (o->verdict == loads::Verdict::kFail) ++c.fail;
+    else ++c.error;
+  }
+  return c;
+}
+
+std::string StudyReport::verdict_line() const {
+  const Counts c = counts();
+  if (c.fail == 0 && c.error == 0) return fmt::format("PASS ({} pass)", c.pass);
+  return fmt::format("FAIL ({} pass, {} fail, {} error)", c.pass, c.fail, c.error);
 }
 
 json report_json(const StudyReport& report) {
@@ -142,145 +86,79 @@ json report_json(const StudyReport& report) {
                 {"dof", report.topology.dof},
                 {"gruebler_dof", report.topology.gruebler_dof}};
   json cases = json::array();
-  int failed = 0;
-  for (const auto& c : report.cases) {
-    cases.push_back(std::visit([](const auto& r) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(r)>, loads::CaseResult>) return quasi_static_json(r);
-      else return clearance_json(r);
-    }, c));
-    failed += outcome_pass(c) ? 0 : 1;
+  for (const auto& o : report.cases) {
+    json c;
+    c["name"] = o->name;
+    c["type"] = o->type;
+    c["ok"] = o->ok();
+    if (!o->ok()) c["error"] = o->error;
+    c["verdict"] = o->verdict == loads::Verdict::kPass ? "pass" : o->verdict == loads::Verdict::kFail ? "fail" : "error";
+    if (!o->governing.check.empty()) {
+      c["governing"] = {{"check", o->governing.check}, {"name", o->governing.name}, {"margin", json_number(o->governing.margin)}};
+    }
+    c.update(kind_of(*o).to_json(*o));
+    c["pass"] = o->pass();
+    c["elapsed_s"] = o->elapsed_s;
+    cases.push_back(std::move(c));
   }
   j["cases"] = cases;
-  j["summary"] = {{"cases", report.cases.size()}, {"failed", failed}, {"pass", failed == 0}};
+  const StudyReport::Counts n = report.counts();
+  j["summary"] = {{"cases", report.cases.size()}, {"passed", n.pass}, {"failed", n.fail},
+                  {"errors", n.error},            {"pass", n.fail + n.error == 0}};
   return j;
 }
 
 std::string report_markdown(const StudyReport& report) {
-  const SplitCases split = split_cases(report);
-  const auto& qs = split.quasi_static;
-  const auto& cl = split.clearance;
-  const int failed = split.failed;
-  std::string md;
-  md += fmt::format("# Study `{}`: {}\n\n", report.study.name,
-                    failed == 0 ? "PASS" : fmt::format("FAIL ({} of {} cases)", failed, report.cases.size()));
+  std::string md = fmt::format("# Study `{}`: {}\n\n", report.study.name, report.verdict_line());
   if (!report.study.description.empty()) md += report.study.description + "\n\n";
   md += fmt::format(
       "Robot **{}** (`{}`): moving mass {:.1f} g, {} DoF (rank of the constraint Jacobian; "
       "Gruebler-Kutzbach gives {}).\n\n",
-      report.robot_name, report.study.robot_path, units::kg_to_g(report.moving_mass_kg),
-      report.topology.dof, report.topology.gruebler_dof);
-  if (!qs.empty()) {
-    md += "## Load cases\n\n";
-    md += "Margin = allowable / (factor of safety x applied) - 1; a case passes when every margin "
-          "is >= 0. Servo allowable is the stall torque; capacity allowable is the robot's rated "
-          "load, against the resultant force the legs put on the plate.\n\n";
-    md += "| case | load factor (g) | payload (kg) | worst joint | force (N) | max servo torque (N m / kg-cm) | "
-          "servo margin | plate load (N) | capacity margin | result |\n";
-    md += "|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto* cp : qs) {
-      const auto& c = *cp;
-      const Eigen::Vector3d n = c.input.gravity_B_mps2 / units::kStandardGravity_mps2;
-      const std::string lf = fmt::format("[{:g}, {:g}, {:g}]", n.x(), n.y(), n.z());
-      if (!c.ok) {
-        md += fmt::format("| {} | {} | {:g} | | | | | | | **ERROR** |\n", c.input.name, lf, c.input.payload_kg);
-        continue;
-      }
-      const dynamics::JointReaction* worst = &most_loaded_joint(c);
-      const loads::ServoMargin* ws = &weakest_servo(c);
-      md += fmt::format("| {} | {} | {:g} | {} | {:.2f} | {:.4f} / {:.3f} ({}) | {} | {:.2f} | {} | {} |\n",
-                        c.input.name, lf, c.input.payload_kg, worst->name, worst->force_B_N.norm(),
-                        ws->torque_Nm, Nm_to_kgcm(ws->torque_Nm), ws->name, format_margin(ws->margin),
-                        c.capacity.applied_N, format_margin(c.capacity.margin), c.pass ? "pass" : "**FAIL**");
-    }
-    md += "\n";
-  }
-  if (!cl.empty()) {
-    md += "## Clearance\n\n";
-    md += fmt::format("Smallest distance between parts that should not touch, over each sweep's grid of reachable "
-                      "poses (sampled to within {:.2f} mm).\n\n", loads::ClearanceChecker::kSampleSpacing_m / 2 * 1e3);
-    md += "| case | poses (unreachable) | min clearance (mm) | between | at roll / pitch / heave | allowable (mm) | result |\n";
-    md += "|---|---|---|---|---|---|---|\n";
-    for (const auto* cp : cl) {
-      const auto& c = *cp;
-      if (!c.ok) {
-        md += fmt::format("| {} | | | | | | **ERROR**: {} |\n", c.input.name, c.error);
-        continue;
-      }
-      md += fmt::format("| {} | {} ({}) | {}{:.3f} | {} / {} | {:.2f} deg / {:.2f} deg / {:.2f} mm | {:.2f} | {} |\n",
-                        c.input.name, c.poses_checked, c.poses_unreachable, c.interference ? "INTERFERENCE " : "",
-                        c.min_clearance_m * 1e3, c.part_a, c.part_b, units::rad_to_deg(c.worst_rpy_rad[0]),
-                        units::rad_to_deg(c.worst_rpy_rad[1]), c.worst_heave_m * 1e3, c.input.allowable_m * 1e3,
-                        c.pass ? "pass" : "**FAIL**");
-    }
-    md += "\n";
-  }
-  for (const auto* cp : qs) {
-    const auto& c = *cp;
-    md += fmt::format("## {}\n\n", c.input.name);
-    if (!c.ok) {
-      md += fmt::format("**Error:** {}\n\n", c.error);
-      continue;
-    }
-    md += fmt::format(
-        "Servo angles [{:.2f}, {:.2f}, {:.2f}] deg; plate at [{:.2f}, {:.2f}, {:.2f}] mm, roll "
-        "{:.2f} deg, pitch {:.2f} deg, yaw {:.3f} deg. Factor of safety {:g}.\n\n",
-        units::rad_to_deg(c.config.servo_rad[0]), units::rad_to_deg(c.config.servo_rad[1]),
-        units::rad_to_deg(c.config.servo_rad[2]), units::m_to_mm(c.config.plate.p_BP_B.x()),
-        units::m_to_mm(c.config.plate.p_BP_B.y()), units::m_to_mm(c.config.plate.p_BP_B.z()),
-        units::rad_to_deg(c.plate_rpy_rad[0]), units::rad_to_deg(c.plate_rpy_rad[1]),
-        units::rad_to_deg(c.plate_rpy_rad[2]), c.input.factor_of_safety);
-    md += "| joint | force [x, y, z] (N) | abs (N) | moment [x, y, z] (N m) |\n|---|---|---|---|\n";
-    for (const auto& j : c.joints) {
-      md += fmt::format("| {} | [{:.3f}, {:.3f}, {:.3f}] | {:.3f} | [{:.4f}, {:.4f}, {:.4f}] |\n", j.name,
-                        j.force_B_N.x(), j.force_B_N.y(), j.force_B_N.z(), j.force_B_N.norm(),
-                        j.moment_B_Nm.x(), j.moment_B_Nm.y(), j.moment_B_Nm.z());
-    }
-    md += "\n| servo | torque (N m) | torque (kg-cm) | stall (kg-cm) | margin |\n|---|---|---|---|---|\n";
-    for (const auto& s : c.servos) {
-      md += fmt::format("| {} | {:.4f} | {:.3f} | {:.2f} | {} |\n", s.name, s.torque_Nm,
-                        Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), format_margin(s.margin));
-    }
-    md += fmt::format("\nPlate load {:.2f} N against {:.2f} N ({:.2f} kgf) rated: margin {}. "
-                      "Equilibrium residual {:.1e}.\n\n",
-                      c.capacity.applied_N, c.capacity.allowable_N,
-                      units::N_to_kgf(c.capacity.allowable_N), format_margin(c.capacity.margin),
-                      c.checks.equilibrium_residual);
-  }
+      report.robot_name, report.study.robot_path, units::kg_to_g(report.moving_mass_kg), report.topology.dof,
+      report.topology.gruebler_dof);
+  const auto groups = by_kind(report);
+  for (const auto& [kind, cases] : groups) md += kind->markdown_summary(cases);
+  for (const auto& o : report.cases) md += kind_of(*o).markdown_section(*o);
   return md;
+}
+
+std::string report_html(const StudyReport& report) {
+  const StudyReport::Counts n = report.counts();
+  const bool pass = n.fail + n.error == 0;
+  std::string h = R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>stewie: )" + escape_html(report.study.name) +
+                  R"(</title>
+<style>body{font-family:sans-serif;max-width:1040px;margin:2em auto;color:#222}table{border-collapse:collapse;margin:1em 0}
+td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#eee}td:first-child{text-align:left}
+.pass{color:#1e7b34;font-weight:bold}.fail{color:#c0392b;font-weight:bold}.err{color:#8e44ad;font-weight:bold}
+.neg{background:#f8d7d3;color:#a02a1c;font-weight:bold;padding:0 3px}</style></head><body>)";
+  h += fmt::format("<h1>Study <code>{}</code>: <span class=\"{}\">{}</span></h1>", escape_html(report.study.name),
+                   pass ? "pass" : "fail", escape_html(report.verdict_line()));
+  h += "<p>" + escape_html(report.study.description) + "</p>";
+  h += fmt::format("<p>Robot <b>{}</b> (<code>{}</code>): moving mass {:.1f} g, {} DoF (Gruebler-Kutzbach {}). "
+                   "Margin = allowable / (factor of safety &times; applied) &minus; 1; a case passes when every margin is "
+                   "&ge; 0. A case that could not be evaluated is an <span class=err>ERROR</span>, not a failure.</p>",
+                   escape_html(report.robot_name), escape_html(report.study.robot_path),
+                   units::kg_to_g(report.moving_mass_kg), report.topology.dof, report.topology.gruebler_dof);
+  const auto groups = by_kind(report);
+  for (const auto& [kind, cases] : groups) h += kind->html_summary(cases);
+  for (const auto& o : report.cases) h += kind_of(*o).html_section(*o);
+  return h + "<p style=\"color:#666\">Base frame, SI units. Frames and signs: docs/conventions.md.</p></body></html>\n";
 }
 
 std::string write_report(const StudyReport& report, const std::string& out_dir) {
   const fs::path final_dir = fs::path(out_dir) / report.study.name;
   const fs::path tmp_dir = fs::path(out_dir) / fmt::format(".{}.tmp-{}", report.study.name, getpid());
   std::error_code ec;
+  fs::remove_all(tmp_dir, ec);
   fs::create_directories(tmp_dir, ec);
   if (ec) throw std::runtime_error(fmt::format("{}: cannot create the directory: {}", tmp_dir.string(), ec.message()));
 
   write_file(tmp_dir / "report.json", report_json(report).dump(2) + "\n");
   write_file(tmp_dir / "report.md", report_markdown(report));
   write_file(tmp_dir / "report.html", report_html(report));
-
-  std::string joints = "case,joint,kind,parent,child,point_x_m,point_y_m,point_z_m,force_x_N,force_y_N,force_z_N,"
-                       "force_magnitude_N,moment_x_Nm,moment_y_Nm,moment_z_Nm\n";
-  std::string servos = "case,servo,torque_Nm,stall_torque_Nm,margin,pass\n";
-  for (const auto& outcome : report.cases) {
-    const auto* cp = std::get_if<loads::CaseResult>(&outcome);
-    if (!cp) continue;  // clearance sweeps have no joints or servos
-    const auto& c = *cp;
-    for (const auto& j : c.joints) {
-      joints += fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
-                            c.input.name, j.name, j.kind, j.parent, j.child, j.p_BJ_B.x(), j.p_BJ_B.y(),
-                            j.p_BJ_B.z(), j.force_B_N.x(), j.force_B_N.y(), j.force_B_N.z(),
-                            j.force_B_N.norm(), j.moment_B_Nm.x(), j.moment_B_Nm.y(), j.moment_B_Nm.z());
-    }
-    for (const auto& s : c.servos) {
-      servos += fmt::format("{},{},{:.9g},{:.9g},{},{}\n", c.input.name, s.name, s.torque_Nm,
-                            s.stall_torque_Nm, std::isfinite(s.margin) ? fmt::format("{:.9g}", s.margin) : "inf",
-                            s.margin >= 0 ? "true" : "false");
-    }
-  }
-  write_file(tmp_dir / "joints.csv", joints);
-  write_file(tmp_dir / "servos.csv", servos);
+  ReportFiles files;
+  for (const auto& o : report.cases) kind_of(*o).files(*o, files);
+  for (const auto& [name, text] : files.files()) write_file(tmp_dir / name, text);
 
   // Swap the finished directory into place.
   fs::remove_all(final_dir, ec);

@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 
+#include "dynamics/robot_builder.h"
 #include "geometry/cad_import.h"
 #include "geometry/materials.h"
 #include "geometry/mesh_health.h"
@@ -188,56 +189,65 @@ std::string resolve_robot(const std::string& name_or_path, const std::string& re
 
 dynamics::Robot load_robot(const std::string& path) {
   const ConfigNode root = ConfigNode::load_file(path);
-  dynamics::Robot robot;
-  robot.source_file = path;
-  robot.name = root.string("name");
-  robot.capacity_N = units::kgf_to_N(root.number_in("capacity_kgf", 1e-6, 1e6));
-  robot.ground_to_base_m = mm_to_m(root.number_in("ground_to_servo_axis_mm", -1e4, 1e4, 0.0));
+  dynamics::RobotBuilder builder(root.string("name"));
+  builder.source_file(path);
+  builder.capacity_N(units::kgf_to_N(root.number_in("capacity_kgf", 1e-6, 1e6)));
+  builder.ground_to_base_m(mm_to_m(root.number_in("ground_to_servo_axis_mm", -1e4, 1e4, 0.0)));
 
   const ConfigNode layout = root.map("layout");
+  dynamics::RadialLayout l;
   const std::vector<double> azimuth_deg = layout.numbers("leg_azimuth_deg", dynamics::kNumLegs);
-  const double servo_radius = mm_to_m(layout.number_in("servo_axis_radius_mm", 0.0, 1e4));
-  const double ball_radius = mm_to_m(layout.number_in("ball_radius_mm", 0.0, 1e4));
-  const double ball_below = mm_to_m(layout.number_in("ball_below_plate_mm", -1e4, 1e4));
-  robot.crank_length_m = mm_to_m(layout.number_in("crank_length_mm", 1e-3, 1e4));
-  robot.rod_length_m = mm_to_m(layout.number_in("rod_length_mm", 1e-3, 1e4));
+  for (int i = 0; i < dynamics::kNumLegs; ++i) l.leg_azimuth_rad[i] = deg_to_rad(azimuth_deg[i]);
+  l.servo_axis_radius_m = mm_to_m(layout.number_in("servo_axis_radius_mm", 0.0, 1e4));
+  l.ball_radius_m = mm_to_m(layout.number_in("ball_radius_mm", 0.0, 1e4));
+  l.ball_below_plate_m = mm_to_m(layout.number_in("ball_below_plate_mm", -1e4, 1e4));
+  l.crank_length_m = mm_to_m(layout.number_in("crank_length_mm", 1e-3, 1e4));
+  l.rod_length_m = mm_to_m(layout.number_in("rod_length_mm", 1e-3, 1e4));
   layout.finish();
-  for (int i = 0; i < dynamics::kNumLegs; ++i) {
-    // Leg i lies in the vertical plane at azimuth psi_i. The crank points outward at angle 0,
-    // and the servo axis is -tangent so that a positive angle lifts the crank tip.
-    const double psi = deg_to_rad(azimuth_deg[i]);
-    const Vector3d radial(std::cos(psi), std::sin(psi), 0.0);
-    const Vector3d tangent(-std::sin(psi), std::cos(psi), 0.0);
-    dynamics::Leg& leg = robot.legs[i];
-    leg.name = fmt::format("leg{}", i + 1);
-    leg.p_BS_B = servo_radius * radial;
-    leg.axis_B = -tangent;
-    leg.crank_zero_B = radial;
-    leg.p_PBall_P = ball_radius * radial - Vector3d(0, 0, ball_below);
-  }
+  builder.layout(l);
 
   const ConfigNode servo = root.map("servo");
-  robot.servo.model = servo.string("model");
-  robot.servo.stall_torque_Nm = units::kgcm_to_Nm(servo.number_in("stall_torque_kgcm", 1e-6, 1e4));
+  dynamics::ServoSpec s;
+  s.model = servo.string("model");
+  s.stall_torque_Nm = units::kgcm_to_Nm(servo.number_in("stall_torque_kgcm", 1e-6, 1e4));
   const double s_per_60 = servo.number_in("speed_s_per_60deg", 1e-4, 100.0);
-  robot.servo.no_load_speed_radps = deg_to_rad(60.0) / s_per_60;
+  s.no_load_speed_radps = deg_to_rad(60.0) / s_per_60;
   const std::vector<double> travel = servo.numbers("travel_deg", 2);
   if (!(travel[0] < travel[1]) || travel[0] < -180.0 || travel[1] > 180.0) {
     servo.fail("travel_deg", "[min, max] with -180 <= min < max <= 180");
   }
-  robot.servo.min_angle_rad = deg_to_rad(travel[0]);
-  robot.servo.max_angle_rad = deg_to_rad(travel[1]);
+  s.min_angle_rad = deg_to_rad(travel[0]);
+  s.max_angle_rad = deg_to_rad(travel[1]);
   const ConfigNode pwm = servo.map("pwm_us");
-  robot.servo.pwm_min_us = pwm.number_in("min", 100.0, 5000.0);
-  robot.servo.pwm_neutral_us = pwm.number_in("neutral", 100.0, 5000.0);
-  robot.servo.pwm_max_us = pwm.number_in("max", 100.0, 5000.0);
-  if (!(robot.servo.pwm_min_us < robot.servo.pwm_neutral_us &&
-        robot.servo.pwm_neutral_us < robot.servo.pwm_max_us)) {
-    servo.fail("pwm_us", "min < neutral < max");
+  s.pwm_min_us = pwm.number_in("min", 100.0, 5000.0);
+  s.pwm_neutral_us = pwm.number_in("neutral", 100.0, 5000.0);
+  s.pwm_max_us = pwm.number_in("max", 100.0, 5000.0);
+  if (!(s.pwm_min_us < s.pwm_neutral_us && s.pwm_neutral_us < s.pwm_max_us)) servo.fail("pwm_us", "min < neutral < max");
+  s.pwm_range_rad = deg_to_rad(pwm.number_in("range_deg", 1.0, 360.0, 180.0));
+  std::array<double, dynamics::kNumLegs> direction = {1.0, 1.0, 1.0};
+  if (pwm.has("direction")) {
+    const std::vector<double> d = pwm.numbers("direction", dynamics::kNumLegs);
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      if (d[i] != 1.0 && d[i] != -1.0) pwm.fail("direction", "three signs, each 1 or -1 (1: a longer pulse raises the crank tip)");
+      direction[i] = d[i];
+    }
+  } else {
+    pwm.number("direction", 0.0);  // known key
   }
   pwm.finish();
-  robot.servo.mass_kg = units::g_to_kg(servo.number_in("mass_g", 0.0, 1e6, 0.0));
+  s.mass_kg = units::g_to_kg(servo.number_in("mass_g", 0.0, 1e6, 0.0));
+  // The position loop: defaults derived from the limits above (dynamics/robot_builder.h).
+  s.position_gain_Nm_per_rad = servo.number_in("position_gain_Nm_per_rad", 1e-6, 1e6,
+                                               dynamics::default_position_gain_Nm_per_rad(s.stall_torque_Nm));
+  s.damping_Nms_per_rad = servo.number_in("damping_Nms_per_rad", 0.0, 1e4, 0.0);
+  s.deadband_us = servo.number_in("deadband_us", 0.0, 1000.0, dynamics::kDefaultDeadband_us);
+  s.rotor_inertia_kgm2 = servo.number_in("rotor_inertia_kgm2", 0.0, 100.0,
+                                         dynamics::default_rotor_inertia_kgm2(s.stall_torque_Nm, s.no_load_speed_radps));
+  s.frame_hz = servo.number_in("frame_hz", 1.0, 10000.0, dynamics::kDefaultFrame_hz);
+  s.backlash_rad = deg_to_rad(servo.number_in("backlash_deg", 0.0, 90.0, 0.0));
+  s.friction_Nm = servo.number_in("friction_Nm", 0.0, 1e4, 0.0);
   servo.finish();
+  builder.servo(s).pwm_direction(direction);
 
   geometry::Tessellation tol;
   if (const auto t = root.optional_map("tessellation")) {
@@ -246,27 +256,35 @@ dynamics::Robot load_robot(const std::string& path) {
     t->finish();
   }
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  ShapeReader shapes(dir.empty() ? "." : dir, tol, &robot.notes);
+  std::vector<std::string> notes;
+  ShapeReader shapes(dir.empty() ? "." : dir, tol, &notes);
   const ConfigNode bodies = root.map("bodies");
-  robot.base = read_body(bodies, "base", shapes);
-  robot.crank = read_body(bodies, "crank", shapes);
-  robot.rod = read_body(bodies, "rod", shapes);
-  robot.plate = read_body(bodies, "plate", shapes);
+  builder.body(dynamics::BodyKind::kBase, read_body(bodies, "base", shapes));
+  builder.body(dynamics::BodyKind::kCrank, read_body(bodies, "crank", shapes));
+  builder.body(dynamics::BodyKind::kRod, read_body(bodies, "rod", shapes));
+  builder.body(dynamics::BodyKind::kPlate, read_body(bodies, "plate", shapes));
   bodies.finish();
+  for (auto& n : notes) builder.note(std::move(n));
 
   // Pairs allowed to touch. By default the joined pairs; a robot file lists them explicitly
   // (usually narrowing one to a part, e.g. the ball joint's own socket).
-  robot.clearance_ignore = {"base/crank", "crank/rod", "rod/plate"};
   if (const auto cl = root.optional_map("clearance")) {
-    robot.clearance_ignore.clear();
+    std::vector<std::string> pairs;
     for (const std::string& pair : cl->strings("ignore")) {
       if (pair.find('/') == std::string::npos) cl->fail("ignore", "pairs written as 'a/b', e.g. 'rod.ball_joint/plate'");
-      robot.clearance_ignore.push_back(pair);
+      pairs.push_back(pair);
     }
     cl->finish();
+    builder.clearance_ignore(std::move(pairs));
   }
   root.finish();
-  return robot;
+  try {
+    return builder.build();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(fmt::format("{}: {}", path, e.what()));
+  } catch (const std::runtime_error& e) {  // the legs cannot be assembled: names the file already
+    throw InputError(e.what());
+  }
 }
 
 }  // namespace stewie::studies

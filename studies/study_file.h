@@ -1,25 +1,20 @@
 #pragma once
-// Reads a study file: which robot, and the load cases to run on it.
+// Reads a study file: which robot, and the cases to run on it (each read by its CaseKind).
 
+#include <memory>
 #include <string>
-#include <variant>
 #include <vector>
 
-#include "loads/clearance_sweep.h"
-#include "loads/quasi_static.h"
+#include "loads/analysis.h"
 
 namespace stewie::studies {
-
-/// One case of a study, by its `type:`.
-using CaseSpec = std::variant<loads::QuasiStaticCase, loads::ClearanceSweepCase>;
-const std::string& case_name(const CaseSpec& c);
 
 struct Study {
   std::string name;        ///< `study:` key, else the file's stem
   std::string file;
   std::string description;
   std::string robot_path;  ///< resolved: "stewie" or a path relative to the study file
-  std::vector<CaseSpec> cases;
+  std::vector<std::unique_ptr<loads::Analysis>> cases;
 };
 
 /// Default factor of safety when neither the case nor the study sets one: 1.5, the usual

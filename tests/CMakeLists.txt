@@ -11,8 +11,8 @@ function(stewie_test name)
 endfunction()
 
 stewie_test(geometry_test geometry/mass_properties_test.cpp geometry/cad_test.cpp)
-stewie_test(dynamics_test dynamics/kinematics_test.cpp)
-stewie_test(loads_test loads/quasi_static_test.cpp)
+stewie_test(dynamics_test dynamics/kinematics_test.cpp dynamics/plant_test.cpp)
+stewie_test(loads_test loads/quasi_static_test.cpp loads/transient_test.cpp)
 stewie_test(studies_test studies/config_errors_test.cpp studies/report_test.cpp studies/cad_robot_test.cpp
             studies/golden_test.cpp)
 add_dependencies(studies_test stewie)

@@ -15,37 +15,37 @@ loads::QuasiStaticCase boost_case() {
   loads::QuasiStaticCase c;
   c.name = "bench";
   c.gravity_B_mps2 = Eigen::Vector3d(0, 0, -12 * units::kStandardGravity_mps2);
-  c.payload_kg = 0.612;
+  c.payload = dynamics::Payload::point(0.612);
   c.pose.roll_rad = units::deg_to_rad(5);
   c.pose.pitch_rad = units::deg_to_rad(-3);
   return c;
 }
 
 void BM_QuasiStaticCase(benchmark::State& state) {
-  const auto& model = testing::reference_model();
+  const auto& model = testing::reference_plant();
   const auto c = boost_case();
   for (auto _ : state) benchmark::DoNotOptimize(loads::evaluate(model, c));
 }
 BENCHMARK(BM_QuasiStaticCase)->Unit(benchmark::kMicrosecond);
 
 void BM_InverseKinematics(benchmark::State& state) {
-  const auto& kin = testing::reference_model().kinematics();
+  const auto& kin = testing::reference_plant().kinematics();
   for (auto _ : state) benchmark::DoNotOptimize(kin.inverse(0.05, -0.03, 0.001));
 }
 BENCHMARK(BM_InverseKinematics)->Unit(benchmark::kMicrosecond);
 
 void BM_ForwardKinematics(benchmark::State& state) {
-  const auto& kin = testing::reference_model().kinematics();
+  const auto& kin = testing::reference_plant().kinematics();
   for (auto _ : state) benchmark::DoNotOptimize(kin.forward(Eigen::Vector3d(0.2, -0.1, 0.05)));
 }
 BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMicrosecond);
 
 void BM_SimbodyStaticSolve(benchmark::State& state) {
-  const auto& model = testing::reference_model();
+  const auto& model = testing::reference_plant();
   const auto config = model.kinematics().inverse(0.05, -0.03, 0.0).config;
   dynamics::StaticLoad load;
   load.gravity_B_mps2 = Eigen::Vector3d(0, 0, -117.7);
-  for (auto _ : state) benchmark::DoNotOptimize(model.solve_static(config, load));
+  for (auto _ : state) benchmark::DoNotOptimize(model.simbody().solve_static(config, load));
 }
 BENCHMARK(BM_SimbodyStaticSolve)->Unit(benchmark::kMicrosecond);
 void BM_ReadReferenceStep(benchmark::State& state) {
@@ -62,7 +62,7 @@ void BM_CheckReferenceMeshes(benchmark::State& state) {
 BENCHMARK(BM_CheckReferenceMeshes)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_ClearancePerPose(benchmark::State& state) {
-  const loads::ClearanceChecker checker(testing::reference_model().kinematics());
+  const loads::ClearanceChecker checker(testing::reference_plant().kinematics());
   loads::ClearanceSweepCase c;
   c.name = "bench";
   c.roll_rad = {-0.1, 0.1, 3};

@@ -8,7 +8,7 @@
 namespace stewie::dynamics {
 namespace {
 using Eigen::Vector3d;
-using testing::reference_model;
+using testing::reference_plant;
 using testing::reference_robot;
 using units::deg_to_rad;
 
@@ -65,7 +65,7 @@ TEST(Kinematics, PureHeaveMovesEveryCrankEqually) {
 }
 
 TEST(Kinematics, ForwardAgreesWithSimbodyAssembler) {
-  const Model& model = reference_model();
+  const SimbodyModel& model = reference_plant().simbody();
   const Vector3d servo(deg_to_rad(12), deg_to_rad(-8), deg_to_rad(20));
   const KinematicsResult fk = model.kinematics().forward(servo);
   ASSERT_TRUE(fk.ok) << fk.error;

@@ -9,7 +9,7 @@
 namespace stewie::loads {
 namespace {
 using Eigen::Vector3d;
-using testing::reference_model;
+using testing::reference_plant;
 using testing::reference_robot;
 using units::deg_to_rad;
 
@@ -17,7 +17,7 @@ QuasiStaticCase make_case(const Vector3d& n_g, double payload, const Vector3d& F
   QuasiStaticCase c;
   c.name = "test";
   c.gravity_B_mps2 = n_g * units::kStandardGravity_mps2;
-  c.payload_kg = payload;
+  c.payload = dynamics::Payload::point(payload);
   c.plate_force_B_N = F;
   c.pose = pose;
   return c;
@@ -31,9 +31,9 @@ PoseSpec tilt(double roll_deg, double pitch_deg, double heave_mm) {
   return p;
 }
 
-const dynamics::JointReaction& joint(const CaseResult& r, const std::string& name) {
+const dynamics::JointReaction& joint(const QuasiStaticOutcome& r, const std::string& name) {
   for (const auto& j : r.joints)
-    if (j.name == name) return j;
+    if (j.name() == name) return j;
   throw std::runtime_error("no joint " + name);
 }
 
@@ -53,26 +53,26 @@ constexpr double kEquilibrium = 1e-9;
 TEST(QuasiStatic, WholeMechanismEquilibrium) {
   const double m_moving = dynamics::moving_mass_kg(reference_robot());
   for (const auto& c : spread()) {
-    const CaseResult r = evaluate(reference_model(), c);
-    ASSERT_TRUE(r.ok) << r.error;
+    const QuasiStaticOutcome r = evaluate(reference_plant(), c);
+    ASSERT_TRUE(r.ok()) << r.error;
     // Forces: the three servo joints carry everything.
-    const Vector3d load = (m_moving + c.payload_kg) * c.gravity_B_mps2 + c.plate_force_B_N;
+    const Vector3d load = (m_moving + c.payload.mass_kg) * c.gravity_B_mps2 + c.plate_force_B_N;
     Vector3d servo_sum = Vector3d::Zero();
     for (const auto& j : r.joints)
-      if (j.parent == "base") servo_sum += j.force_B_N;
+      if (j.parent() == "base") servo_sum += j.force_B_N;
     EXPECT_LT((servo_sum + load).norm() / load.norm(), kEquilibrium);
     EXPECT_LT(r.checks.equilibrium_residual, kEquilibrium);
     // Moments about the base origin: servo joint moments plus r x F balance every body's weight
     // moment (at its centre of mass) and the plate load's.
     Vector3d moment = Vector3d::Zero();
     for (const auto& j : r.joints)
-      if (j.parent == "base") moment += j.moment_B_Nm + j.p_BJ_B.cross(j.force_B_N);
-    const auto& kin = reference_model().kinematics();
+      if (j.parent() == "base") moment += j.moment_B_Nm + j.p_BJ_B.cross(j.force_B_N);
+    const auto& kin = reference_plant().kinematics();
     const auto& robot = reference_robot();
     const auto plate_mp = geometry::body_mass_properties(robot.plate);
     const Vector3d p_plate_cm = r.config.plate.p_BP_B + r.config.plate.R_BP * plate_mp.p_BoBcm_B;
     moment += p_plate_cm.cross(plate_mp.mass_kg * c.gravity_B_mps2);
-    moment += r.config.plate.p_BP_B.cross(c.payload_kg * c.gravity_B_mps2 + c.plate_force_B_N);
+    moment += r.config.plate.p_BP_B.cross(c.payload.mass_kg * c.gravity_B_mps2 + c.plate_force_B_N);
     const auto crank_mp = geometry::body_mass_properties(robot.crank);
     const auto rod_mp = geometry::body_mass_properties(robot.rod);
     const dynamics::BodyPoses poses = kin.body_poses(r.config);
@@ -90,11 +90,11 @@ TEST(QuasiStatic, EveryBodyIsInEquilibriumAndTheBallSignIsPinned) {
   const double m_rod = geometry::body_mass_properties(robot.rod).mass_kg;
   const double m_crank = geometry::body_mass_properties(robot.crank).mass_kg;
   for (const auto& c : spread()) {
-    const CaseResult r = evaluate(reference_model(), c);
-    ASSERT_TRUE(r.ok) << r.error;
+    const QuasiStaticOutcome r = evaluate(reference_plant(), c);
+    ASSERT_TRUE(r.ok()) << r.error;
     const double scale = r.capacity.applied_N + 1.0;
     // Plate: the three ball forces (rod on plate) hold its weight, the payload and the force.
-    Vector3d plate = (m_plate + c.payload_kg) * c.gravity_B_mps2 + c.plate_force_B_N;
+    Vector3d plate = (m_plate + c.payload.mass_kg) * c.gravity_B_mps2 + c.plate_force_B_N;
     for (int i = 1; i <= 3; ++i) plate += joint(r, "leg" + std::to_string(i) + ".ball").force_B_N;
     EXPECT_LT(plate.norm() / scale, kEquilibrium);
     for (int i = 1; i <= 3; ++i) {
@@ -117,8 +117,8 @@ TEST(QuasiStatic, ServoTorqueIsTheServoJointMomentAboutItsAxis) {
   // Two Simbody outputs, motion multipliers and mobilizer reactions, must agree; and a pin
   // transmits no moment about its own axis at the elbow.
   for (const auto& c : spread()) {
-    const CaseResult r = evaluate(reference_model(), c);
-    ASSERT_TRUE(r.ok) << r.error;
+    const QuasiStaticOutcome r = evaluate(reference_plant(), c);
+    ASSERT_TRUE(r.ok()) << r.error;
     for (int i = 0; i < 3; ++i) {
       const std::string leg = "leg" + std::to_string(i + 1);
       const auto& s = joint(r, leg + ".servo");
@@ -133,11 +133,11 @@ TEST(QuasiStatic, VirtualWorkThroughOurOwnForwardKinematics) {
   // Zero g and a plate force F: tau = -J^T F, with J = d p_plate / d servo from central
   // differences of Kinematics::forward (never Simbody). Step 1e-6 rad: truncation ~h^2 = 1e-12,
   // round-off ~1e-14 m / 1e-6 = 1e-8 relative; 1e-6 relative leaves a margin of 100.
-  const auto& kin = reference_model().kinematics();
+  const auto& kin = reference_plant().kinematics();
   for (const PoseSpec& pose : {PoseSpec{}, tilt(6, -4, 2), tilt(-3, 8, -3)}) {
     for (const Vector3d& F : {Vector3d(0, 0, -70), Vector3d(12, -7, -30), Vector3d(-5, 9, 20)}) {
-      const CaseResult r = evaluate(reference_model(), make_case({0, 0, 0}, 0, F, pose));
-      ASSERT_TRUE(r.ok) << r.error;
+      const QuasiStaticOutcome r = evaluate(reference_plant(), make_case({0, 0, 0}, 0, F, pose));
+      ASSERT_TRUE(r.ok()) << r.error;
       const double h = 1e-6;
       Eigen::Matrix3d J;
       for (int j = 0; j < 3; ++j) {
@@ -159,8 +159,8 @@ TEST(QuasiStatic, SymmetricLoadGivesEqualTorquesWithTheHandCheckedSign) {
   // Home, zero g, W = 70 N straight down: each vertical rod carries W/3 in compression and
   // the 15 mm horizontal crank needs tau = +W r / 3 = 0.35 N m (positive lifts the crank tip).
   const double W = 70.0, r_crank = reference_robot().crank_length_m;
-  const CaseResult r = evaluate(reference_model(), make_case({0, 0, 0}, 0, {0, 0, -W}));
-  ASSERT_TRUE(r.ok) << r.error;
+  const QuasiStaticOutcome r = evaluate(reference_plant(), make_case({0, 0, 0}, 0, {0, 0, -W}));
+  ASSERT_TRUE(r.ok()) << r.error;
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(r.servos[i].torque_Nm, W * r_crank / 3.0, 1e-12);
     const auto& ball = joint(r, "leg" + std::to_string(i + 1) + ".ball");
@@ -168,16 +168,16 @@ TEST(QuasiStatic, SymmetricLoadGivesEqualTorquesWithTheHandCheckedSign) {
     EXPECT_LT(ball.force_B_N.head<2>().norm(), 1e-10);
   }
   // Lifting force: torque changes sign.
-  const CaseResult up = evaluate(reference_model(), make_case({0, 0, 0}, 0, {0, 0, W}));
+  const QuasiStaticOutcome up = evaluate(reference_plant(), make_case({0, 0, 0}, 0, {0, 0, W}));
   EXPECT_NEAR(up.servos[0].torque_Nm, -W * r_crank / 3.0, 1e-12);
   // With gravity on every body at home the three torques are still equal (120 deg symmetry).
-  const CaseResult g16 = evaluate(reference_model(), make_case({0, 0, -16}, 0.612, {0, 0, 0}));
+  const QuasiStaticOutcome g16 = evaluate(reference_plant(), make_case({0, 0, -16}, 0.612, {0, 0, 0}));
   EXPECT_NEAR(g16.servos[0].torque_Nm, g16.servos[1].torque_Nm, 1e-12);
   EXPECT_NEAR(g16.servos[0].torque_Nm, g16.servos[2].torque_Nm, 1e-12);
 }
 
 TEST(QuasiStatic, MarginsFollowTheirDefinitionAndSaturationIsNotClamped) {
-  const CaseResult r = evaluate(reference_model(), make_case({0, 0, 0}, 0, {0, 0, -70}));
+  const QuasiStaticOutcome r = evaluate(reference_plant(), make_case({0, 0, 0}, 0, {0, 0, -70}));
   const double stall = reference_robot().servo.stall_torque_Nm;
   EXPECT_NEAR(stall, units::kgcm_to_Nm(2.5), 1e-15);
   // The required torque is reported in full even though it exceeds the stall torque.
@@ -186,16 +186,16 @@ TEST(QuasiStatic, MarginsFollowTheirDefinitionAndSaturationIsNotClamped) {
   EXPECT_LT(r.servos[0].margin, 0.0);
   EXPECT_NEAR(r.capacity.applied_N, 70.0, 1e-10);
   EXPECT_NEAR(r.capacity.margin, units::kgf_to_N(10.91) / (1.5 * 70.0) - 1.0, 1e-12);
-  EXPECT_FALSE(r.pass);
-  EXPECT_TRUE(r.ok);
+  EXPECT_FALSE(r.pass());
+  EXPECT_TRUE(r.ok());
 }
 
 TEST(QuasiStatic, UnreachablePoseIsAPerCaseErrorNamingTheCase) {
   QuasiStaticCase c = make_case({0, 0, -1}, 0, {0, 0, 0}, tilt(0, 0, 40));
   c.name = "too-high";
-  const CaseResult r = evaluate(reference_model(), c);
-  EXPECT_FALSE(r.ok);
-  EXPECT_FALSE(r.pass);
+  const QuasiStaticOutcome r = evaluate(reference_plant(), c);
+  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.pass());
   EXPECT_NE(r.error.find("case 'too-high'"), std::string::npos) << r.error;
   EXPECT_NE(r.error.find("cannot reach"), std::string::npos) << r.error;
   EXPECT_TRUE(r.joints.empty());
@@ -205,8 +205,8 @@ TEST(QuasiStatic, ServoAnglePoseUsesForwardKinematics) {
   PoseSpec p;
   p.kind = PoseSpec::Kind::kServoAngles;
   p.servo_rad = Vector3d(deg_to_rad(20), deg_to_rad(-10), deg_to_rad(5));
-  const CaseResult r = evaluate(reference_model(), make_case({0, 0, -1}, 0.612, {0, 0, 0}, p));
-  ASSERT_TRUE(r.ok) << r.error;
+  const QuasiStaticOutcome r = evaluate(reference_plant(), make_case({0, 0, -1}, 0.612, {0, 0, 0}, p));
+  ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_LT((r.config.servo_rad - p.servo_rad).norm(), 1e-15);
   EXPECT_LT(r.checks.equilibrium_residual, kEquilibrium);
 }

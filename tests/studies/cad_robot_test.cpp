@@ -10,7 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
+#include "dynamics/robot_builder.h"
 #include "geometry/cad_import.h"
+#include "geometry/units.h"
+#include "loads/clearance_sweep.h"
+#include "loads/quasi_static.h"
 #include "geometry/mesh_export.h"
 #include "geometry/shapes.h"
 #include "studies/config.h"
@@ -60,7 +64,7 @@ TEST(ReferenceCad, CommittedStepMatchesTheGenerator) {
 
 TEST(ReferenceCad, StudyOnCadBodiesAgreesInKindWithSimpleSolids) {
   const fs::path dir = temp_dir("kind");
-  std::string study = slurp(fs::path(STEWIE_SOURCE_DIR) / "studies/altair-loads.yaml");
+  std::string study = slurp(fs::path(STEWIE_SOURCE_DIR) / "studies/examples/altair-loads.yaml");
   study = study.substr(0, study.find("  # Clearance between parts"));  // load cases only
   std::ofstream(dir / "cad.yaml") << std::regex_replace(study, std::regex("robot: stewie\n"), "robot: " + reference_robot_path() + "\n");
   std::ofstream(dir / "solids.yaml") << std::regex_replace(study, std::regex("robot: stewie\n"), "robot: " + reference_solids_robot_path() + "\n");
@@ -69,10 +73,10 @@ TEST(ReferenceCad, StudyOnCadBodiesAgreesInKindWithSimpleSolids) {
   ASSERT_EQ(cad.cases.size(), solids.cases.size());
   EXPECT_NEAR(cad.moving_mass_kg, solids.moving_mass_kg, 1e-15);  // masses are the paper's in both
   for (std::size_t i = 0; i < cad.cases.size(); ++i) {
-    const auto& a = std::get<loads::CaseResult>(cad.cases[i]);
-    const auto& b = std::get<loads::CaseResult>(solids.cases[i]);
-    ASSERT_TRUE(a.ok && b.ok) << a.error << b.error;
-    EXPECT_EQ(a.pass, b.pass) << a.input.name;
+    const auto& a = dynamic_cast<const loads::QuasiStaticOutcome&>(*cad.cases[i]);
+    const auto& b = dynamic_cast<const loads::QuasiStaticOutcome&>(*solids.cases[i]);
+    ASSERT_TRUE(a.ok() && b.ok()) << a.error << b.error;
+    EXPECT_EQ(a.pass(), b.pass()) << a.input.name;
     double largest = 0.0;
     for (int s = 0; s < 3; ++s) largest = std::max(largest, std::abs(b.servos[s].torque_Nm));
     for (int s = 0; s < 3; ++s) {
@@ -93,8 +97,8 @@ TEST(ReferenceCad, HomeClearanceMatchesTheHandCalculation) {
   std::ofstream(dir / "s.yaml") << "robot: " << reference_robot_path()
                                 << "\ncases:\n  - {name: home, type: clearance_sweep, roll_deg: [0, 0, 1], pitch_deg: [0, 0, 1], heave_mm: [0, 0, 1]}\n";
   const StudyReport r = run_study((dir / "s.yaml").string(), nullptr);
-  const auto& c = std::get<loads::ClearanceSweepResult>(r.cases[0]);
-  ASSERT_TRUE(c.ok) << c.error;
+  const auto& c = dynamic_cast<const loads::ClearanceOutcome&>(*r.cases[0]);
+  ASSERT_TRUE(c.ok()) << c.error;
   const double hand = std::sqrt(0.5 * 0.5 + 4.0 * 4.0) * 1e-3;
   // Facets of the 1 um tessellation are inside the true surfaces by at most 1 um each; the
   // sampled distance is at most spacing / 2 = 0.25 mm above the true one.
@@ -102,25 +106,31 @@ TEST(ReferenceCad, HomeClearanceMatchesTheHandCalculation) {
   EXPECT_LE(c.min_clearance_m, hand + loads::ClearanceChecker::kSampleSpacing_m / 2);
   EXPECT_NE(c.part_a.find("top_plate"), std::string::npos);
   EXPECT_NE(c.part_b.find("rod.link2"), std::string::npos);
-  EXPECT_TRUE(c.pass);
+  EXPECT_TRUE(c.pass());
   fs::remove_all(dir);
 }
 
 TEST(ReferenceCad, InterferenceFailsTheCase) {
-  // The solids robot with its balls raised into the plate and the rod-plate pair checked.
-  const fs::path dir = temp_dir("interfere");
-  std::string robot = slurp(reference_solids_robot_path());
-  robot = std::regex_replace(robot, std::regex("ball_below_plate_mm: 8"), "ball_below_plate_mm: 2");
-  robot += "clearance:\n  ignore: [base/crank, crank/rod, rod.ball_joint/plate]\n";
-  std::ofstream(dir / "r.yaml") << robot;
-  std::ofstream(dir / "s.yaml") << "robot: r.yaml\ncases:\n  - {name: sweep, type: clearance_sweep, roll_deg: [-5, 5, 3]}\n";
-  const StudyReport r = run_study((dir / "s.yaml").string(), nullptr);
-  const auto& c = std::get<loads::ClearanceSweepResult>(r.cases[0]);
-  ASSERT_TRUE(c.ok) << c.error;
+  // The solids robot, built again in C++ with its balls raised into the plate (2 mm below its
+  // top instead of 8) and the rod-plate pair checked.
+  const dynamics::Robot solids = load_robot(reference_solids_robot_path());
+  dynamics::RadialLayout raised = solids.layout;
+  raised.ball_below_plate_m = 0.002;
+  const dynamics::Robot robot = dynamics::RobotBuilder(solids)
+                                    .layout(raised)
+                                    .clearance_ignore({"base/crank", "crank/rod", "rod.ball_joint/plate"})
+                                    .build();
+  const dynamics::Plant plant(robot);
+  loads::ClearanceSweepCase sweep;
+  sweep.name = "sweep";
+  sweep.roll_rad = {units::deg_to_rad(-5.0), units::deg_to_rad(5.0), 3};
+  const loads::RunContext context(plant, nullptr);
+  const auto outcome = loads::ClearanceSweepAnalysis(sweep).run(context);
+  const auto& c = dynamic_cast<const loads::ClearanceOutcome&>(*outcome);
+  ASSERT_TRUE(c.ok()) << c.error;
   EXPECT_TRUE(c.interference);
   EXPECT_EQ(c.min_clearance_m, 0.0);
-  EXPECT_FALSE(c.pass);
-  fs::remove_all(dir);
+  EXPECT_FALSE(c.pass());
 }
 
 // A robot file whose plate is a user's mesh file.

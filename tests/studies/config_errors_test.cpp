@@ -75,9 +75,10 @@ TEST_F(ConfigErrors, OutOfRange) {
 }
 
 TEST_F(ConfigErrors, WrongChoiceAndDuplicateName) {
-  const std::string f = write("t.yaml", "robot: stewie\ncases:\n  - {name: a, type: modal, load_factor_g: [0,0,-1]}\n");
+  const std::string f = write("t.yaml", "robot: stewie\ncases:\n  - {name: a, type: quasi_statik, load_factor_g: [0,0,-1]}\n");
   const std::string e = error_of([&] { load_study(f); });
-  EXPECT_NE(e.find("cases[0].type: expected one of: quasi_static, clearance_sweep, found 'modal'"), std::string::npos) << e;
+  EXPECT_NE(e.find("cases[0].type: expected one of: quasi_static, clearance_sweep, transient"), std::string::npos) << e;
+  EXPECT_NE(e.find("found 'quasi_statik'"), std::string::npos) << e;
   const std::string f2 = write("d.yaml",
                                "robot: stewie\ncases:\n  - {name: a, type: quasi_static, load_factor_g: [0,0,-1]}\n"
                                "  - {name: a, type: quasi_static, load_factor_g: [0,0,-1]}\n");
@@ -133,10 +134,10 @@ TEST_F(ConfigErrors, UnreachablePoseIsReportedPerCaseAndTheRestStillRun) {
                               "  - {name: sky, type: quasi_static, load_factor_g: [0,0,-1], pose: {heave_mm: 40}}\n");
   const StudyReport r = run_study(f, nullptr);
   ASSERT_EQ(r.cases.size(), 2u);
-  const auto& fine = std::get<loads::CaseResult>(r.cases[0]);
-  const auto& sky = std::get<loads::CaseResult>(r.cases[1]);
-  EXPECT_TRUE(fine.ok);
-  EXPECT_FALSE(sky.ok);
+  const loads::Outcome& fine = *r.cases[0];
+  const loads::Outcome& sky = *r.cases[1];
+  EXPECT_TRUE(fine.ok());
+  EXPECT_FALSE(sky.ok());
   EXPECT_NE(sky.error.find("case 'sky': leg1 cannot reach"), std::string::npos) << sky.error;
 }
 

@@ -21,7 +21,7 @@ constexpr double kStaticsRelative = 1e-9;
 constexpr double kClearance_m = 1e-6;
 
 TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
-  const json report = report_json(run_study(std::string(STEWIE_SOURCE_DIR) + "/studies/altair-loads.yaml", nullptr));
+  const json report = report_json(run_study(std::string(STEWIE_SOURCE_DIR) + "/studies/examples/altair-loads.yaml", nullptr));
   if (std::getenv("STEWIE_UPDATE_GOLDEN")) {
     json g = {{"study", "altair-loads"}, {"cases", json::array()}};
     std::ifstream in(kGolden);

@@ -11,7 +11,7 @@ namespace stewie::studies {
 namespace {
 namespace fs = std::filesystem;
 
-const std::string kStudy = std::string(STEWIE_SOURCE_DIR) + "/studies/altair-loads.yaml";
+const std::string kStudy = std::string(STEWIE_SOURCE_DIR) + "/studies/examples/altair-loads.yaml";
 
 TEST(Report, JsonHasTheContractFields) {
   const StudyReport report = run_study(kStudy, nullptr);
@@ -67,7 +67,7 @@ TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
   int lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
   int qs = 0;
-  for (const auto& c : report.cases) qs += std::holds_alternative<loads::CaseResult>(c) ? 1 : 0;
+  for (const auto& c : report.cases) qs += c->type == "quasi_static" ? 1 : 0;
   EXPECT_EQ(lines, 1 + 9 * qs);
   fs::remove_all(out);
 }

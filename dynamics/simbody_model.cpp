@@ -1,0 +1,523 @@
+// The only translation unit of the dynamics layer that includes Simbody.
+#include "dynamics/simbody_model.h"
+
+#include <Eigen/Dense>
+#include <Simbody.h>
+#include <fmt/format.h>
+
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include "dynamics/servo_model.h"
+
+namespace stewie::dynamics {
+namespace {
+using SimTK::MobilizedBody;
+using SimTK::Rotation;
+using SimTK::State;
+using SimTK::Transform;
+using SimTK::Vec3;
+
+Vec3 to_simtk(const Eigen::Vector3d& v) { return Vec3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d to_eigen(const Vec3& v) { return {v[0], v[1], v[2]}; }
+SimTK::Mat33 to_simtk(const Eigen::Matrix3d& m) {
+  SimTK::Mat33 out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out(i, j) = m(i, j);
+  return out;
+}
+Eigen::Matrix3d to_eigen(const Rotation& R) {
+  Eigen::Matrix3d out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out(i, j) = R[i][j];
+  return out;
+}
+
+SimTK::Body::Rigid rigid_body(const geometry::MassProperties& mp) {
+  // Simbody takes the inertia about the body origin, not about the centre of mass.
+  const Eigen::Matrix3d I = geometry::inertia_about_origin(mp);
+  return SimTK::Body::Rigid(SimTK::MassProperties(
+      mp.mass_kg, to_simtk(mp.p_BoBcm_B), SimTK::Inertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2))));
+}
+
+// A frame with origin p, x along x_dir and z along z_dir (orthonormal inputs).
+Transform frame(const Eigen::Vector3d& p, const Eigen::Vector3d& x_dir, const Eigen::Vector3d& z_dir) {
+  Eigen::Matrix3d R;
+  R.col(0) = x_dir;
+  R.col(1) = z_dir.cross(x_dir);
+  R.col(2) = z_dir;
+  return Transform(Rotation(to_simtk(R), true), to_simtk(p));
+}
+
+// Where the per-state inputs live: discrete variables of the force subsystem, allocated when
+// the system's topology is realized.
+struct StateSlots {
+  mutable SimTK::DiscreteVariableIndex base_motion;  // const BaseMotion*, Instance stage
+  mutable SimTK::DiscreteVariableIndex command;      // Vec3 servo commands, Dynamics stage
+};
+
+const BaseMotion* base_motion_of(const SimTK::GeneralForceSubsystem& forces, const StateSlots& slots, const State& s) {
+  return SimTK::Value<const BaseMotion*>::downcast(forces.getDiscreteVariable(s, slots.base_motion)).get();
+}
+}  // namespace
+
+struct SimbodyModel::System {
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter{system};
+  SimTK::GeneralForceSubsystem forces{system};
+  SimTK::Force::DiscreteForces discrete{forces, matter};
+  MobilizedBody::Ball base;
+  MobilizedBody::Pin crank[kNumLegs];
+  MobilizedBody::Pin rod[kNumLegs];
+  MobilizedBody::Free plate;
+  MobilizedBody::Weld payload;  // only when the payload has mass
+  bool has_payload = false;
+  SimTK::Motion::Steady lock[kNumLegs];
+  SimTK::Constraint::Ball ball[kNumLegs];
+  SimTK::Force::Custom field, servo;
+  StateSlots slots;
+  std::vector<MobilizedBody> moving;  // every body that feels the apparent force
+  State locked_state, driven_state;   // realized to Model: copied for every evaluation
+
+  System(const Robot& robot, const Payload& p);
+
+  // A state at a configuration (base frame = ground orientation), locked or driven, with the
+  // base motion set and realized to Instance.
+  State state_at(const Configuration& c, bool driven, const BaseMotion* motion) const;
+  // Servo rates -> every speed, from Simbody's constraint Jacobian; the base turns at w.
+  void set_speeds(State& s, const Eigen::Vector3d& servo_rate, const Eigen::Vector3d& w_base_B) const;
+  // Joint reactions at Acceleration stage, in the base frame.
+  JointReactions reactions(const State& s) const;
+  Configuration configuration(const State& s) const;
+};
+
+namespace {
+// -m f on every moving body: uniform gravity and the base's acceleration together.
+class FieldForce : public SimTK::Force::Custom::Implementation {
+ public:
+  explicit FieldForce(const SimbodyModel::System* sys) : sys_(sys) {}
+  void calcForce(const State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<Vec3>&,
+                 SimTK::Vector&) const override {
+    const BaseMotion* motion = base_motion_of(sys_->forces, sys_->slots, s);
+    if (!motion) return;
+    const Vec3 f_G = sys_->base.getBodyRotation(s) * to_simtk(motion->at(s.getTime()).f_B_mps2);
+    for (const MobilizedBody& b : sys_->moving) {
+      b.applyForceToBodyPoint(s, b.getBodyMassCenterStation(s), -b.getBodyMass(s) * f_G, body_forces);
+    }
+  }
+  SimTK::Real calcPotentialEnergy(const State& s) const override {
+    // The potential of a constant field (base at rest): sum m f . p_cm.
+    const BaseMotion* motion = base_motion_of(sys_->forces, sys_->slots, s);
+    if (!motion) return 0.0;
+    const Vec3 f_G = sys_->base.getBodyRotation(s) * to_simtk(motion->at(s.getTime()).f_B_mps2);
+    SimTK::Real V = 0.0;
+    for (const MobilizedBody& b : sys_->moving) V += b.getBodyMass(s) * SimTK::dot(f_G, b.findMassCenterLocationInGround(s));
+    return V;
+  }
+  bool dependsOnlyOnPositions() const override { return false; }
+  void realizeTopology(State& s) const override {
+    sys_->slots.base_motion =
+        sys_->forces.allocateDiscreteVariable(s, SimTK::Stage::Instance, new SimTK::Value<const BaseMotion*>(nullptr));
+    sys_->slots.command = sys_->forces.allocateDiscreteVariable(s, SimTK::Stage::Dynamics, new SimTK::Value<Vec3>(Vec3(0)));
+  }
+
+ private:
+  const SimbodyModel::System* sys_;
+};
+
+// The three servos' position loops on their pins (the same law as the fast plant).
+class ServoForce : public SimTK::Force::Custom::Implementation {
+ public:
+  ServoForce(const SimbodyModel::System* sys, const ServoSpec& spec) : sys_(sys), spec_(spec) {}
+  void calcForce(const State& s, SimTK::Vector_<SimTK::SpatialVec>&, SimTK::Vector_<Vec3>&,
+                 SimTK::Vector& mobility_forces) const override {
+    const Vec3& command = SimTK::Value<Vec3>::downcast(sys_->forces.getDiscreteVariable(s, sys_->slots.command)).get();
+    for (int i = 0; i < kNumLegs; ++i) {
+      const MobilizedBody::Pin& c = sys_->crank[i];
+      const double tau = servo_torque(spec_, command[i], c.getOneQ(s, 0), c.getOneU(s, 0)).torque_Nm;
+      c.applyOneMobilityForce(s, 0, tau, mobility_forces);
+    }
+  }
+  // The servo is not conservative (saturation, back-EMF); energy checks account for it.
+  SimTK::Real calcPotentialEnergy(const State&) const override { return 0.0; }
+
+ private:
+  const SimbodyModel::System* sys_;
+  ServoSpec spec_;
+};
+
+// The base's rotation, prescribed at the acceleration level: udot = w_dot in ground.
+class BaseRotation : public SimTK::Motion::Custom::Implementation {
+ public:
+  explicit BaseRotation(const SimbodyModel::System* sys) : sys_(sys) {}
+  SimTK::Motion::Level getLevel(const State&) const override { return SimTK::Motion::Acceleration; }
+  void calcPrescribedAcceleration(const State& s, int nu, SimTK::Real* udot) const override {
+    const BaseMotion* motion = base_motion_of(sys_->forces, sys_->slots, s);
+    const Vec3 a = motion ? sys_->base.getBodyRotation(s) * to_simtk(motion->at(s.getTime()).wdot_B_radps2) : Vec3(0);
+    for (int i = 0; i < nu; ++i) udot[i] = a[i];
+  }
+
+ private:
+  const SimbodyModel::System* sys_;
+};
+}  // namespace
+
+SimbodyModel::System::System(const Robot& robot, const Payload& p) {
+  const MovingMasses masses = MovingMasses::of(robot, p);
+  geometry::MassProperties base_mp = geometry::body_mass_properties(robot.base);
+  if (base_mp.mass_kg <= 0.0) base_mp = {1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 1e-3};
+  base = MobilizedBody::Ball(matter.Ground(), Transform(), rigid_body(base_mp), Transform());
+  SimTK::Motion::Custom(base, new BaseRotation(this));
+  const SimTK::Body::Rigid crank_body = rigid_body(masses.crank);  // with the rotor's inertia
+  const SimTK::Body::Rigid rod_body = rigid_body(masses.rod);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Leg& leg = robot.legs[i];
+    crank[i] = MobilizedBody::Pin(base, frame(leg.p_BS_B, leg.crank_zero_B, leg.axis_B), crank_body, Transform());
+    rod[i] = MobilizedBody::Pin(crank[i], Transform(Vec3(robot.crank_length_m, 0, 0)), rod_body, Transform());
+    lock[i] = SimTK::Motion::Steady(crank[i], 0.0);  // a locked servo holds its angle
+    moving.push_back(crank[i]);
+    moving.push_back(rod[i]);
+  }
+  plate = MobilizedBody::Free(base, Transform(), rigid_body(masses.plate), Transform());
+  moving.push_back(plate);
+  if (p.mass_kg > 0.0) {
+    geometry::MassProperties q{p.mass_kg, Eigen::Vector3d::Zero(), p.I_Q_P};
+    payload = MobilizedBody::Weld(plate, Transform(to_simtk(p.p_PQ_P)), rigid_body(q), Transform());
+    has_payload = true;
+    moving.push_back(payload);
+  }
+  for (int i = 0; i < kNumLegs; ++i) {
+    ball[i] = SimTK::Constraint::Ball(rod[i], Vec3(robot.rod_length_m, 0, 0), plate, to_simtk(robot.legs[i].p_PBall_P));
+  }
+  field = SimTK::Force::Custom(forces, new FieldForce(this));
+  servo = SimTK::Force::Custom(forces, new ServoForce(this, robot.servo));
+  system.realizeTopology();
+  locked_state = system.getDefaultState();
+  servo.disable(locked_state);
+  system.realizeModel(locked_state);
+  driven_state = system.getDefaultState();
+  for (int i = 0; i < kNumLegs; ++i) lock[i].disable(driven_state);
+  system.realizeModel(driven_state);
+}
+
+State SimbodyModel::System::state_at(const Configuration& c, bool driven, const BaseMotion* motion) const {
+  State s = driven ? driven_state : locked_state;
+  SimTK::Value<const BaseMotion*>::updDowncast(forces.updDiscreteVariable(s, slots.base_motion)).upd() = motion;
+  base.setQToFitRotation(s, Rotation());
+  for (int i = 0; i < kNumLegs; ++i) {
+    crank[i].setOneQ(s, 0, c.servo_rad[i]);
+    rod[i].setOneQ(s, 0, c.elbow_rad[i]);
+  }
+  // The Free mobilizer's q holds a quaternion: set the whole transform, never one entry.
+  plate.setQToFitTransform(s, Transform(Rotation(to_simtk(c.plate.R_BP), true), to_simtk(c.plate.p_BP_B)));
+  system.realize(s, SimTK::Stage::Instance);
+  return s;
+}
+
+void SimbodyModel::System::set_speeds(State& s, const Eigen::Vector3d& servo_rate, const Eigen::Vector3d& w_base_B) const {
+  system.realize(s, SimTK::Stage::Position);
+  const Rotation R_GB = base.getBodyRotation(s);
+  base.setUToFitAngularVelocity(s, R_GB * to_simtk(w_base_B));  // (this invalidates Position)
+  for (int i = 0; i < kNumLegs; ++i) crank[i].setOneU(s, 0, servo_rate[i]);
+  system.realize(s, SimTK::Stage::Position);
+  // The rods and the plate take the speeds that keep the loops closed: G u = 0 split into the
+  // known (base, cranks) and unknown (rods, plate) columns.
+  SimTK::Matrix G;
+  matter.calcG(s, G);
+  std::vector<int> unknown;
+  for (int i = 0; i < kNumLegs; ++i) unknown.push_back(rod[i].getFirstUIndex(s));
+  for (int k = 0; k < 6; ++k) unknown.push_back(plate.getFirstUIndex(s) + k);
+  Eigen::MatrixXd Gu(G.nrow(), unknown.size());
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(G.nrow());
+  const SimTK::Vector& u = s.getU();
+  for (int r = 0; r < G.nrow(); ++r) {
+    for (std::size_t k = 0; k < unknown.size(); ++k) Gu(r, k) = G(r, unknown[k]);
+    for (int c = 0; c < G.ncol(); ++c) {
+      if (std::find(unknown.begin(), unknown.end(), c) == unknown.end()) rhs[r] -= G(r, c) * u[c];
+    }
+  }
+  const Eigen::VectorXd x = Gu.fullPivLu().solve(rhs);
+  SimTK::Vector& uu = s.updU();
+  for (std::size_t k = 0; k < unknown.size(); ++k) uu[unknown[k]] = x[k];
+}
+
+JointReactions SimbodyModel::System::reactions(const State& s) const {
+  SimTK::Vector_<SimTK::SpatialVec> r;
+  matter.calcMobilizerReactionForces(s, r);
+  const Rotation R_BG = ~base.getBodyRotation(s);
+  const auto in_B = [&](const Vec3& v) { return to_eigen(R_BG * v); };
+  JointReactions out;
+  for (int i = 0; i < kNumLegs; ++i) {
+    // Pins: the reaction on the child at M (the body origin), in Ground.
+    JointReaction& servo_j = out[joint_id(i, JointType::kServo)];
+    servo_j.id = joint_id(i, JointType::kServo);
+    servo_j.p_BJ_B = in_B(crank[i].getBodyOriginLocation(s));
+    servo_j.axis_B = in_B(crank[i].getBodyRotation(s).z());
+    servo_j.moment_B_Nm = in_B(r[crank[i].getMobilizedBodyIndex()][0]);
+    servo_j.force_B_N = in_B(r[crank[i].getMobilizedBodyIndex()][1]);
+    JointReaction& elbow = out[joint_id(i, JointType::kElbow)];
+    elbow.id = joint_id(i, JointType::kElbow);
+    elbow.p_BJ_B = in_B(rod[i].getBodyOriginLocation(s));
+    elbow.axis_B = in_B(rod[i].getBodyRotation(s).z());
+    elbow.moment_B_Nm = in_B(r[rod[i].getMobilizedBodyIndex()][0]);
+    elbow.force_B_N = in_B(r[rod[i].getMobilizedBodyIndex()][1]);
+    // Ball: Simbody reports the constraint force on body 2 (the plate) in the plate frame with
+    // the sign of a constraint force, i.e. minus what the rod exerts (pinned by tests against
+    // plate equilibrium).
+    JointReaction& b = out[joint_id(i, JointType::kBall)];
+    b.id = joint_id(i, JointType::kBall);
+    const Transform& X_GP = plate.getBodyTransform(s);
+    b.p_BJ_B = in_B(X_GP * ball[i].getDefaultPointOnBody2());
+    b.force_B_N = -in_B(X_GP.R() * ball[i].getBallReactionForceOnBody2(s));
+  }
+  return out;
+}
+
+Configuration SimbodyModel::System::configuration(const State& s) const {
+  Configuration c;
+  for (int i = 0; i < kNumLegs; ++i) {
+    c.servo_rad[i] = crank[i].getOneQ(s, 0);
+    c.elbow_rad[i] = rod[i].getOneQ(s, 0);
+  }
+  const Transform& X_BP = plate.getMobilizerTransform(s);  // F is the base frame
+  c.plate.p_BP_B = to_eigen(X_BP.p());
+  c.plate.R_BP = to_eigen(X_BP.R());
+  return c;
+}
+
+// ---- The model -----------------------------------------------------------------------------
+
+struct SimbodyModel::Impl {
+  Robot robot;
+  Kinematics kinematics;
+  mutable std::mutex mutex;
+  mutable std::vector<std::pair<Payload, std::unique_ptr<System>>> systems;
+  explicit Impl(const Robot& r) : robot(r), kinematics(r) {}
+};
+
+SimbodyModel::SimbodyModel(const Robot& robot) : impl_(std::make_unique<Impl>(robot)) {
+  const System& sys = system_for(Payload{});
+  // Mobility from the rank of the constraint Jacobian at home (the base's columns excluded:
+  // the base is prescribed).
+  State s = sys.state_at(impl_->kinematics.forward(Eigen::Vector3d::Zero()).config, false, nullptr);
+  sys.system.realize(s, SimTK::Stage::Position);
+  SimTK::Matrix G;
+  sys.matter.calcG(s, G);
+  const int first = sys.base.getNumU(s);
+  Eigen::MatrixXd Ge(G.nrow(), G.ncol() - first);
+  for (int i = 0; i < G.nrow(); ++i)
+    for (int j = first; j < G.ncol(); ++j) Ge(i, j - first) = G(i, j);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ge);
+  // Rank tolerance: singular values below 1e-9 of the largest are numerically zero (the
+  // entries of G are O(1) and O(0.05 m); round-off is ~1e-16 of them).
+  svd.setThreshold(1e-9);
+  topology_.links = 2 + 2 * kNumLegs;
+  topology_.revolute_joints = 2 * kNumLegs;
+  topology_.ball_joints = kNumLegs;
+  topology_.mobilities = static_cast<int>(Ge.cols());
+  topology_.constraint_equations = static_cast<int>(Ge.rows());
+  topology_.constraint_rank = static_cast<int>(svd.rank());
+  topology_.dof = topology_.mobilities - topology_.constraint_rank;
+  const int J = topology_.revolute_joints + topology_.ball_joints;
+  topology_.gruebler_dof =
+      6 * (topology_.links - 1 - J) + topology_.revolute_joints * 1 + topology_.ball_joints * 3;
+}
+
+SimbodyModel::~SimbodyModel() = default;
+
+const Robot& SimbodyModel::robot() const { return impl_->robot; }
+const Kinematics& SimbodyModel::kinematics() const { return impl_->kinematics; }
+
+const SimbodyModel::System& SimbodyModel::system_for(const Payload& payload) const {
+  // Mass properties are fixed when a Simbody system is built: one system per payload.
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  for (const auto& [p, sys] : impl_->systems)
+    if (p == payload) return *sys;
+  impl_->systems.emplace_back(payload, std::make_unique<System>(impl_->robot, payload));
+  return *impl_->systems.back().second;
+}
+
+StaticSolution SimbodyModel::solve_static(const Configuration& config, const StaticLoad& load) const {
+  const System& m = system_for(load.payload);
+  const BaseMotion field = BaseMotion::constant(-load.gravity_B_mps2);
+  State s = m.state_at(config, false, &field);
+  m.system.realize(s, SimTK::Stage::Position);  // the plate point's location is needed below
+  m.discrete.clearAllBodyForces(s);
+  m.discrete.addForceToBodyPoint(s, m.plate, Vec3(0), to_simtk(load.plate_force_B_N));
+  m.system.realize(s, SimTK::Stage::Acceleration);
+
+  StaticSolution out;
+  out.constraint_error_m = s.getQErr().size() ? SimTK::max(SimTK::abs(s.getQErr())) : 0.0;
+  out.joints = m.reactions(s);
+  SimTK::Vector motion_forces;
+  m.matter.findMotionForces(s, motion_forces);
+  // Motion multipliers are minus the torque the servo applies to its crank.
+  for (int i = 0; i < kNumLegs; ++i) out.servo_torque_Nm[i] = -m.crank[i].getOneFromUPartition(s, 0, motion_forces);
+  SimTK::Vector_<SimTK::SpatialVec> reactions;
+  m.matter.calcMobilizerReactionForces(s, reactions);
+  const SimTK::SpatialVec& fr = reactions[m.plate.getMobilizedBodyIndex()];
+  out.plate_free_reaction << to_eigen(fr[0]), to_eigen(fr[1]);
+  return out;
+}
+
+DynamicSolution SimbodyModel::solve_dynamics(const Configuration& config, const Eigen::Vector3d& servo_rate,
+                                             const Eigen::Vector3d& command, const BaseState& base,
+                                             const Payload& payload, const Eigen::Vector3d& plate_force) const {
+  const System& m = system_for(payload);
+  // A base motion that has this state at t = 0: its rate changes by w_dot over one second.
+  BaseSample a, b;
+  a.f_B_mps2 = b.f_B_mps2 = base.f_B_mps2;
+  a.w_B_radps = base.w_B_radps;
+  b.t_s = 1.0;
+  b.w_B_radps = base.w_B_radps + base.wdot_B_radps2;
+  const BaseMotion motion = BaseMotion::from_samples({a, b}, "instant");
+  State s = m.state_at(config, true, &motion);
+  SimTK::Value<Vec3>::updDowncast(m.forces.updDiscreteVariable(s, m.slots.command)).upd() = to_simtk(command);
+  m.set_speeds(s, servo_rate, base.w_B_radps);
+  m.system.realize(s, SimTK::Stage::Position);
+  m.discrete.clearAllBodyForces(s);
+  m.discrete.addForceToBodyPoint(s, m.plate, Vec3(0), to_simtk(plate_force));
+  m.system.realize(s, SimTK::Stage::Acceleration);
+  DynamicSolution out;
+  for (int i = 0; i < kNumLegs; ++i) {
+    out.servo_accel_radps2[i] = m.crank[i].getOneUDot(s, 0);
+    out.servo_torque_Nm[i] = servo_torque(impl_->robot.servo, command[i], config.servo_rad[i], servo_rate[i]).torque_Nm;
+  }
+  out.joints = m.reactions(s);
+  const SimTK::Vector& udot = s.getUDot();
+  const int k = m.plate.getFirstUIndex(s);
+  out.alpha_BP_B = {udot[k], udot[k + 1], udot[k + 2]};
+  out.a_BP_B = {udot[k + 3], udot[k + 4], udot[k + 5]};
+  return out;
+}
+
+double SimbodyModel::kinetic_energy_J(const Configuration& config, const Eigen::Vector3d& servo_rate,
+                                      const Payload& payload) const {
+  const System& m = system_for(payload);
+  State s = m.state_at(config, true, nullptr);
+  m.set_speeds(s, servo_rate, Eigen::Vector3d::Zero());
+  m.system.realize(s, SimTK::Stage::Velocity);
+  return m.matter.calcKineticEnergy(s);
+}
+
+PlatePose SimbodyModel::assemble_with_simbody(const Eigen::Vector3d& servo_rad, const Configuration& guess) const {
+  const System& m = system_for(Payload{});
+  State s = m.state_at(guess, false, nullptr);
+  for (int i = 0; i < kNumLegs; ++i) m.crank[i].setOneQ(s, 0, servo_rad[i]);
+  SimTK::Assembler assembler(m.system);
+  assembler.setSystemConstraintsWeight(1);
+  assembler.setAccuracy(1e-13);
+  assembler.lockMobilizer(m.base.getMobilizedBodyIndex());
+  for (int i = 0; i < kNumLegs; ++i) assembler.lockMobilizer(m.crank[i].getMobilizedBodyIndex());
+  assembler.initialize(s);
+  assembler.assemble();
+  s = assembler.getInternalState();
+  m.system.realize(s, SimTK::Stage::Position);
+  return m.configuration(s).plate;
+}
+
+// ---- The Simbody simulator -----------------------------------------------------------------
+
+namespace {
+class SimbodySimulator final : public Simulator {
+ public:
+  SimbodySimulator(const SimbodyModel::System& sys, const Robot& robot, const SimSetup& setup)
+      : sys_(sys), robot_(robot), setup_(setup), frames_(robot.servo.frame_hz, setup.t0_s, setup.initial_command_rad),
+        integ_(sys.system) {
+    State s = sys.state_at(setup.initial, true, setup.base.get());
+    s.setTime(setup.t0_s);
+    set_command_var(s, setup.initial_command_rad);
+    sys.set_speeds(s, setup.initial_rate_radps, setup.base->at(setup.t0_s).w_B_radps);
+    integ_.setAccuracy(setup.relative_tolerance);
+    integ_.setConstraintTolerance(1e-10);
+    integ_.setProjectEveryStep(false);
+    integ_.setReturnEveryInternalStep(false);
+    integ_.initialize(s);
+  }
+
+  void set_command(const Eigen::Vector3d& command) override { frames_.set_pending(command); }
+
+  bool advance_to(double t_end) override {
+    if (!error_.empty()) return false;
+    try {
+      while (integ_.getTime() < t_end) {
+        if (frames_.next_boundary_s() <= integ_.getTime() + 1e-12) {
+          if (frames_.latch()) {
+            State s = integ_.getState();
+            set_command_var(s, frames_.held());
+            integ_.initialize(s);  // a single-step method restarts at no cost
+          }
+          continue;
+        }
+        const double target = std::min(t_end, frames_.next_boundary_s());
+        while (integ_.getTime() < target) {
+          const SimTK::Integrator::SuccessfulStepStatus status = integ_.stepTo(target);
+          ++steps_;
+          if (status == SimTK::Integrator::EndOfSimulation) {
+            error_ = fmt::format("the Simbody integrator stopped at t = {:.4f} s: {}", integ_.getTime(),
+                                 SimTK::Integrator::getTerminationReasonString(integ_.getTerminationReason()));
+            return false;
+          }
+        }
+      }
+    } catch (const std::exception& e) {
+      error_ = fmt::format("the Simbody plant failed at t = {:.4f} s: {}", integ_.getTime(), e.what());
+      return false;
+    }
+    return true;
+  }
+
+  double time_s() const override { return integ_.getTime(); }
+  const std::string& error() const override { return error_; }
+  long steps() const override { return integ_.getNumStepsTaken(); }
+
+  SimSample sample() const override {
+    State s = integ_.getState();
+    sys_.system.realize(s, SimTK::Stage::Acceleration);
+    SimSample out;
+    out.t_s = s.getTime();
+    out.config = sys_.configuration(s);
+    out.command_rad = frames_.held();
+    for (int i = 0; i < kNumLegs; ++i) {
+      out.servo_rate_radps[i] = sys_.crank[i].getOneU(s, 0);
+      out.servo_accel_radps2[i] = sys_.crank[i].getOneUDot(s, 0);
+      const ServoTorque t = servo_torque(robot_.servo, out.command_rad[i], out.config.servo_rad[i], out.servo_rate_radps[i]);
+      out.servo_torque_Nm[i] = t.torque_Nm;
+      out.saturated[i] = t.saturated;
+    }
+    out.joints = sys_.reactions(s);
+    out.base = setup_.base->at(out.t_s);
+    const SimTK::Vector& u = s.getU();
+    const SimTK::Vector& udot = s.getUDot();
+    const int k = sys_.plate.getFirstUIndex(s);
+    // The plate's Free mobilizer: u = [w; v] of the plate in the base frame, udot their rates.
+    out.plate.w_BP_B = {u[k], u[k + 1], u[k + 2]};
+    out.plate.v_BP_B = {u[k + 3], u[k + 4], u[k + 5]};
+    out.plate.alpha_BP_B = {udot[k], udot[k + 1], udot[k + 2]};
+    out.plate.a_BP_B = {udot[k + 3], udot[k + 4], udot[k + 5]};
+    out.plate.w_abs_B = out.base.w_B_radps + out.plate.w_BP_B;
+    return out;
+  }
+
+ private:
+  void set_command_var(State& s, const Eigen::Vector3d& c) const {
+    SimTK::Value<Vec3>::updDowncast(sys_.forces.updDiscreteVariable(s, sys_.slots.command)).upd() = to_simtk(c);
+  }
+
+  const SimbodyModel::System& sys_;
+  const Robot& robot_;
+  SimSetup setup_;
+  ServoFrames frames_;
+  SimTK::RungeKuttaMersonIntegrator integ_;
+  std::string error_;
+  long steps_ = 0;
+};
+}  // namespace
+
+std::unique_ptr<Simulator> SimbodyModel::simulator(const SimSetup& setup) const {
+  if (!setup.base) throw std::invalid_argument("SimSetup.base is required");
+  return std::make_unique<SimbodySimulator>(system_for(setup.payload), impl_->robot, setup);
+}
+
+}  // namespace stewie::dynamics

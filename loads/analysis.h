@@ -1,0 +1,83 @@
+#pragma once
+// One interface for every kind of case. A study is a list of Analyses; running one against
+// the plant gives an Outcome, which the studies layer renders (studies/cases/). Adding a case
+// type means adding an Analysis and an Outcome here and its reader and renderer there: nothing
+// else dispatches on the type.
+
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "dynamics/plant.h"
+
+namespace stewie::loads {
+
+class ClearanceChecker;
+
+/// pass: every margin >= 0. fail: evaluated, and some margin < 0. error: it could not be
+/// evaluated (unreachable, singular, no equilibrium to integrate from); its reason is given.
+enum class Verdict { kPass, kFail, kError };
+const char* verdict_label(Verdict v);  ///< "pass", "FAIL", "ERROR"
+
+/// The check with the smallest margin in a case: e.g. {"servo", "leg2", -0.53}.
+struct Governing {
+  std::string check;  ///< "servo", "capacity", "clearance", ...
+  std::string name;   ///< what within it: "leg2", "plate", "leg1.rod.link2/plate.top_plate"
+  double margin = std::numeric_limits<double>::infinity();
+  /// Keeps the smaller of this and another.
+  void consider(const std::string& c, const std::string& n, double m) {
+    if (check.empty() || m < margin) check = c, name = n, margin = m;
+  }
+};
+
+/// What one case produced. Each case type derives its own with its results.
+struct Outcome {
+  virtual ~Outcome() = default;
+  std::string name;
+  std::string type;
+  Verdict verdict = Verdict::kError;
+  std::string error;     ///< kError: why it could not be evaluated
+  std::string headline;  ///< one line for the progress log
+  Governing governing;
+  double elapsed_s = 0.0;
+  bool ok() const { return verdict != Verdict::kError; }
+  bool pass() const { return verdict == Verdict::kPass; }
+};
+
+/// Reports how far a long case has got (a terminal shows a bar; elsewhere nothing).
+class Progress {
+ public:
+  virtual ~Progress() = default;
+  virtual void update(double fraction) = 0;
+};
+
+/// What every analysis runs against: the plant, and what is built on first use.
+class RunContext {
+ public:
+  RunContext(const dynamics::Plant& plant, Progress* progress);
+  ~RunContext();
+  const dynamics::Plant& plant() const { return plant_; }
+  /// Never null (a silent sink when nobody watches).
+  Progress& progress() const { return *progress_; }
+  /// The robot's part meshes and pairs for clearance checks (built once, on first use).
+  const ClearanceChecker& clearance() const;
+
+ private:
+  const dynamics::Plant& plant_;
+  Progress* progress_;
+  mutable std::once_flag clearance_once_;
+  mutable std::unique_ptr<ClearanceChecker> clearance_;
+};
+
+class Analysis {
+ public:
+  virtual ~Analysis() = default;
+  virtual const std::string& name() const = 0;
+  virtual const char* type() const = 0;
+  /// Runs the case. Never throws for the case's own problems: they come back as an Outcome
+  /// with Verdict::kError and the reason.
+  virtual std::unique_ptr<Outcome> run(const RunContext& context) const = 0;
+};
+
+}  // namespace stewie::loads

@@ -1,0 +1,144 @@
+#include "studies/case_reading.h"
+
+#include <Eigen/Eigenvalues>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include "geometry/units.h"
+
+namespace stewie::studies {
+using units::deg_to_rad;
+
+loads::PoseSpec read_pose(const ConfigNode& c, const std::string& key) {
+  loads::PoseSpec pose;
+  if (!c.has(key)) return c.optional_map(key), pose;  // home
+  const ConfigNode p = c.map(key);
+  if (p.has("servo_deg")) {
+    if (p.has("roll_deg") || p.has("pitch_deg") || p.has("heave_mm")) {
+      p.fail_message("", "give either servo_deg or {roll_deg, pitch_deg, heave_mm}, not both");
+    }
+    pose.kind = loads::PoseSpec::Kind::kServoAngles;
+    const std::vector<double> s = p.numbers("servo_deg", 3);
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(s[i]) > 180.0) p.fail("servo_deg", "three angles from -180 to 180 degrees");
+      pose.servo_rad[i] = deg_to_rad(s[i]);
+    }
+  } else {
+    pose.kind = loads::PoseSpec::Kind::kTiltHeave;
+    pose.roll_rad = deg_to_rad(p.number_in("roll_deg", -90.0, 90.0, 0.0));
+    pose.pitch_rad = deg_to_rad(p.number_in("pitch_deg", -90.0, 90.0, 0.0));
+    pose.heave_m = units::mm_to_m(p.number_in("heave_mm", -1000.0, 1000.0, 0.0));
+  }
+  p.finish();
+  return pose;
+}
+
+loads::Range read_range(const ConfigNode& c, const std::string& key, double lo, double hi, double to_si) {
+  if (!c.has(key)) return c.number(key, 0.0), loads::Range{};
+  const std::vector<double> v = c.numbers(key, 3);
+  if (v[0] < lo || v[1] > hi || v[0] > v[1] || v[2] < 1 || v[2] > 200 || v[2] != std::floor(v[2])) {
+    c.fail(key, fmt::format("[min, max, steps] with {} <= min <= max <= {} and 1 <= steps <= 200", lo, hi));
+  }
+  return loads::Range{v[0] * to_si, v[1] * to_si, static_cast<int>(v[2])};
+}
+
+Eigen::Vector3d read_load_factor(const ConfigNode& c, const std::string& key) {
+  // Load factors beyond 100 g are almost certainly a units mistake (m/s^2 typed as g).
+  const Eigen::Vector3d n_g = c.vec3(key);
+  if (n_g.cwiseAbs().maxCoeff() > 100.0) c.fail(key, "load factors within +-100 g");
+  return n_g * units::kStandardGravity_mps2;
+}
+
+dynamics::Payload read_payload(const ConfigNode& c) {
+  if (c.has("payload_kg") && c.has("payload")) c.fail_message("payload", "give either payload_kg or payload, not both");
+  if (!c.has("payload")) {
+    c.optional_map("payload");
+    return dynamics::Payload::point(c.number_in("payload_kg", 0.0, 100.0, 0.0));
+  }
+  c.number("payload_kg", 0.0);
+  const ConfigNode p = c.map("payload");
+  dynamics::Payload out;
+  out.mass_kg = p.number_in("mass_kg", 0.0, 100.0);
+  out.p_PQ_P = p.vec3("com_mm", Eigen::Vector3d::Zero()) * 1e-3;
+  if (out.p_PQ_P.cwiseAbs().maxCoeff() > 1.0) p.fail("com_mm", "a centre of mass within 1000 mm of the plate point");
+  if (p.has("inertia_kgm2")) {
+    const std::vector<double> I = p.numbers("inertia_kgm2", 6);
+    out.I_Q_P << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
+    // A physical inertia is positive semi-definite and its principal moments obey the
+    // triangle inequality.
+    const Eigen::Vector3d e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(out.I_Q_P).eigenvalues();
+    const double tol = 1e-9 * std::max(1e-12, e.cwiseAbs().maxCoeff());
+    if (e.minCoeff() < -tol || e[0] + e[1] < e[2] - tol) {
+      p.fail("inertia_kgm2", fmt::format("a physical inertia [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (positive principal moments "
+                                         "with each no more than the sum of the others; these have {:.3g}, {:.3g}, {:.3g})",
+                                         e[0], e[1], e[2]));
+    }
+  } else {
+    p.number("inertia_kgm2", 0.0);
+  }
+  p.finish();
+  return out;
+}
+
+std::shared_ptr<const dynamics::BaseMotion> read_base_motion_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open the base-motion file", path));
+  std::vector<dynamics::BaseSample> samples;
+  std::string line;
+  int line_no = 0;
+  bool header_allowed = true;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    double v[7];
+    int bad_column = -1;
+    if (cells.size() != 7) {
+      if (header_allowed && !std::isdigit(static_cast<unsigned char>(line[first])) && line[first] != '-' && line[first] != '.') {
+        header_allowed = false;  // a header line: names, not numbers
+        continue;
+      }
+      throw InputError(fmt::format("{}:{}: expected 7 columns (t_s, ax, ay, az, wx, wy, wz), found {}", path, line_no,
+                                   cells.size()));
+    }
+    for (int k = 0; k < 7 && bad_column < 0; ++k) {
+      char* end = nullptr;
+      const std::string& cell = cells[k];
+      v[k] = std::strtod(cell.c_str(), &end);
+      while (end && (*end == ' ' || *end == '\t')) ++end;
+      if (end == cell.c_str() || (end && *end != '\0') || !std::isfinite(v[k])) bad_column = k;
+    }
+    if (bad_column >= 0) {
+      if (header_allowed && samples.empty()) {
+        header_allowed = false;
+        continue;
+      }
+      static const char* names[] = {"t_s", "ax", "ay", "az", "wx", "wy", "wz"};
+      throw InputError(fmt::format("{}:{}: column {} ({}): expected a finite number, found '{}'", path, line_no,
+                                   bad_column + 1, names[bad_column], cells[bad_column]));
+    }
+    header_allowed = false;
+    dynamics::BaseSample s;
+    s.t_s = v[0];
+    s.f_B_mps2 = {v[1], v[2], v[3]};
+    s.w_B_radps = {v[4], v[5], v[6]};
+    if (!samples.empty() && s.t_s < samples.back().t_s) {
+      throw InputError(fmt::format("{}:{}: column 1 (t_s): time {} s goes back from {} s", path, line_no, s.t_s,
+                                   samples.back().t_s));
+    }
+    if (!samples.empty() && s.t_s == samples.back().t_s) samples.back() = s;  // a repeated time: the last row holds
+    else samples.push_back(s);
+  }
+  if (samples.size() < 2) throw InputError(fmt::format("{}: expected at least two samples, found {}", path, samples.size()));
+  return std::make_shared<const dynamics::BaseMotion>(dynamics::BaseMotion::from_samples(std::move(samples), path));
+}
+
+}  // namespace stewie::studies

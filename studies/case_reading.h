@@ -1,0 +1,33 @@
+#pragma once
+// Pieces of a case that several case types share, read from YAML (edge units) into SI.
+
+#include <memory>
+
+#include "dynamics/base_motion.h"
+#include "loads/clearance_sweep.h"
+#include "loads/quasi_static.h"
+#include "studies/config.h"
+
+namespace stewie::studies {
+
+/// `pose: {roll_deg, pitch_deg, heave_mm}` or `pose: {servo_deg: [a, b, c]}` under `key`;
+/// home when absent.
+loads::PoseSpec read_pose(const ConfigNode& c, const std::string& key = "pose");
+
+/// `[min, max, steps]` in edge units; `to_si` converts one unit.
+loads::Range read_range(const ConfigNode& c, const std::string& key, double lo, double hi, double to_si);
+
+/// `load_factor_g: [x, y, z]`: the apparent gravity in the base frame, m/s^2.
+Eigen::Vector3d read_load_factor(const ConfigNode& c, const std::string& key = "load_factor_g");
+
+/// `payload_kg: m` (a point mass at the plate point) or
+/// `payload: {mass_kg, com_mm: [x, y, z], inertia_kgm2: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]}`
+/// (centre of mass from the plate point, in the plate frame; inertia about it). Neither: none.
+dynamics::Payload read_payload(const ConfigNode& c);
+
+/// A base-motion CSV: `t_s, ax, ay, az, wx, wy, wz` per line (the base's specific force in
+/// m/s^2 and its angular velocity in rad/s, base frame), '#' comments, an optional header
+/// line. Repeated timestamps keep the last row. Throws InputError naming the line and column.
+std::shared_ptr<const dynamics::BaseMotion> read_base_motion_csv(const std::string& path);
+
+}  // namespace stewie::studies

@@ -1,0 +1,110 @@
+// type: clearance_sweep: reading the case, and its sections of every report.
+#include <fmt/format.h>
+
+#include "geometry/units.h"
+#include "studies/case_reading.h"
+#include "studies/cases/kinds.h"
+#include "studies/report_format.h"
+#include "studies/svg_plot.h"
+
+namespace stewie::studies {
+namespace {
+using loads::ClearanceOutcome;
+using nlohmann::json;
+using units::rad_to_deg;
+
+const ClearanceOutcome& as_cl(const loads::Outcome& o) { return static_cast<const ClearanceOutcome&>(o); }
+
+class ClearanceSweepKind final : public CaseKind {
+ public:
+  const char* type() const override { return "clearance_sweep"; }
+
+  std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults&) const override {
+    loads::ClearanceSweepCase cs;
+    cs.name = name;
+    cs.roll_rad = read_range(c, "roll_deg", -90.0, 90.0, units::deg_to_rad(1.0));
+    cs.pitch_rad = read_range(c, "pitch_deg", -90.0, 90.0, units::deg_to_rad(1.0));
+    cs.heave_m = read_range(c, "heave_mm", -1000.0, 1000.0, 1e-3);
+    cs.allowable_m = units::mm_to_m(c.number_in("min_clearance_mm", 0.0, 1000.0, 0.0));
+    return std::make_unique<loads::ClearanceSweepAnalysis>(cs);
+  }
+
+  json to_json(const loads::Outcome& o) const override {
+    const ClearanceOutcome& r = as_cl(o);
+    const auto& in = r.input;
+    auto range = [](const loads::Range& x, double scale) { return json::array({x.min * scale, x.max * scale, x.steps}); };
+    json c;
+    c["inputs"] = {{"roll_deg", range(in.roll_rad, rad_to_deg(1.0))},
+                   {"pitch_deg", range(in.pitch_rad, rad_to_deg(1.0))},
+                   {"heave_mm", range(in.heave_m, 1e3)},
+                   {"min_clearance_mm", in.allowable_m * 1e3}};
+    if (!r.ok()) return c;
+    c["clearance"] = {{"min_clearance_m", r.min_clearance_m},
+                      {"allowable_m", in.allowable_m},
+                      {"margin", json_number(r.margin)},
+                      {"pair", {r.part_a, r.part_b}},
+                      {"point_m", json_vec(r.point_B)},
+                      {"interference", r.interference},
+                      {"poses_checked", r.poses_checked},
+                      {"poses_unreachable", r.poses_unreachable},
+                      {"pairs_checked", r.pairs},
+                      {"sample_error_bound_m", loads::ClearanceChecker::kSampleSpacing_m / 2}};
+    c["pose"] = {{"servo_angles_rad", json_vec(r.worst.servo_rad)},
+                 {"plate_origin_m", json_vec(r.worst.plate.p_BP_B)},
+                 {"plate_rpy_rad", json_vec(r.worst_rpy_rad)},
+                 {"heave_m", r.worst_heave_m}};
+    return c;
+  }
+
+  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string md = "## Clearance\n\n";
+    md += fmt::format("Smallest distance between parts that should not touch, over each sweep's grid of reachable "
+                      "poses (sampled to within {:.2f} mm).\n\n",
+                      loads::ClearanceChecker::kSampleSpacing_m / 2 * 1e3);
+    md += "| case | poses (unreachable) | min clearance (mm) | between | at roll / pitch / heave | allowable (mm) | result |\n";
+    md += "|---|---|---|---|---|---|---|\n";
+    for (const loads::Outcome* o : cases) {
+      const ClearanceOutcome& c = as_cl(*o);
+      if (!c.ok()) {
+        md += fmt::format("| {} | | | | | | **ERROR**: {} |\n", c.name, c.error);
+        continue;
+      }
+      md += fmt::format("| {} | {} ({}) | {}{:.3f} | {} / {} | {:.2f} deg / {:.2f} deg / {:.2f} mm | {:.2f} | {} |\n", c.name,
+                        c.poses_checked, c.poses_unreachable, c.interference ? "INTERFERENCE " : "", c.min_clearance_m * 1e3,
+                        c.part_a, c.part_b, rad_to_deg(c.worst_rpy_rad[0]), rad_to_deg(c.worst_rpy_rad[1]),
+                        c.worst_heave_m * 1e3, c.input.allowable_m * 1e3, c.pass() ? "pass" : "**FAIL**");
+    }
+    return md + "\n";
+  }
+
+  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string h = "<h2>Clearance</h2><table><tr><th>case</th><th>poses (unreachable)</th><th>min clearance (mm)</th>"
+                    "<th>between</th><th>roll / pitch / heave</th><th>allowable (mm)</th><th>result</th></tr>";
+    for (const loads::Outcome* o : cases) {
+      const ClearanceOutcome& c = as_cl(*o);
+      if (!c.ok()) {
+        h += fmt::format("<tr><td>{}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
+                         escape_html(c.error));
+        continue;
+      }
+      h += fmt::format("<tr><td>{}</td><td>{} ({})</td><td>{}{:.3f}</td><td>{} / {}</td><td>{:.2f}&deg; / {:.2f}&deg; / "
+                       "{:.2f} mm</td><td>{:.2f}</td><td class={}>{}</td></tr>",
+                       escape_html(c.name), c.poses_checked, c.poses_unreachable, c.interference ? "INTERFERENCE " : "",
+                       c.min_clearance_m * 1e3, escape_html(c.part_a), escape_html(c.part_b), rad_to_deg(c.worst_rpy_rad[0]),
+                       rad_to_deg(c.worst_rpy_rad[1]), c.worst_heave_m * 1e3, c.input.allowable_m * 1e3,
+                       c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
+    }
+    return h + "</table>";
+  }
+
+  std::string markdown_section(const loads::Outcome&) const override { return ""; }
+  std::string html_section(const loads::Outcome&) const override { return ""; }
+};
+}  // namespace
+
+const CaseKind& clearance_sweep_kind() {
+  static const ClearanceSweepKind kind;
+  return kind;
+}
+
+}  // namespace stewie::studies

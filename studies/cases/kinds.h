@@ -1,0 +1,12 @@
+#pragma once
+// The case kinds, one per file in this folder; case_kind.cpp lists them.
+
+#include "studies/case_kind.h"
+
+namespace stewie::studies {
+
+const CaseKind& quasi_static_kind();
+const CaseKind& clearance_sweep_kind();
+const CaseKind& transient_kind();
+
+}  // namespace stewie::studies

@@ -1,0 +1,252 @@
+// type: quasi_static: reading the case, and its sections of every report.
+#include <fmt/format.h>
+
+#include "geometry/units.h"
+#include "studies/case_kind.h"
+#include "studies/case_reading.h"
+#include "studies/cases/kinds.h"
+#include "studies/report_format.h"
+#include "studies/svg_plot.h"
+
+namespace stewie::studies {
+namespace {
+using loads::QuasiStaticOutcome;
+using nlohmann::json;
+using units::Nm_to_kgcm;
+using units::rad_to_deg;
+
+const QuasiStaticOutcome& as_qs(const loads::Outcome& o) { return static_cast<const QuasiStaticOutcome&>(o); }
+
+std::string load_factor(const QuasiStaticOutcome& c) {
+  return format_vec(c.input.gravity_B_mps2 / units::kStandardGravity_mps2);
+}
+
+json pose_json(const dynamics::Configuration& config, const Eigen::Vector3d& rpy) {
+  return {{"servo_angles_rad", json_vec(config.servo_rad)},
+          {"plate_origin_m", json_vec(config.plate.p_BP_B)},
+          {"plate_rpy_rad", json_vec(rpy)},
+          {"elbow_angles_rad", json_vec(config.elbow_rad)}};
+}
+
+std::string pose_text(const QuasiStaticOutcome& c) {
+  return fmt::format(
+      "servo angles [{:.2f}, {:.2f}, {:.2f}] deg; plate at [{:.2f}, {:.2f}, {:.2f}] mm, roll {:.2f} deg, pitch {:.2f} "
+      "deg, yaw {:.3f} deg",
+      rad_to_deg(c.config.servo_rad[0]), rad_to_deg(c.config.servo_rad[1]), rad_to_deg(c.config.servo_rad[2]),
+      units::m_to_mm(c.config.plate.p_BP_B.x()), units::m_to_mm(c.config.plate.p_BP_B.y()),
+      units::m_to_mm(c.config.plate.p_BP_B.z()), rad_to_deg(c.plate_rpy_rad[0]), rad_to_deg(c.plate_rpy_rad[1]),
+      rad_to_deg(c.plate_rpy_rad[2]));
+}
+
+std::string compliant_text(const QuasiStaticOutcome& c) {
+  if (!c.compliant) return "";
+  const loads::CompliantResult& r = *c.compliant;
+  if (!r.equilibrium) return "No compliant equilibrium: " + r.reason + ". The torques below are what the rigid statics needs at the commanded pose.";
+  return fmt::format("Compliant equilibrium ({} Newton iterations): the plate sags {:.3f} mm and tilts {:.3f} deg from the "
+                     "commanded pose.",
+                     r.iterations, units::m_to_mm(r.sag_m), rad_to_deg(r.tilt_change_rad));
+}
+
+class QuasiStaticKind final : public CaseKind {
+ public:
+  const char* type() const override { return "quasi_static"; }
+
+  std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
+    loads::QuasiStaticCase qs;
+    qs.name = name;
+    qs.gravity_B_mps2 = read_load_factor(c);
+    qs.payload = read_payload(c);
+    qs.plate_force_B_N = c.vec3("plate_force_N", Eigen::Vector3d::Zero());
+    if (qs.plate_force_B_N.cwiseAbs().maxCoeff() > 1e5) c.fail("plate_force_N", "forces within +-1e5 N");
+    qs.pose = read_pose(c);
+    qs.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    qs.compliant = c.boolean("compliant", false);
+    return std::make_unique<loads::QuasiStaticAnalysis>(qs);
+  }
+
+  json to_json(const loads::Outcome& o) const override {
+    const QuasiStaticOutcome& r = as_qs(o);
+    json c;
+    const dynamics::Payload& p = r.input.payload;
+    c["inputs"] = {{"load_factor_g", json_vec(r.input.gravity_B_mps2 / units::kStandardGravity_mps2)},
+                   {"payload_kg", p.mass_kg},
+                   {"payload", {{"mass_kg", p.mass_kg},
+                                {"com_m", json_vec(p.p_PQ_P)},
+                                {"inertia_kgm2", {p.I_Q_P(0, 0), p.I_Q_P(1, 1), p.I_Q_P(2, 2), p.I_Q_P(0, 1), p.I_Q_P(0, 2), p.I_Q_P(1, 2)}}}},
+                   {"plate_force_N", json_vec(r.input.plate_force_B_N)},
+                   {"factor_of_safety", r.input.factor_of_safety},
+                   {"compliant", r.input.compliant}};
+    if (!r.ok()) return c;
+    c["pose"] = pose_json(r.config, r.plate_rpy_rad);
+    json joints = json::array();
+    for (const auto& j : r.joints) {
+      json jj = {{"name", j.name()},         {"kind", j.kind()},
+                 {"parent", j.parent()},     {"child", j.child()},
+                 {"point_m", json_vec(j.p_BJ_B)}, {"force_N", json_vec(j.force_B_N)},
+                 {"moment_Nm", json_vec(j.moment_B_Nm)}, {"force_magnitude_N", j.force_B_N.norm()}};
+      if (dynamics::joint_type(j.id) != dynamics::JointType::kBall) jj["axis"] = json_vec(j.axis_B);
+      joints.push_back(jj);
+    }
+    c["joints"] = joints;
+    json servos = json::array();
+    for (const auto& s : r.servos) {
+      json sj = {{"name", s.name}, {"torque_Nm", s.torque_Nm}, {"stall_torque_Nm", s.stall_torque_Nm}, {"margin", json_number(s.margin)}};
+      if (std::isfinite(s.deflection_rad)) sj["deflection_rad"] = s.deflection_rad;
+      servos.push_back(sj);
+    }
+    c["servos"] = servos;
+    c["capacity"] = {{"allowable_N", r.capacity.allowable_N},
+                     {"applied_N", r.capacity.applied_N},
+                     {"margin", json_number(r.capacity.margin)}};
+    c["checks"] = {{"equilibrium_residual", r.checks.equilibrium_residual},
+                   {"plate_free_reaction_N", r.checks.plate_free_reaction_N},
+                   {"constraint_error_m", r.checks.constraint_error_m},
+                   {"locked_conditioning", r.checks.locked_conditioning}};
+    if (r.compliant) {
+      const loads::CompliantResult& cr = *r.compliant;
+      c["compliant"] = {{"equilibrium", cr.equilibrium},
+                        {"commanded_pose", pose_json(cr.commanded, dynamics::rpy_from_rotation(cr.commanded.plate.R_BP))},
+                        {"iterations", cr.iterations}};
+      if (cr.equilibrium) {
+        c["compliant"]["sag_m"] = cr.sag_m;
+        c["compliant"]["tilt_change_rad"] = cr.tilt_change_rad;
+        c["checks"]["compliant_residual_Nm"] = r.checks.compliant_residual_Nm;
+      } else {
+        c["compliant"]["reason"] = cr.reason;
+      }
+    }
+    return c;
+  }
+
+  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string md = "## Load cases\n\n";
+    md += "Margin = allowable / (factor of safety x applied) - 1; a case passes when every margin is >= 0. Servo "
+          "allowable is the stall torque; capacity allowable is the robot's rated load, against the resultant force the "
+          "legs put on the plate.\n\n";
+    md += "| case | load factor (g) | payload (kg) | worst joint | force (N) | max servo torque (N m / kg-cm) | "
+          "servo margin | plate load (N) | capacity margin | result |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const loads::Outcome* o : cases) {
+      const QuasiStaticOutcome& c = as_qs(*o);
+      if (!c.ok()) {
+        md += fmt::format("| {} | {} | {:g} | | | | | | | **ERROR** |\n", c.name, load_factor(c), c.input.payload.mass_kg);
+        continue;
+      }
+      const dynamics::JointReaction& worst = c.most_loaded_joint();
+      const loads::ServoMargin& ws = c.weakest_servo();
+      md += fmt::format("| {} | {} | {:g} | {} | {:.2f} | {:.4f} / {:.3f} ({}) | {} | {:.2f} | {} | {} |\n", c.name,
+                        load_factor(c), c.input.payload.mass_kg, worst.name(), worst.force_B_N.norm(), ws.torque_Nm,
+                        Nm_to_kgcm(ws.torque_Nm), ws.name, md_margin(ws.margin), c.capacity.applied_N,
+                        md_margin(c.capacity.margin), c.pass() ? "pass" : "**FAIL**");
+    }
+    return md + "\n";
+  }
+
+  std::string markdown_section(const loads::Outcome& o) const override {
+    const QuasiStaticOutcome& c = as_qs(o);
+    std::string md = fmt::format("## {}\n\n", c.name);
+    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
+    md += fmt::format("{}. Factor of safety {:g}.\n\n", pose_text(c), c.input.factor_of_safety);
+    if (c.compliant) md += compliant_text(c) + "\n\n";
+    md += "| joint | force [x, y, z] (N) | abs (N) | moment [x, y, z] (N m) |\n|---|---|---|---|\n";
+    for (const auto& j : c.joints) {
+      md += fmt::format("| {} | [{:.3f}, {:.3f}, {:.3f}] | {:.3f} | [{:.4f}, {:.4f}, {:.4f}] |\n", j.name(), j.force_B_N.x(),
+                        j.force_B_N.y(), j.force_B_N.z(), j.force_B_N.norm(), j.moment_B_Nm.x(), j.moment_B_Nm.y(),
+                        j.moment_B_Nm.z());
+    }
+    md += "\n| servo | torque (N m) | torque (kg-cm) | stall (kg-cm) | margin |";
+    md += c.compliant && c.compliant->equilibrium ? " deflection (deg) |\n|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|\n";
+    for (const auto& s : c.servos) {
+      md += fmt::format("| {} | {:.4f} | {:.3f} | {:.2f} | {} |", s.name, s.torque_Nm, Nm_to_kgcm(s.torque_Nm),
+                        Nm_to_kgcm(s.stall_torque_Nm), md_margin(s.margin));
+      md += std::isfinite(s.deflection_rad) ? fmt::format(" {:+.3f} |\n", rad_to_deg(s.deflection_rad)) : "\n";
+    }
+    md += fmt::format("\nPlate load {:.2f} N against {:.2f} N ({:.2f} kgf) rated: margin {}. Equilibrium residual {:.1e}.\n\n",
+                      c.capacity.applied_N, c.capacity.allowable_N, units::N_to_kgf(c.capacity.allowable_N),
+                      md_margin(c.capacity.margin), c.checks.equilibrium_residual);
+    return md;
+  }
+
+  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string h = "<h2>Load cases</h2><table><tr><th>case</th><th>load factor (g)</th><th>payload (kg)</th><th>max servo "
+                    "torque (N m)</th><th>servo margin</th><th>plate load (N)</th><th>capacity margin</th><th>worst joint "
+                    "(N)</th><th>result</th></tr>";
+    BarChart torque{"Servo torque per case", "N m", {}, {}, {"leg1", "leg2", "leg3"}, {}};
+    BarChart load{"Plate load per case", "N", {}, {}, {"legs on plate"}, {}};
+    for (const loads::Outcome* o : cases) {
+      const QuasiStaticOutcome& c = as_qs(*o);
+      if (!c.ok()) {
+        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:g}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>",
+                         escape_html(c.name), load_factor(c), c.input.payload.mass_kg, escape_html(c.error));
+        continue;
+      }
+      const loads::ServoMargin& ws = c.weakest_servo();
+      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:g}</td><td>{:.4f} ({})</td><td>{}</td><td>{:.2f}</td><td>{}</td>"
+                       "<td>{:.2f}</td><td class={}>{}</td></tr>",
+                       escape_html(c.name), load_factor(c), c.input.payload.mass_kg, ws.torque_Nm, ws.name,
+                       html_margin(ws.margin), c.capacity.applied_N, html_margin(c.capacity.margin),
+                       c.most_loaded_joint().force_B_N.norm(), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
+      torque.rows.push_back(c.name);
+      torque.values.push_back({c.servos[0].torque_Nm, c.servos[1].torque_Nm, c.servos[2].torque_Nm});
+      torque.limit.push_back(c.servos[0].stall_torque_Nm / c.input.factor_of_safety);
+      load.rows.push_back(c.name);
+      load.values.push_back({c.capacity.applied_N});
+      load.limit.push_back(c.capacity.allowable_N / c.input.factor_of_safety);
+    }
+    h += "</table>";
+    if (!torque.rows.empty()) h += "<p>" + svg_bars(torque) + "</p><p>" + svg_bars(load) + "</p>";
+    return h;
+  }
+
+  std::string html_section(const loads::Outcome& o) const override {
+    const QuasiStaticOutcome& c = as_qs(o);
+    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
+    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
+    h += "<p>" + escape_html(pose_text(c)) + ".";
+    if (c.compliant) h += " " + escape_html(compliant_text(c));
+    h += "</p><table><tr><th>servo</th><th>torque (N m)</th><th>torque (kg-cm)</th><th>stall (kg-cm)</th><th>margin</th>";
+    h += c.compliant && c.compliant->equilibrium ? "<th>deflection (deg)</th></tr>" : "</tr>";
+    for (const auto& s : c.servos) {
+      h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{:.2f}</td><td>{}</td>", s.name, s.torque_Nm,
+                       Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), html_margin(s.margin));
+      h += std::isfinite(s.deflection_rad) ? fmt::format("<td>{:+.3f}</td></tr>", rad_to_deg(s.deflection_rad)) : "</tr>";
+    }
+    h += "</table><table><tr><th>joint</th><th>F<sub>x</sub></th><th>F<sub>y</sub></th><th>F<sub>z</sub></th>"
+         "<th>|F| (N)</th><th>M<sub>x</sub></th><th>M<sub>y</sub></th><th>M<sub>z</sub> (N m)</th></tr>";
+    for (const auto& j : c.joints) {
+      h += fmt::format("<tr><td>{}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.4f}</td><td>{:.4f}</td>"
+                       "<td>{:.4f}</td></tr>",
+                       j.name(), j.force_B_N.x(), j.force_B_N.y(), j.force_B_N.z(), j.force_B_N.norm(), j.moment_B_Nm.x(),
+                       j.moment_B_Nm.y(), j.moment_B_Nm.z());
+    }
+    return h + "</table>";
+  }
+
+  void files(const loads::Outcome& o, ReportFiles& f) const override {
+    const QuasiStaticOutcome& c = as_qs(o);
+    std::string& joints = f.table("joints.csv",
+                                  "case,joint,kind,parent,child,point_x_m,point_y_m,point_z_m,force_x_N,force_y_N,force_z_N,"
+                                  "force_magnitude_N,moment_x_Nm,moment_y_Nm,moment_z_Nm\n");
+    std::string& servos = f.table("servos.csv", "case,servo,torque_Nm,stall_torque_Nm,margin,pass\n");
+    if (!c.ok()) return;
+    for (const auto& j : c.joints) {
+      joints += fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", c.name,
+                            j.name(), j.kind(), j.parent(), j.child(), j.p_BJ_B.x(), j.p_BJ_B.y(), j.p_BJ_B.z(),
+                            j.force_B_N.x(), j.force_B_N.y(), j.force_B_N.z(), j.force_B_N.norm(), j.moment_B_Nm.x(),
+                            j.moment_B_Nm.y(), j.moment_B_Nm.z());
+    }
+    for (const auto& s : c.servos) {
+      servos += fmt::format("{},{},{:.9g},{:.9g},{},{}\n", c.name, s.name, s.torque_Nm, s.stall_torque_Nm,
+                            std::isfinite(s.margin) ? fmt::format("{:.9g}", s.margin) : "inf",
+                            s.margin >= 0 ? "true" : "false");
+    }
+  }
+};
+}  // namespace
+
+const CaseKind& quasi_static_kind() {
+  static const QuasiStaticKind kind;
+  return kind;
+}
+
+}  // namespace stewie::studies

@@ -1,0 +1,252 @@
+// type: transient: reading the case, and its sections of every report.
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "geometry/units.h"
+#include "loads/transient.h"
+#include "studies/case_reading.h"
+#include "studies/cases/kinds.h"
+#include "studies/report_format.h"
+#include "studies/svg_plot.h"
+
+namespace stewie::studies {
+namespace {
+using loads::TransientOutcome;
+using nlohmann::json;
+using units::rad_to_deg;
+
+// Output rows beyond this are a units mistake (a week at 1 kHz), and would not fit a report.
+constexpr double kMaxSamples = 5e6;
+
+const TransientOutcome& as_tr(const loads::Outcome& o) { return static_cast<const TransientOutcome&>(o); }
+
+std::string csv_name(const loads::Outcome& o) { return o.name + ".csv"; }
+
+json pose_json(const loads::PoseSpec& p) {
+  if (p.kind == loads::PoseSpec::Kind::kServoAngles) return {{"servo_angles_rad", json_vec(p.servo_rad)}};
+  return {{"roll_rad", p.roll_rad}, {"pitch_rad", p.pitch_rad}, {"heave_m", p.heave_m}};
+}
+
+class TransientKind final : public CaseKind {
+ public:
+  const char* type() const override { return "transient"; }
+
+  std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
+    loads::TransientCase t;
+    t.name = name;
+    t.duration_s = c.number_in("duration_s", 1e-3, 3600.0);
+    if (c.has("load_factor_g") == c.has("base_motion")) {
+      c.fail_message("", "give one of load_factor_g (a constant load) or base_motion (a CSV of t_s, ax, ay, az, wx, wy, wz)");
+    }
+    if (c.has("load_factor_g")) {
+      const Eigen::Vector3d g = read_load_factor(c);
+      t.load_factor_g = g / units::kStandardGravity_mps2;
+      t.base = std::make_shared<const dynamics::BaseMotion>(dynamics::BaseMotion::constant(-g));
+      t.base_description = "load factor " + format_vec(t.load_factor_g) + " g";
+      c.string("base_motion", "");
+    } else {
+      const std::string rel = c.string("base_motion");
+      const std::string path = (std::filesystem::path(d.study_dir) / rel).lexically_normal().string();
+      t.base = read_base_motion_csv(path);
+      t.base_description = path;
+      c.vec3("load_factor_g", Eigen::Vector3d::Zero());
+    }
+    t.payload = read_payload(c);
+    t.pose = read_pose(c);
+    if (const auto step = c.optional_map("servo_step")) {
+      loads::ServoStep s;
+      s.at_s = step->number_in("at_s", 0.0, t.duration_s);
+      s.pose = read_pose(*step);
+      step->finish();
+      t.servo_step = s;
+    }
+    t.plant = c.choice("plant", {"simbody", "fast"}, "simbody") == "fast" ? dynamics::PlantKind::kFast
+                                                                          : dynamics::PlantKind::kSimbody;
+    t.output_hz = c.number_in("output_hz", 1.0, 1e5, 1000.0);
+    if (t.duration_s * t.output_hz > kMaxSamples) {
+      c.fail("output_hz", fmt::format("at most {:g} output rows in all (duration_s x output_hz)", kMaxSamples));
+    }
+    t.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    return std::make_unique<loads::TransientAnalysis>(t);
+  }
+
+  json to_json(const loads::Outcome& o) const override {
+    const TransientOutcome& r = as_tr(o);
+    const loads::TransientCase& in = r.input;
+    json c;
+    c["inputs"] = {{"duration_s", in.duration_s},
+                   {"plant", dynamics::plant_name(in.plant)},
+                   {"output_hz", in.output_hz},
+                   {"payload_kg", in.payload.mass_kg},
+                   {"pose", pose_json(in.pose)},
+                   {"factor_of_safety", in.factor_of_safety}};
+    if (in.base->is_constant()) c["inputs"]["load_factor_g"] = json_vec(in.load_factor_g);
+    else c["inputs"]["base_motion"] = in.base_description;
+    if (in.servo_step) c["inputs"]["servo_step"] = {{"at_s", in.servo_step->at_s}, {"pose", pose_json(in.servo_step->pose)}};
+    if (r.samples.empty()) return c;
+    const loads::TransientSample& f = r.samples.back();
+    json servos = json::array();
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      servos.push_back({{"name", r.servo_peaks[i].name}, {"angle_rad", f.servo_rad[i]}, {"torque_Nm", f.torque_Nm[i]}});
+    }
+    c["final"] = {{"t_s", f.t_s},
+                  {"pose", {{"plate_origin_m", json_vec(f.p_BP_B)}, {"plate_rpy_rad", json_vec(f.rpy_rad)},
+                            {"servo_angles_rad", json_vec(f.servo_rad)}}},
+                  {"servos", servos}};
+    json ps = json::array(), pj = json::array();
+    for (const auto& p : r.servo_peaks) {
+      ps.push_back({{"name", p.name}, {"torque_Nm", p.torque_Nm}, {"at_s", p.at_s}, {"margin", json_number(p.margin)},
+                    {"saturated_s", p.saturated_s}, {"max_deflection_rad", p.max_deflection_rad}});
+    }
+    for (const auto& p : r.joint_peaks) pj.push_back({{"name", p.name}, {"force_N", p.force_N}, {"at_s", p.at_s}});
+    c["peak"] = {{"servos", ps}, {"joints", pj}};
+    c["samples_csv"] = csv_name(o);
+    c["self_check"] = {{"against", r.self_check.against},
+                       {"sampled", r.self_check.sampled},
+                       {"worst_relative_difference", r.self_check.worst_relative_difference}};
+    c["timing"] = {{"simulated_s", r.simulated_s},
+                   {"wall_s", r.wall_s},
+                   {"real_time_factor", r.simulated_s / std::max(r.wall_s, 1e-9)},
+                   {"integrator_steps", r.integrator_steps}};
+    return c;
+  }
+
+  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string md = "## Transients\n\nForward dynamics with the servos driven by their position loops (torque, speed "
+                     "and dead band limits). Margins are the stall torque against the peak torque with the factor of "
+                     "safety.\n\n";
+    md += "| case | plant | load | duration (s) | peak servo torque (N m) | margin | saturated (s) | peak joint force (N) | "
+          "self-check | result |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const loads::Outcome* o : cases) {
+      const TransientOutcome& c = as_tr(*o);
+      if (!c.ok()) {
+        md += fmt::format("| {} | {} | {} | {:g} | | | | | | **ERROR**: {} |\n", c.name, dynamics::plant_name(c.input.plant),
+                          c.input.base_description, c.input.duration_s, c.error);
+        continue;
+      }
+      const auto& ws = *std::min_element(c.servo_peaks.begin(), c.servo_peaks.end(),
+                                         [](const auto& a, const auto& b) { return a.margin < b.margin; });
+      const auto& wj = *std::max_element(c.joint_peaks.begin(), c.joint_peaks.end(),
+                                         [](const auto& a, const auto& b) { return a.force_N < b.force_N; });
+      md += fmt::format("| {} | {} | {} | {:g} | {:.4f} ({}, {:.3f} s) | {} | {:.3f} | {:.2f} ({}) | {:.1e} vs {} | {} |\n",
+                        c.name, dynamics::plant_name(c.input.plant), c.input.base_description, c.input.duration_s,
+                        ws.torque_Nm, ws.name, ws.at_s, md_margin(ws.margin), ws.saturated_s, wj.force_N, wj.name,
+                        c.self_check.worst_relative_difference, c.self_check.against, c.pass() ? "pass" : "**FAIL**");
+    }
+    return md + "\n";
+  }
+
+  std::string markdown_section(const loads::Outcome& o) const override {
+    const TransientOutcome& c = as_tr(o);
+    std::string md = fmt::format("## {}\n\n", c.name);
+    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
+    md += c.headline + fmt::format(". Samples: `{}`.\n\n", csv_name(o));
+    md += "| servo | peak torque (N m) | at (s) | margin | saturated (s) | max deflection (deg) | final angle (deg) |\n"
+          "|---|---|---|---|---|---|---|\n";
+    const loads::TransientSample& f = c.samples.back();
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      const auto& p = c.servo_peaks[i];
+      md += fmt::format("| {} | {:.4f} | {:.3f} | {} | {:.3f} | {:.3f} | {:.3f} |\n", p.name, p.torque_Nm, p.at_s,
+                        md_margin(p.margin), p.saturated_s, rad_to_deg(p.max_deflection_rad), rad_to_deg(f.servo_rad[i]));
+    }
+    md += "\n| joint | peak force (N) | at (s) |\n|---|---|---|\n";
+    for (const auto& p : c.joint_peaks) md += fmt::format("| {} | {:.3f} | {:.3f} |\n", p.name, p.force_N, p.at_s);
+    return md + "\n";
+  }
+
+  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string h = "<h2>Transients</h2><table><tr><th>case</th><th>plant</th><th>load</th><th>peak servo torque (N m)</th>"
+                    "<th>margin</th><th>saturated (s)</th><th>peak joint force (N)</th><th>self-check</th><th>real time</th>"
+                    "<th>result</th></tr>";
+    for (const loads::Outcome* o : cases) {
+      const TransientOutcome& c = as_tr(*o);
+      if (!c.ok()) {
+        h += fmt::format("<tr><td>{}</td><td>{}</td><td colspan=7>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
+                         dynamics::plant_name(c.input.plant), escape_html(c.error));
+        continue;
+      }
+      const auto& ws = *std::min_element(c.servo_peaks.begin(), c.servo_peaks.end(),
+                                         [](const auto& a, const auto& b) { return a.margin < b.margin; });
+      const auto& wj = *std::max_element(c.joint_peaks.begin(), c.joint_peaks.end(),
+                                         [](const auto& a, const auto& b) { return a.force_N < b.force_N; });
+      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.4f} ({})</td><td>{}</td><td>{:.3f}</td><td>{:.2f} ({})</td>"
+                       "<td>{:.1e} vs {}</td><td>{:.0f}x</td><td class={}>{}</td></tr>",
+                       escape_html(c.name), dynamics::plant_name(c.input.plant), escape_html(c.input.base_description),
+                       ws.torque_Nm, ws.name, html_margin(ws.margin), ws.saturated_s, wj.force_N, wj.name,
+                       c.self_check.worst_relative_difference, c.self_check.against,
+                       c.simulated_s / std::max(c.wall_s, 1e-9), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
+    }
+    return h + "</table>";
+  }
+
+  std::string html_section(const loads::Outcome& o) const override {
+    const TransientOutcome& c = as_tr(o);
+    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
+    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
+    h += "<p>" + escape_html(c.headline) + ". Samples: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
+    std::vector<std::pair<double, std::string>> events;
+    if (c.input.servo_step) events.push_back({c.input.servo_step->at_s, "servo step"});
+    LinePlot torque{"Servo torque", "time (s)", "torque (N m)"};
+    LinePlot angle{"Servo angle and command", "time (s)", "angle (deg)"};
+    LinePlot plate{"Plate: heave from start (mm) and tilt (deg)", "time (s)", "mm / deg"};
+    LinePlot joints{"Joint forces", "time (s)", "|force| (N)"};
+    torque.x_markers = angle.x_markers = plate.x_markers = joints.x_markers = events;
+    const double allowed = c.stall_torque_Nm / c.input.factor_of_safety;
+    torque.y_lines = {{c.stall_torque_Nm, "stall"}, {-c.stall_torque_Nm, "-stall"}, {allowed, "stall / FoS"}, {-allowed, "-stall / FoS"}};
+    const double z0 = c.samples.front().p_BP_B.z();
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      PlotSeries t{c.servo_peaks[i].name}, a{c.servo_peaks[i].name}, cmd{c.servo_peaks[i].name + " command"};
+      cmd.dashed = true;
+      for (const auto& s : c.samples) {
+        t.x.push_back(s.t_s), t.y.push_back(s.torque_Nm[i]);
+        a.x.push_back(s.t_s), a.y.push_back(rad_to_deg(s.servo_rad[i]));
+        cmd.x.push_back(s.t_s), cmd.y.push_back(rad_to_deg(s.command_rad[i]));
+      }
+      torque.series.push_back(std::move(t));
+      angle.series.push_back(std::move(a));
+      angle.series.push_back(std::move(cmd));
+    }
+    PlotSeries heave{"heave (mm)"}, roll{"roll (deg)"}, pitch{"pitch (deg)"};
+    for (const auto& s : c.samples) {
+      heave.x.push_back(s.t_s), heave.y.push_back((s.p_BP_B.z() - z0) * 1e3);
+      roll.x.push_back(s.t_s), roll.y.push_back(rad_to_deg(s.rpy_rad[0]));
+      pitch.x.push_back(s.t_s), pitch.y.push_back(rad_to_deg(s.rpy_rad[1]));
+    }
+    plate.series = {heave, roll, pitch};
+    for (int j = 0; j < dynamics::kNumJoints; ++j) {
+      if (dynamics::joint_type(j) == dynamics::JointType::kElbow) continue;
+      PlotSeries f{dynamics::joint_name(j)};
+      for (const auto& s : c.samples) f.x.push_back(s.t_s), f.y.push_back(s.joint_force_B_N[j].norm());
+      joints.series.push_back(std::move(f));
+    }
+    return h + "<p>" + svg_line_plot(torque) + "</p><p>" + svg_line_plot(angle) + "</p><p>" + svg_line_plot(plate) +
+           "</p><p>" + svg_line_plot(joints) + "</p>";
+  }
+
+  void files(const loads::Outcome& o, ReportFiles& f) const override {
+    const TransientOutcome& c = as_tr(o);
+    if (c.samples.empty()) return;
+    std::string csv = "t_s,plate_x_m,plate_y_m,plate_z_m,roll_rad,pitch_rad,yaw_rad";
+    for (int i = 1; i <= dynamics::kNumLegs; ++i)
+      csv += fmt::format(",servo{0}_angle_rad,servo{0}_command_rad,servo{0}_rate_radps,servo{0}_torque_Nm", i);
+    for (int j = 0; j < dynamics::kNumJoints; ++j) csv += fmt::format(",{0}_fx_N,{0}_fy_N,{0}_fz_N", dynamics::joint_name(j));
+    csv += "\n";
+    for (const auto& s : c.samples) {
+      csv += fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", s.t_s, s.p_BP_B.x(), s.p_BP_B.y(), s.p_BP_B.z(),
+                         s.rpy_rad.x(), s.rpy_rad.y(), s.rpy_rad.z());
+      for (int i = 0; i < dynamics::kNumLegs; ++i)
+        csv += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g}", s.servo_rad[i], s.command_rad[i], s.rate_radps[i], s.torque_Nm[i]);
+      for (const auto& F : s.joint_force_B_N) csv += fmt::format(",{:.7g},{:.7g},{:.7g}", F.x(), F.y(), F.z());
+      csv += "\n";
+    }
+    f.add(csv_name(o), std::move(csv));
+  }
+};
+}  // namespace
+
+const CaseKind& transient_kind() {
+  static const TransientKind kind;
+  return kind;
+}
+
+}  // namespace stewie::studies
