@@ -28,3 +28,7 @@ target_link_libraries(stewie_dynamics PUBLIC stewie_geometry
                               ${Simbody_LIBRARIES})
 # Debian's Simbody was built without NDEBUG; its clients must be too (see TOOLCHAIN.md).
 set_source_files_properties(simbody_model.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
+# The fast paths (Eigen only, no Simbody headers) run without Eigen's per-element range checks:
+# they cost half the time of the fast plant's right-hand side. Everything else keeps them.
+set_source_files_properties(kinematics.cpp reactions.cpp reduced_model.cpp fast_simulator.cpp servo_model.cpp
+                            PROPERTIES COMPILE_DEFINITIONS EIGEN_NO_DEBUG)

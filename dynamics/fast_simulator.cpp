@@ -67,7 +67,10 @@ class FastSimulator final : public Simulator {
       if (frames_.next_boundary_s() <= t_ + 1e-12) {
         // The integrator stands exactly on the boundary (it was its stop time): a new held
         // command is a discontinuity, so the BDF history restarts there.
-        if (frames_.latch() && CVodeReInit(cvode_, t_, y_) != CV_SUCCESS) return fail("CVodeReInit failed");
+        if (frames_.latch()) {
+          steps_before_ += current_steps();  // a restart zeroes CVODE's counters
+          if (CVodeReInit(cvode_, t_, y_) != CV_SUCCESS) return fail("CVodeReInit failed");
+        }
         continue;
       }
       const double boundary = frames_.next_boundary_s();
@@ -85,11 +88,7 @@ class FastSimulator final : public Simulator {
 
   double time_s() const override { return t_; }
   const std::string& error() const override { return error_; }
-  long steps() const override {
-    long n = 0;
-    CVodeGetNumSteps(cvode_, &n);
-    return n;
-  }
+  long steps() const override { return steps_before_ + current_steps(); }
 
   SimSample sample() const override {
     const double* y = N_VGetArrayPointer(y_);
@@ -98,9 +97,10 @@ class FastSimulator final : public Simulator {
     out.t_s = t_;
     out.command_rad = frames_.held();
     out.base = setup_.base->at(t_);
-    MechanismKinematics k;
+    MechanismKinematics k = k_;  // the last right-hand side's state: the predictor's start
     PlatePose plate = warm_;
-    if (!model_.evaluate(masses_, q, qd, &plate, &k)) return out;  // only after a failure
+    if (!model_.evaluate(masses_, q, qd, &plate, &k, true)) return out;  // only after a failure
+    model_.complete_elbows(&k);
     Vector3d tau;
     for (int i = 0; i < kNumLegs; ++i) {
       const ServoTorque st = servo_torque(model_.robot().servo, out.command_rad[i], q[i], qd[i]);
@@ -127,7 +127,8 @@ class FastSimulator final : public Simulator {
     double* yd = N_VGetArrayPointer(ydotv);
     const Vector3d q(y[0], y[1], y[2]), qd(y[3], y[4], y[5]);
     MechanismKinematics& k = self->k_;
-    if (!self->model_.evaluate(self->masses_, q, qd, &self->warm_, &k)) {
+    if (!self->model_.evaluate(self->masses_, q, qd, &self->warm_, &k, true)) {
+      k.valid = false;
       self->rhs_failed_ = true;
       self->rhs_error_ = fmt::format("servo angles [{:.3f}, {:.3f}, {:.3f}] rad have no plate pose", q[0], q[1], q[2]);
       self->warm_ = self->setup_.initial.plate;  // a fresh start for the retry at a smaller step
@@ -146,6 +147,11 @@ class FastSimulator final : public Simulator {
     return 0;
   }
 
+  long current_steps() const {
+    long n = 0;
+    CVodeGetNumSteps(cvode_, &n);
+    return n;
+  }
   bool fail(std::string why) {
     error_ = std::move(why);
     return false;
@@ -167,6 +173,7 @@ class FastSimulator final : public Simulator {
   mutable PlatePose warm_;  // the last plate pose: Newton's warm start
   MechanismKinematics k_;
   double t_ = 0.0;
+  long steps_before_ = 0;
   std::string error_, rhs_error_;
   bool rhs_failed_ = false;
   SUNContext ctx_ = nullptr;

@@ -61,27 +61,40 @@ MechanismLoads static_loads(const MovingMasses& masses, const BodyPoses& poses, 
 }
 
 ReactionSolution solve_reactions(const JointGeometry& g, const MechanismLoads& loads) {
-  // Unknowns: x = [F_1; F_2; F_3], the force of rod i on the plate at its ball.
-  Eigen::Matrix<double, 9, 9> A = Eigen::Matrix<double, 9, 9>::Zero();
-  Eigen::Matrix<double, 9, 1> b;
+  // Unknowns: F_i, the force of rod i on the plate at its ball. A pin carries no moment about
+  // its axis a_i, so rod i's moment balance about its elbow fixes F_i's component along
+  // n_i = a_i x d_i / |a_i x d_i| (the rod's in-plane normal):
+  //   (a_i x d_i) . F_i = a_i . ((c - E) x W_rod + T_rod).
+  // The other two components (along d_i and a_i) follow from the plate's six equilibrium
+  // equations, sum F_i + W = 0 and sum (ball_i - p) x F_i + T = 0: a 6x6 solve.
   const BodyLoad& P = loads.plate;
-  b.segment<3>(0) = -P.force_B_N;
-  b.segment<3>(3) = -P.moment_B_Nm;
+  Eigen::Matrix<double, 6, 6> A;
+  Eigen::Matrix<double, 6, 1> b;
+  b.head<3>() = -P.force_B_N;
+  b.tail<3>() = -P.moment_B_Nm;
+  Vector3d known[kNumLegs], dir_d[kNumLegs];
   for (int i = 0; i < kNumLegs; ++i) {
-    // Plate: sum F_i + W = 0 and sum (ball_i - p) x F_i + T = 0.
-    A.block<3, 3>(0, 3 * i) = Matrix3d::Identity();
-    A.block<3, 3>(3, 3 * i) = skew(g.p_ball[i] - P.p_B);
-    // Rod i about its elbow axis a: a . (d x F_i) = a . ((c - E) x W_rod + T_rod).
     const Vector3d d = g.p_ball[i] - g.p_E[i];
+    const Vector3d axd = g.axis[i].cross(d);
     const BodyLoad& R = loads.rod[i];
-    A.block<1, 3>(6 + i, 3 * i) = g.axis[i].cross(d).transpose();
-    b[6 + i] = g.axis[i].dot((R.p_B - g.p_E[i]).cross(R.force_B_N) + R.moment_B_Nm);
+    const double rhs = g.axis[i].dot((R.p_B - g.p_E[i]).cross(R.force_B_N) + R.moment_B_Nm);
+    known[i] = axd * (rhs / axd.squaredNorm());
+    dir_d[i] = d.normalized();
+    const Vector3d arm = g.p_ball[i] - P.p_B;
+    b.head<3>() -= known[i];
+    b.tail<3>() -= arm.cross(known[i]);
+    A.block<3, 1>(0, 2 * i) = dir_d[i];
+    A.block<3, 1>(0, 2 * i + 1) = g.axis[i];
+    A.block<3, 1>(3, 2 * i) = arm.cross(dir_d[i]);
+    A.block<3, 1>(3, 2 * i + 1) = arm.cross(g.axis[i]);
   }
-  const Eigen::Matrix<double, 9, 1> x = A.partialPivLu().solve(b);
+  const Eigen::Matrix<double, 6, 1> x = A.partialPivLu().solve(b);
+  Eigen::Matrix<double, 9, 1> F;
+  for (int i = 0; i < kNumLegs; ++i) F.segment<3>(3 * i) = known[i] + x[2 * i] * dir_d[i] + x[2 * i + 1] * g.axis[i];
 
   ReactionSolution out;
   for (int i = 0; i < kNumLegs; ++i) {
-    const Vector3d F_ball = x.segment<3>(3 * i);
+    const Vector3d F_ball = F.segment<3>(3 * i);
     const Vector3d d = g.p_ball[i] - g.p_E[i];
     const BodyLoad& R = loads.rod[i];
     const BodyLoad& C = loads.crank[i];

@@ -2,10 +2,11 @@
 // Joint reactions of the 3-RRS from the loads on its bodies: an exact kernel on Eigen.
 //
 // Given where every body is and the net load on each (weights, and in dynamics the d'Alembert
-// inertia loads), the nine ball-force components follow from a 9x9 linear system: the plate's
-// six equilibrium equations and, for each rod, the moment about its elbow axis (a pin carries
-// none). Every other reaction then follows body by body, down each leg to the servo, whose
-// torque is the servo joint's moment about its axis. This is the same statics Simbody solves
+// inertia loads), the nine ball-force components follow from nine linear equations: for each
+// rod, the moment about its elbow axis (a pin carries none), which fixes one component of its
+// ball force directly, and the plate's six equilibrium equations for the other six. Every other
+// reaction then follows body by body, down each leg to the servo, whose torque is the servo
+// joint's moment about its axis. This is the same statics Simbody solves
 // (tests hold the two together to 1e-9), at a fraction of the cost: about 1 us.
 
 #include <array>

@@ -23,6 +23,17 @@ Matrix3d frame(const Vector3d& x_dir, const Vector3d& z_dir) {
   return R;
 }
 
+Matrix3d skew_exp(const Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-300) return Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
+// Newton on the closure: residuals in metres (and m^2 / L for the rod lengths); 1e-14 m is
+// ~1e-12 of the robot's size, as in Kinematics.
+constexpr int kMaxNewtonIterations = 50;
+constexpr double kNewtonTolerance_m = 1e-14;
+
 void set_mass(BodyKinematics* b, const geometry::MassProperties& mp, const Matrix3d& R, const Vector3d& origin) {
   b->mass_kg = mp.mass_kg;
   b->p_Bcm_B = origin + R * mp.p_BoBcm_B;
@@ -33,37 +44,68 @@ void set_mass(BodyKinematics* b, const geometry::MassProperties& mp, const Matri
 ReducedModel::ReducedModel(const Robot& robot) : kin_(robot) {}
 
 bool ReducedModel::evaluate(const MovingMasses& masses, const Vector3d& q, const Vector3d& qd, PlatePose* plate,
-                            MechanismKinematics* out) const {
+                            MechanismKinematics* out, bool predict) const {
   const Robot& r = robot();
-  if (!kin_.solve_plate(q, plate)) return false;
   MechanismKinematics& k = *out;
-  k.config.servo_rad = q;
-  k.config.plate = *plate;
-  k.qdot = qd;
-  const Vector3d& p = plate->p_BP_B;
-  const Matrix3d& R_BP = plate->R_BP;
+  // A first-order predictor from the previous evaluation (same out): the plate moves by J_P dq.
+  if (predict && k.valid) {
+    const Eigen::Matrix<double, 6, 1> dx = k.J_P * (q - k.config.servo_rad);
+    plate->p_BP_B = k.config.plate.p_BP_B + dx.head<3>();
+    plate->R_BP = skew_exp(dx.tail<3>()) * k.config.plate.R_BP;
+  }
+  k.valid = false;
 
-  // Per leg: crank direction u, elbow E, its tangent t = dE/dq, ball offset rho, rod vector d.
+  // Per leg: crank direction u, elbow E, its tangent t = dE/dq.
   Vector3d u[kNumLegs], E[kNumLegs], t[kNumLegs], rho[kNumLegs], d[kNumLegs];
-  Eigen::Matrix<double, 6, 6> A;
-  Eigen::Matrix<double, 6, 3> B = Eigen::Matrix<double, 6, 3>::Zero();
   for (int i = 0; i < kNumLegs; ++i) {
     const Leg& leg = r.legs[i];
     const Vector3d up = leg.axis_B.cross(leg.crank_zero_B);
     u[i] = std::cos(q[i]) * leg.crank_zero_B + std::sin(q[i]) * up;
     E[i] = leg.p_BS_B + r.crank_length_m * u[i];
     t[i] = r.crank_length_m * leg.axis_B.cross(u[i]);
-    rho[i] = R_BP * leg.p_PBall_P;
-    d[i] = p + rho[i] - E[i];
-    const Vector3d dn = d[i] / r.rod_length_m;
-    k.config.elbow_rad[i] = std::atan2(u[i].cross(dn).dot(leg.axis_B), u[i].dot(dn));
-    // Closure rows: the ball stays in its leg plane, and the rod keeps its length.
-    A.row(i) << leg.axis_B.transpose(), rho[i].cross(leg.axis_B).transpose();
-    A.row(3 + i) << d[i].transpose(), rho[i].cross(d[i]).transpose();
-    B(3 + i, i) = d[i].dot(t[i]);
   }
-  const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu(A);
-  k.J_P = lu.solve(B);
+  // The plate pose by Newton on the closure equations (the ball in its leg plane; |d|^2 / 2 =
+  // L^2 / 2). The same Jacobian A, factorised once at the converged pose, then gives the
+  // velocities: A [v_P; w_P] = B qdot.
+  const double L = r.rod_length_m;
+  Eigen::Matrix<double, 6, 6> A;
+  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu;
+  bool converged = false;
+  for (int it = 0; it < kMaxNewtonIterations && !converged; ++it) {
+    Eigen::Matrix<double, 6, 1> res;
+    for (int i = 0; i < kNumLegs; ++i) {
+      const Leg& leg = r.legs[i];
+      rho[i] = plate->R_BP * leg.p_PBall_P;
+      d[i] = plate->p_BP_B + rho[i] - E[i];
+      res[i] = leg.axis_B.dot(plate->p_BP_B + rho[i] - leg.p_BS_B);
+      res[3 + i] = 0.5 * (d[i].squaredNorm() - L * L);
+      A.row(i) << leg.axis_B.transpose(), rho[i].cross(leg.axis_B).transpose();
+      A.row(3 + i) << d[i].transpose(), rho[i].cross(d[i]).transpose();
+    }
+    lu.compute(A);
+    if (res.head<3>().cwiseAbs().maxCoeff() < kNewtonTolerance_m && res.tail<3>().cwiseAbs().maxCoeff() < kNewtonTolerance_m * L) {
+      converged = true;
+      break;
+    }
+    const Eigen::Matrix<double, 6, 1> step = lu.solve(-res);
+    if (!step.allFinite()) return false;
+    plate->p_BP_B += step.head<3>();
+    plate->R_BP = skew_exp(step.tail<3>()) * plate->R_BP;
+  }
+  if (!converged) return false;
+  plate->R_BP = Eigen::Quaterniond(plate->R_BP).normalized().toRotationMatrix();
+  k.config.servo_rad = q;
+  k.config.plate = *plate;
+  k.qdot = qd;
+  const Vector3d& p = plate->p_BP_B;
+  const Matrix3d& R_BP = plate->R_BP;
+  // B has one entry per column, B(3 + i, i) = d_i . t_i: each column of J_P is a column of
+  // A^-1 scaled (vector solves: Eigen's small matrix solves take its general blocked path).
+  for (int i = 0; i < kNumLegs; ++i) {
+    Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
+    e[3 + i] = d[i].dot(t[i]);
+    k.J_P.col(i) = lu.solve(e);
+  }
   const Eigen::Matrix<double, 6, 1> V = k.J_P * qd;
   const Vector3d v = V.head<3>(), w = V.tail<3>();
 
@@ -76,6 +118,7 @@ bool ReducedModel::evaluate(const MovingMasses& masses, const Vector3d& q, const
     c[3 + i] = -qd[i] * qd[i] * d[i].dot(E[i] - r.legs[i].p_BS_B) - d[i].dot(centripetal) - d_dot.squaredNorm();
   }
   k.c_P = lu.solve(c);
+  k.valid = true;
   const Vector3d a_P = k.c_P.head<3>(), alpha_P = k.c_P.tail<3>();
 
   // The plate with its payload.
@@ -128,6 +171,10 @@ bool ReducedModel::evaluate(const MovingMasses& masses, const Vector3d& q, const
     }
   }
   return true;
+}
+
+void ReducedModel::complete_elbows(MechanismKinematics* k) const {
+  k->config = kin_.complete(k->config.servo_rad, k->config.plate);
 }
 
 namespace {

@@ -42,6 +42,7 @@ struct MechanismKinematics {
   Eigen::Matrix<double, 6, 3> J_P;  ///< [v_P; w_P] of the plate origin per unit qdot
   Eigen::Matrix<double, 6, 1> c_P;  ///< [a_P; alpha_P] at qddot = 0
   Eigen::Vector3d qdot = Eigen::Vector3d::Zero();
+  bool valid = false;  ///< set by a successful ReducedModel::evaluate
 };
 
 /// Absolute accelerations of the plate (origin and rotation), relative to the base and as an
@@ -59,11 +60,15 @@ class ReducedModel {
   const Robot& robot() const { return kin_.robot(); }
   const Kinematics& kinematics() const { return kin_; }
 
-  /// Kinematics at (q, qdot): the plate pose by Newton from `*plate` (warm start, updated in
-  /// place), then every body's Jacobians. Returns false when the loops cannot be closed (the
-  /// mechanism has left its workspace). Cost: about 2-3 us.
+  /// Kinematics at (q, qdot): the plate pose by Newton from `*plate` (a warm start, updated in
+  /// place), then every body's Jacobians. With `predict`, when `out` holds a previous
+  /// evaluation, Newton starts from it moved by J_P dq (one iteration then usually suffices).
+  /// Returns false when the loops cannot be closed (the mechanism has left its workspace).
+  /// The elbow angles of out->config are not filled (complete_elbows does). Cost: about 1.5 us.
   bool evaluate(const MovingMasses& masses, const Eigen::Vector3d& q, const Eigen::Vector3d& qdot,
-                PlatePose* plate, MechanismKinematics* out) const;
+                PlatePose* plate, MechanismKinematics* out, bool predict = false) const;
+  /// Fills the elbow angles of an evaluated configuration.
+  void complete_elbows(MechanismKinematics* k) const;
 
   /// The mass matrix M and the bias h of M qddot = tau + h (tau: servo torques on the cranks;
   /// plate_force: an extra force at the plate point, in B).

@@ -7,6 +7,7 @@
 
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include "dynamics/servo_model.h"
@@ -446,6 +447,7 @@ class SimbodySimulator final : public Simulator {
           if (frames_.latch()) {
             State s = integ_.getState();
             set_command_var(s, frames_.held());
+            steps_before_ += integ_.getNumStepsTaken();  // a restart zeroes the count
             integ_.initialize(s);  // a single-step method restarts at no cost
           }
           continue;
@@ -453,7 +455,6 @@ class SimbodySimulator final : public Simulator {
         const double target = std::min(t_end, frames_.next_boundary_s());
         while (integ_.getTime() < target) {
           const SimTK::Integrator::SuccessfulStepStatus status = integ_.stepTo(target);
-          ++steps_;
           if (status == SimTK::Integrator::EndOfSimulation) {
             error_ = fmt::format("the Simbody integrator stopped at t = {:.4f} s: {}", integ_.getTime(),
                                  SimTK::Integrator::getTerminationReasonString(integ_.getTerminationReason()));
@@ -470,11 +471,17 @@ class SimbodySimulator final : public Simulator {
 
   double time_s() const override { return integ_.getTime(); }
   const std::string& error() const override { return error_; }
-  long steps() const override { return integ_.getNumStepsTaken(); }
+  long steps() const override { return steps_before_ + integ_.getNumStepsTaken(); }
 
   SimSample sample() const override {
-    State s = integ_.getState();
-    sys_.system.realize(s, SimTK::Stage::Acceleration);
+    // The integrator's state is realized through Acceleration at a step's end; an interpolated
+    // one may not be (then a copy is realized).
+    std::optional<State> copy;
+    if (integ_.getState().getSystemStage() < SimTK::Stage::Acceleration) {
+      copy = integ_.getState();
+      sys_.system.realize(*copy, SimTK::Stage::Acceleration);
+    }
+    const State& s = copy ? *copy : integ_.getState();
     SimSample out;
     out.t_s = s.getTime();
     out.config = sys_.configuration(s);
@@ -511,7 +518,7 @@ class SimbodySimulator final : public Simulator {
   ServoFrames frames_;
   SimTK::RungeKuttaMersonIntegrator integ_;
   std::string error_;
-  long steps_ = 0;
+  long steps_before_ = 0;
 };
 }  // namespace
 

@@ -30,9 +30,10 @@ struct SimSetup {
   Eigen::Vector3d initial_rate_radps = Eigen::Vector3d::Zero();  ///< servo rates at t0
   Eigen::Vector3d initial_command_rad = Eigen::Vector3d::Zero();  ///< held from t0
   double t0_s = 0.0;
-  /// Integrator accuracy: relative, and absolute in rad (rates: this / 1 ms).
-  double relative_tolerance = 1e-8;
-  double angle_tolerance_rad = 1e-10;
+  /// Integrator accuracy: relative, and absolute in rad (rates: this / 1 ms). The defaults
+  /// keep the two plants within 1e-6 rad of each other on the reference transients (tests).
+  double relative_tolerance = 1e-7;
+  double angle_tolerance_rad = 1e-9;
 };
 
 /// Everything a report or a sensor model needs at one instant. Vectors in B.

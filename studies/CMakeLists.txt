@@ -12,6 +12,7 @@ add_library(stewie_studies
   report.cpp
   svg_plot.cpp
   run.cpp
+  firmware_params.cpp
   geometry_commands.cpp)
 target_include_directories(stewie_studies PUBLIC ${STEWIE_ROOT})
 target_compile_definitions(stewie_studies PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT}")

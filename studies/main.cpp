@@ -5,6 +5,7 @@
 #include "dynamics/simbody_model.h"
 #include "geometry/units.h"
 #include "studies/config.h"
+#include "studies/firmware_params.h"
 #include "studies/geometry_commands.h"
 #include "studies/robot_file.h"
 #include "studies/run.h"
@@ -88,6 +89,20 @@ int describe_command(const std::string& robot_arg) {
   fmt::print("moving mass: {:.2f} g (plate + 3 cranks + 3 rods)\n", units::kg_to_g(dynamics::moving_mass_kg(robot)));
   return kExitOk;
 }
+int export_firmware_params(const std::string& robot_arg, const std::string& out) {
+  const std::string path = studies::resolve_robot(robot_arg, ".");
+  const dynamics::Robot robot = studies::load_robot(path);
+  const std::string source = robot_arg == "stewie" ? "studies/robots/stewie.yaml" : path;
+  const std::string text = studies::firmware_params_header(robot, source);
+  if (out.empty()) {
+    fmt::print("{}", text);
+    return kExitOk;
+  }
+  std::FILE* f = std::fopen(out.c_str(), "w");
+  if (!f || std::fputs(text.c_str(), f) < 0 || std::fclose(f) != 0) throw std::runtime_error(out + ": cannot write the file");
+  fmt::print(stderr, "wrote {}\n", out);
+  return kExitOk;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -133,10 +148,17 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--pose", pose_deg_mm, "roll_deg pitch_deg heave_mm")->expected(3);
   export_cmd->add_option("--out", gltf_out, "Output .gltf file")->capture_default_str();
 
+  std::string params_robot = "stewie", params_out;
+  auto* params = app.add_subcommand("export-firmware-params",
+                                    "Write the firmware's robot parameters (geometry, servo calibration) as a C++ header");
+  params->add_option("--robot", params_robot, "Robot file, or 'stewie' for the reference")->capture_default_str();
+  params->add_option("--out", params_out, "Output header (default: standard output)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return run_command(study_files, out_dir, strict);
     if (*describe) return describe_command(robot_arg);
+    if (*params) return export_firmware_params(params_robot, params_out);
     if (*inspect) return studies::inspect_geometry(cad_file, *geometry::parse_unit(units), units_opt->count() > 0, as_json);
     if (*repair) return studies::repair_geometry(repair_in, repair_out, *geometry::parse_unit(units));
     if (*make_ref) return studies::make_reference_cad(solids_robot, cad_out), kExitOk;

@@ -1,6 +1,7 @@
 #pragma once
-// STEWIE's flight parameters: geometry (matching studies/robots/stewie.yaml), PID gains,
-// servo calibration. The controller library takes all of them in; only this file knows them.
+// STEWIE's flight parameters: the robot's geometry and servo calibration (robot_params.h,
+// generated from studies/robots/stewie.yaml) and the PID gains. The controller library takes
+// all of them in; only this file knows them.
 
 #include "control/flight_controller.h"
 

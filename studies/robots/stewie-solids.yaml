@@ -26,8 +26,24 @@ servo:
   stall_torque_kgcm: 2.5            # PAPER (datasheet: 1.8 kg-cm at 4.8 V)
   speed_s_per_60deg: 0.1            # PAPER
   travel_deg: [-30, 30]             # ASSUMPTION: from the 110-125 mm height range
-  pwm_us: {min: 500, neutral: 1450, max: 2400}   # SG-90 datasheet
+  # SG-90 datasheet pulses, sweeping 180 deg. ASSUMPTION: the three servos are rotated copies
+  # of each other (base.servoN at 90/210/330 deg), so a longer pulse raises every crank tip.
+  pwm_us: {min: 500, neutral: 1450, max: 2400, range_deg: 180, direction: [1, 1, 1]}
   mass_g: 9.0                       # PAPER
+  # The position loop (dynamics/servo_model.h). Not in the paper or the datasheet:
+  # ASSUMPTION: stall torque at 5 deg of error, the proportional band of analog micro servos
+  # (2.5 kg-cm / 5 deg = 2.81 N m/rad).
+  position_gain_Nm_per_rad: 2.81
+  # ASSUMPTION: no damping beyond the motor's back-EMF, which the torque-speed line already
+  # gives (stall / no-load speed = 0.0234 N m s/rad).
+  damping_Nms_per_rad: 0.0
+  deadband_us: 10                   # SG-90 datasheet: "dead band width 10 us" (0.95 deg)
+  # ASSUMPTION: motor and gears reflected to the output = (stall / no-load speed) x the ~5 ms
+  # mechanical time constant of a micro DC gear motor. About 100 times the crank's own inertia.
+  rotor_inertia_kgm2: 1.17e-4
+  frame_hz: 50                      # the standard 20 ms servo frame: one command per frame
+  backlash_deg: 0                   # ASSUMPTION: none modelled (the SG-90's nylon gears have ~1 deg)
+  friction_Nm: 0                    # ASSUMPTION: none beyond the back-EMF
 
 # Body frames (docs/conventions.md): crank C on the servo axis with x along the crank and z
 # along the axis; rod R on the elbow axis with x toward the ball; plate P at the plate's

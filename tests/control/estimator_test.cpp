@@ -4,16 +4,17 @@
 #include <cmath>
 
 #include "control/estimator.h"
+#include "firmware/app/robot_params.h"
 
 namespace stewie::control {
 namespace {
 
+// STEWIE's geometry, as the firmware has it (generated from the robot file).
 EstimatorGeometry geometry() {
+  namespace rp = firmware::robot_params;
   EstimatorGeometry g;
-  g.ball_T[0] = {0.0f, 0.037f, -0.008f};
-  g.ball_T[1] = {-0.0320429f, -0.0185f, -0.008f};
-  g.ball_T[2] = {0.0320429f, -0.0185f, -0.008f};
-  g.z_BT_m = 0.072f;
+  for (int i = 0; i < 3; ++i) g.ball_T[i] = {rp::kBallInPlate_m[i][0], rp::kBallInPlate_m[i][1], rp::kBallInPlate_m[i][2]};
+  g.z_BT_m = rp::kPlateHomeHeight_m;
   return g;
 }
 
