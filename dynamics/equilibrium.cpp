@@ -44,6 +44,44 @@ struct Problem {
   }
 };
 
+struct KinsolResult {
+  Vector3d q;
+  int flag = 0;
+  long iterations = 0;
+};
+
+int kinsol_residual(N_Vector u, N_Vector f, void* user);
+
+// One Newton solve with a line search from `start`.
+KinsolResult run_kinsol(Problem* p, const Vector3d& start, double tolerance) {
+  SUNContext ctx = nullptr;
+  SUNContext_Create(nullptr, &ctx);
+  N_Vector u = N_VNew_Serial(3, ctx), scale = N_VNew_Serial(3, ctx);
+  for (int i = 0; i < 3; ++i) NV_Ith_S(u, i) = start[i];
+  N_VConst(1.0, scale);
+  SUNMatrix J = SUNDenseMatrix(3, 3, ctx);
+  SUNLinearSolver ls = SUNLinSol_Dense(u, J, ctx);
+  void* mem = KINCreate(ctx);
+  KINInit(mem, kinsol_residual, u);
+  KINSetUserData(mem, p);
+  KINSetLinearSolver(mem, ls, J);
+  KINSetErrHandlerFn(mem, [](int, const char*, const char*, char*, void*) {}, nullptr);  // we report failures ourselves
+  KINSetFuncNormTol(mem, tolerance);
+  KINSetScaledStepTol(mem, 1e-15);
+  KINSetNumMaxIters(mem, 100);
+  KinsolResult r;
+  r.flag = KINSol(mem, u, KIN_LINESEARCH, scale, scale);
+  KINGetNumNonlinSolvIters(mem, &r.iterations);
+  r.q = Vector3d(NV_Ith_S(u, 0), NV_Ith_S(u, 1), NV_Ith_S(u, 2));
+  KINFree(&mem);
+  SUNLinSolFree(ls);
+  SUNMatDestroy(J);
+  N_VDestroy(u);
+  N_VDestroy(scale);
+  SUNContext_Free(&ctx);
+  return r;
+}
+
 int kinsol_residual(N_Vector u, N_Vector f, void* user) {
   auto* p = static_cast<Problem*>(user);
   const double* x = N_VGetArrayPointer(u);
@@ -75,71 +113,69 @@ EquilibriumResult solve_compliant_equilibrium(const Kinematics& kin, const Movin
     return out;
   }
   // Newton starts from the linear estimate: each servo deflects by its torque over its gain,
-  // plus half its dead zone.
+  // plus half its dead zone. An overpowered servo may still come to rest far from its command,
+  // back-driven to where the load needs no more than its stall torque: further starts look
+  // there, each one further along the load's direction.
   const double half_zone = 0.5 * (servo.deadband_rad() + servo.backlash_rad);
-  Vector3d q0;
+  Vector3d q0, push;
   for (int i = 0; i < kNumLegs; ++i) {
     const double t = std::clamp(needed0[i], -servo.stall_torque_Nm, servo.stall_torque_Nm);
     q0[i] = command[i] - t / servo.position_gain_Nm_per_rad - (t > 0 ? half_zone : t < 0 ? -half_zone : 0.0);
+    push[i] = needed0[i] > 0 ? -1.0 : 1.0;
   }
-
-  SUNContext ctx = nullptr;
-  SUNContext_Create(nullptr, &ctx);
-  N_Vector u = N_VNew_Serial(3, ctx), scale = N_VNew_Serial(3, ctx);
-  for (int i = 0; i < 3; ++i) NV_Ith_S(u, i) = q0[i];
-  N_VConst(1.0, scale);
-  SUNMatrix J = SUNDenseMatrix(3, 3, ctx);
-  SUNLinearSolver ls = SUNLinSol_Dense(u, J, ctx);
-  void* mem = KINCreate(ctx);
-  KINInit(mem, kinsol_residual, u);
-  KINSetUserData(mem, &p);
-  KINSetLinearSolver(mem, ls, J);
   // A stiff servo amplifies the round-off of the angles (~1e-16 rad) by its gain: the residual
   // cannot go below that.
   const double tolerance = std::max(kScaledResidualTolerance, 64e-16 * servo.position_gain_Nm_per_rad / servo.stall_torque_Nm);
-  KINSetErrHandlerFn(mem, [](int, const char*, const char*, char*, void*) {}, nullptr);  // we report failures ourselves
-  KINSetFuncNormTol(mem, tolerance);
-  KINSetScaledStepTol(mem, 1e-15);
-  KINSetNumMaxIters(mem, 100);
-  const int flag = KINSol(mem, u, KIN_LINESEARCH, scale, scale);
-  long iters = 0;
-  KINGetNumNonlinSolvIters(mem, &iters);
-  const Vector3d q(NV_Ith_S(u, 0), NV_Ith_S(u, 1), NV_Ith_S(u, 2));
-  KINFree(&mem);
-  SUNLinSolFree(ls);
-  SUNMatDestroy(J);
-  N_VDestroy(u);
-  N_VDestroy(scale);
-  SUNContext_Free(&ctx);
-  out.iterations = iters;
+  Vector3d q = q0;
+  bool converged = false;
+  for (const double extra_deg : {0.0, 10.0, 20.0, 35.0, 50.0, 70.0}) {
+    Vector3d start = q0 + units::deg_to_rad(extra_deg) * push;
+    p.warm = kin.home();
+    const KinsolResult k = run_kinsol(&p, start, tolerance);
+    out.iterations += k.iterations;
+    q = k.q;
+    // Only within the servo's mechanical range (the pulses' full sweep, +-90 deg for the SG-90):
+    // Newton can otherwise wander to the crank's next turn.
+    if ((q.cwiseAbs().array() > 0.5 * servo.pwm_range_rad).any()) continue;
+    Vector3d needed;
+    if (!p.needed_torque(q, &needed, nullptr)) continue;
+    const double r_max = p.residual(q, needed).cwiseAbs().maxCoeff();
+    // Converged: KINSOL says so, or its line search stalled at round-off.
+    if ((k.flag >= 0 && r_max < 1e3 * tolerance) || r_max < 10.0 * tolerance) {
+      converged = true;
+      break;
+    }
+  }
 
   // Which servos cannot hold their command: what the rigid statics needs against the stall.
-  std::string overpowered;
+  std::string legs, torques;
   for (int i = 0; i < kNumLegs; ++i) {
     if (std::abs(needed0[i]) > servo.stall_torque_Nm) {
-      overpowered += fmt::format("{}{} needs {:.4f} N m at its command, above its {:.4f} N m stall",
-                                 overpowered.empty() ? "" : "; ", robot.legs[i].name, needed0[i], servo.stall_torque_Nm);
+      legs += (legs.empty() ? "" : ", ") + robot.legs[i].name;
+      torques += fmt::format("{}{:.4f}", torques.empty() ? "" : ", ", needed0[i]);
     }
+  }
+  const std::string overpowered =
+      legs.empty() ? "" : fmt::format("{} need{} {} N m at the commanded pose, above the {:.4f} N m stall", legs,
+                                      legs.find(',') == std::string::npos ? "s" : "", torques, servo.stall_torque_Nm);
+  if (!converged) {
+    out.why = fmt::format("{}: no equilibrium within the servos' mechanical range (+-{:.0f} deg)",
+                          overpowered.empty() ? "KINSOL found no equilibrium" : overpowered,
+                          units::rad_to_deg(0.5 * servo.pwm_range_rad));
+    return out;
   }
   Vector3d needed;
   Configuration config;
-  const bool closed = p.needed_torque(q, &needed, &config);
-  const Vector3d r = closed ? p.residual(q, needed) : Vector3d::Constant(INFINITY);
-  // Converged: KINSOL says so, or its line search stalled at round-off.
-  const double r_max = r.cwiseAbs().maxCoeff();
-  const bool converged = (flag >= 0 && r_max < 1e3 * tolerance) || r_max < 10.0 * tolerance;
-  if (!converged) {
-    out.why = overpowered.empty()
-                  ? fmt::format("KINSOL found no equilibrium (flag {}, residual {:.2e} of stall)", flag, r.cwiseAbs().maxCoeff())
-                  : overpowered + ": no equilibrium holds it";
-    return out;
-  }
+  p.needed_torque(q, &needed, &config);
   // A servo at its stall torque at rest is not holding its command: it has been back-driven.
   for (int i = 0; i < kNumLegs; ++i) {
     if (servo_torque(servo, command[i], q[i], 0.0).saturated) {
-      out.why = fmt::format("{}; it is back-driven and comes to rest only at {:.1f} deg, {:.1f} deg from its command",
+      out.back_driven = true;
+      out.config = config;
+      out.why = fmt::format("{}; back-driven, {} comes to rest only at {:.1f} deg, {:.1f} deg from its command{}",
                             overpowered.empty() ? robot.legs[i].name + " saturates at its stall torque" : overpowered,
-                            units::rad_to_deg(q[i]), units::rad_to_deg(q[i] - command[i]));
+                            robot.legs[i].name, units::rad_to_deg(q[i]), units::rad_to_deg(q[i] - command[i]),
+                            kin.check_travel(q).empty() ? "" : ", beyond its travel");
       return out;
     }
   }
@@ -151,7 +187,7 @@ EquilibriumResult solve_compliant_equilibrium(const Kinematics& kin, const Movin
   out.ok = true;
   out.config = config;
   for (int i = 0; i < kNumLegs; ++i) out.servo_torque_Nm[i] = servo_torque(servo, command[i], q[i], 0.0).torque_Nm;
-  out.residual_Nm = r.cwiseAbs().maxCoeff() * servo.stall_torque_Nm;
+  out.residual_Nm = p.residual(q, needed).cwiseAbs().maxCoeff() * servo.stall_torque_Nm;
   return out;
 }
 

@@ -13,7 +13,10 @@ namespace stewie::dynamics {
 struct EquilibriumResult {
   bool ok = false;
   std::string why;              ///< when !ok: why there is no equilibrium
-  Configuration config;         ///< the deflected pose (when ok)
+  Configuration config;         ///< the deflected pose (when ok, or back_driven)
+  /// Not ok, but at rest with some servo overpowered: its drive at stall, pushed back from its
+  /// command to where the load needs no more than the stall torque (config).
+  bool back_driven = false;
   Eigen::Vector3d servo_torque_Nm = Eigen::Vector3d::Zero();  ///< what each servo holds there
   double residual_Nm = 0.0;     ///< largest |servo torque - needed torque| at the answer
   long iterations = 0;

@@ -66,11 +66,14 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
     cr.reason = eq->why;
     cr.commanded = pose.config;
     cr.iterations = eq->iterations;
+    if (eq->ok || eq->back_driven) {
+      cr.sag_m = pose.config.plate.p_BP_B.z() - eq->config.plate.p_BP_B.z();
+      const double c_n = pose.config.plate.R_BP.col(2).dot(eq->config.plate.R_BP.col(2));
+      cr.tilt_change_rad = std::acos(std::clamp(c_n, -1.0, 1.0));
+    }
+    if (eq->back_driven) cr.back_driven_rest = eq->config;
     if (eq->ok) {
       out.config = eq->config;
-      cr.sag_m = pose.config.plate.p_BP_B.z() - out.config.plate.p_BP_B.z();
-      const double c_n = pose.config.plate.R_BP.col(2).dot(out.config.plate.R_BP.col(2));
-      cr.tilt_change_rad = std::acos(std::clamp(c_n, -1.0, 1.0));
       if (singular()) return error(fmt::format(kSingular, out.checks.locked_conditioning));
     }
     // With no equilibrium the rigid answer at the commanded pose still shows what the servos

@@ -62,6 +62,9 @@ struct CaseChecks {
 struct CompliantResult {
   bool equilibrium = false;
   std::string reason;                 ///< when there is none
+  /// No equilibrium near the commands, but the overpowered servos come to rest back-driven, at
+  /// this pose (sag_m and tilt_change_rad then describe it).
+  std::optional<dynamics::Configuration> back_driven_rest;
   dynamics::Configuration commanded;  ///< the pose the servos were commanded to
   long iterations = 0;
   double sag_m = 0.0;                 ///< plate point drop along base z, from the commanded pose

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "dynamics/servo_model.h"
+#include "geometry/units.h"
 
 namespace stewie::loads {
 namespace {
@@ -81,7 +82,12 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
   setup.initial_command_rad = pose.config.servo_rad;
   std::unique_ptr<dynamics::Simulator> sim = plant.simulator(c.plant, setup);
 
-  for (int i = 0; i < dynamics::kNumLegs; ++i) out.servo_peaks.push_back({robot.legs[i].name});
+  for (int i = 0; i < dynamics::kNumLegs; ++i) {
+    TransientServoPeak p;
+    p.name = robot.legs[i].name;
+    p.min_angle_rad = p.max_angle_rad = pose.config.servo_rad[i];
+    out.servo_peaks.push_back(p);
+  }
   for (int j = 0; j < dynamics::kNumJoints; ++j) out.joint_peaks.push_back({dynamics::joint_name(j)});
   const long n = std::max<long>(1, std::lround(c.duration_s * c.output_hz));
   const double dt = c.duration_s / n;
@@ -113,6 +119,8 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
       if (std::abs(s.servo_torque_Nm[i]) > std::abs(p.torque_Nm)) p.torque_Nm = s.servo_torque_Nm[i], p.at_s = t;
       if (s.saturated[i] && k > 0) p.saturated_s += dt;
       p.max_deflection_rad = std::max(p.max_deflection_rad, std::abs(s.config.servo_rad[i] - s.command_rad[i]));
+      p.min_angle_rad = std::min(p.min_angle_rad, s.config.servo_rad[i]);
+      p.max_angle_rad = std::max(p.max_angle_rad, s.config.servo_rad[i]);
     }
     for (int j = 0; j < dynamics::kNumJoints; ++j) {
       const double f = s.joints[j].force_B_N.norm();
@@ -133,10 +141,16 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
   if (!failure.empty()) return error(failure);
 
   bool pass = true;
+  std::string beyond;
   for (auto& p : out.servo_peaks) {
     p.margin = margin_of_safety(robot.servo.stall_torque_Nm, c.factor_of_safety, std::abs(p.torque_Nm));
     out.governing.consider("servo", p.name, p.margin);
-    pass = pass && p.margin >= 0.0;
+    p.beyond_travel = p.min_angle_rad < robot.servo.min_angle_rad - 1e-9 || p.max_angle_rad > robot.servo.max_angle_rad + 1e-9;
+    if (p.beyond_travel) {
+      beyond += fmt::format("; {} swept [{:.1f}, {:.1f}] deg, beyond its travel", p.name, units::rad_to_deg(p.min_angle_rad),
+                            units::rad_to_deg(p.max_angle_rad));
+    }
+    pass = pass && p.margin >= 0.0 && !p.beyond_travel;
   }
   out.verdict = pass ? Verdict::kPass : Verdict::kFail;
   const TransientSample& last = out.samples.back();
@@ -144,10 +158,11 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
                                                       [](const auto& a, const auto& b) { return a.margin < b.margin; });
   out.headline = fmt::format(
       "final plate z {:+.3f} mm from start; peak servo {} {:.4f} N m at {:.3f} s (margin {:+.2f}, saturated {:.3f} s); "
-      "{:.2f} s simulated in {:.2f} s ({:.0f}x real time, {})",
+      "{:.2f} s simulated in {:.3g} s ({:.0f}x real time, {})",
       (last.p_BP_B.z() - pose.config.plate.p_BP_B.z()) * 1e3, worst.name, worst.torque_Nm, worst.at_s, worst.margin,
       worst.saturated_s, out.simulated_s, out.wall_s, out.simulated_s / std::max(out.wall_s, 1e-9),
       dynamics::plant_name(c.plant));
+  out.headline += beyond;
   return out;
 }
 

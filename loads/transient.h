@@ -49,6 +49,8 @@ struct TransientServoPeak {
   double margin = 0.0;     ///< stall / (fos |torque|) - 1
   double saturated_s = 0.0;         ///< time the servo's drive spent at its stall torque
   double max_deflection_rad = 0.0;  ///< largest |angle - command|
+  double min_angle_rad = 0.0, max_angle_rad = 0.0;  ///< the range its crank swept
+  bool beyond_travel = false;       ///< pushed outside its travel (it would hit its stops)
 };
 
 struct TransientJointPeak {

@@ -92,7 +92,7 @@ std::string svg_line_plot(const LinePlot& p, int width, int height) {
     s += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{}</text>)", X(t), top + ph + 14, tick_label(t));
   }
   for (double t : ticks(y0, y1, p.log_y)) {
-    s += fmt::format(R"(<line x1="{:.1f}" x2="{:.1f}" y1="{2:.1f}" y2="{2:.1f}" stroke="#e4e4e4"/>)", left, left + pw, Y(t));
+    s += fmt::format(R"(<line x1="{0:.1f}" x2="{1:.1f}" y1="{2:.1f}" y2="{2:.1f}" stroke="#e4e4e4"/>)", left, left + pw, Y(t));
     s += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="end">{}</text>)", left - 4, Y(t) + 3, tick_label(t));
   }
   s += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>)", left, top, pw, ph);
@@ -108,7 +108,7 @@ std::string svg_line_plot(const LinePlot& p, int width, int height) {
   }
   for (const auto& [y, label] : p.y_lines) {
     if (!(y >= y0 && y <= y1)) continue;
-    s += fmt::format(R"(<line x1="{}" x2="{}" y1="{2:.1f}" y2="{2:.1f}" stroke="#c0392b" stroke-dasharray="5,3"/>)", left, left + pw, Y(y));
+    s += fmt::format(R"(<line x1="{0}" x2="{1}" y1="{2:.1f}" y2="{2:.1f}" stroke="#c0392b" stroke-dasharray="5,3"/>)", left, left + pw, Y(y));
     s += fmt::format(R"(<text x="{}" y="{:.1f}" fill="#c0392b" font-size="10">{}</text>)", left + pw + 4, Y(y) + 3, escape_html(label));
   }
   // Series, reduced to min/max per pixel column.

@@ -41,7 +41,11 @@ std::string pose_text(const QuasiStaticOutcome& c) {
 std::string compliant_text(const QuasiStaticOutcome& c) {
   if (!c.compliant) return "";
   const loads::CompliantResult& r = *c.compliant;
-  if (!r.equilibrium) return "No compliant equilibrium: " + r.reason + ". The torques below are what the rigid statics needs at the commanded pose.";
+  if (!r.equilibrium) {
+    return "No compliant equilibrium: " + r.reason +
+           (r.back_driven_rest ? fmt::format(" (the plate drops {:.2f} mm)", units::m_to_mm(r.sag_m)) : "") +
+           ". The torques below are what the rigid statics needs at the commanded pose.";
+  }
   return fmt::format("Compliant equilibrium ({} Newton iterations): the plate sags {:.3f} mm and tilts {:.3f} deg from the "
                      "commanded pose.",
                      r.iterations, units::m_to_mm(r.sag_m), rad_to_deg(r.tilt_change_rad));
@@ -113,6 +117,11 @@ class QuasiStaticKind final : public CaseKind {
         c["checks"]["compliant_residual_Nm"] = r.checks.compliant_residual_Nm;
       } else {
         c["compliant"]["reason"] = cr.reason;
+        if (cr.back_driven_rest) {
+          c["compliant"]["back_driven_rest"] = {{"servo_angles_rad", json_vec(cr.back_driven_rest->servo_rad)},
+                                                {"plate_origin_m", json_vec(cr.back_driven_rest->plate.p_BP_B)},
+                                                {"sag_m", cr.sag_m}};
+        }
       }
     }
     return c;

@@ -96,7 +96,8 @@ class TransientKind final : public CaseKind {
     json ps = json::array(), pj = json::array();
     for (const auto& p : r.servo_peaks) {
       ps.push_back({{"name", p.name}, {"torque_Nm", p.torque_Nm}, {"at_s", p.at_s}, {"margin", json_number(p.margin)},
-                    {"saturated_s", p.saturated_s}, {"max_deflection_rad", p.max_deflection_rad}});
+                    {"saturated_s", p.saturated_s}, {"max_deflection_rad", p.max_deflection_rad},
+                    {"angle_range_rad", {p.min_angle_rad, p.max_angle_rad}}, {"beyond_travel", p.beyond_travel}});
     }
     for (const auto& p : r.joint_peaks) pj.push_back({{"name", p.name}, {"force_N", p.force_N}, {"at_s", p.at_s}});
     c["peak"] = {{"servos", ps}, {"joints", pj}};

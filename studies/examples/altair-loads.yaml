@@ -5,8 +5,9 @@
 study: altair-loads
 description: >
   STEWIE on the Altair sounding rocket: pad, boost (as the paper counts it and as a rigid
-  12 g), the 16 g design case, lateral loads and tilted poses near the edge of the workspace.
-  The payload is the paper's 6 N (0.612 kg) mass on the plate.
+  12 g), the 16 g design case, lateral loads and tilted poses near the edge of the workspace,
+  the same loads with the servos as position loops (compliant), and transients of the driven
+  plant. The payload is the paper's 6 N (0.612 kg) mass on the plate.
 robot: stewie
 factor_of_safety: 1.5          # the paper's factor, and NASA-STD-5001B's ultimate factor
 
@@ -72,6 +73,59 @@ cases:
     load_factor_g: [0, 0, -1]
     payload_kg: 0.612
     pose: {servo_deg: [20, -10, 5]}
+
+  # The servos as position loops: they hold the pose's angles as commands and the plate sags
+  # until they balance the load (SUNDIALS KINSOL). Beyond stall there is no equilibrium near
+  # the commands: the report says where the back-driven servos would come to rest.
+  - name: pad-1g-compliant
+    type: quasi_static
+    load_factor_g: [0, 0, -1]
+    payload_kg: 0.612
+    compliant: true
+
+  - name: boost-6g-compliant
+    type: quasi_static
+    load_factor_g: [0, 0, -6]
+    payload_kg: 0.612
+    compliant: true
+
+  - name: boost-12g-compliant
+    type: quasi_static
+    load_factor_g: [0, 0, -12]
+    payload_kg: 0.612
+    compliant: true
+
+  - name: design-16g-compliant
+    type: quasi_static
+    load_factor_g: [0, 0, -16]
+    payload_kg: 0.612
+    compliant: true
+
+  - name: lateral-x-5g-compliant
+    type: quasi_static
+    load_factor_g: [5, 0, -1]
+    payload_kg: 0.612
+    compliant: true
+
+  # Forward dynamics: the plate from rest at home when the boost's 12 g comes on at once (the
+  # Simbody plant, the reference), and a 1 mm heave step on the pad (the fast plant, checked
+  # against Simbody at sampled states in its self_check).
+  - name: boost-settle
+    type: transient
+    duration_s: 3
+    load_factor_g: [0, 0, -12]
+    payload_kg: 0.612
+    plant: simbody
+    output_hz: 1000
+
+  - name: pad-heave-step
+    type: transient
+    duration_s: 1.5
+    load_factor_g: [0, 0, -1]
+    payload_kg: 0.612
+    servo_step: {at_s: 0.5, pose: {heave_mm: 1}}
+    plant: fast
+    output_hz: 1000
 
   # Clearance between parts that should not touch (the robot file lists the pairs joined by
   # design) over the workspace; the grid points beyond the servo travel are skipped.

@@ -83,8 +83,10 @@ TEST(Compliant, AnOverpoweredServoHasNoEquilibriumAndFails) {
   EXPECT_EQ(r.verdict, Verdict::kFail);
   ASSERT_TRUE(r.compliant);
   EXPECT_FALSE(r.compliant->equilibrium);
-  EXPECT_NE(r.compliant->reason.find("needs 0.4142 N m"), std::string::npos) << r.compliant->reason;
-  EXPECT_NE(r.compliant->reason.find("above its 0.2452 N m stall"), std::string::npos) << r.compliant->reason;
+  EXPECT_NE(r.compliant->reason.find("leg1, leg2, leg3 need 0.4142, 0.4142, 0.4142 N m at the commanded pose, above the "
+                                     "0.2452 N m stall"),
+            std::string::npos)
+      << r.compliant->reason;
   // The rigid torques at the commanded pose are shown with their failing margins.
   EXPECT_NEAR(r.servos[0].torque_Nm, 0.41418, 1e-4);
   EXPECT_LT(r.servos[0].margin, 0.0);
@@ -126,6 +128,27 @@ TEST(Transient, ASettledRunEndsAtTheStaticAndCompliantAnswers) {
     }
     EXPECT_TRUE(r.pass());
   }
+}
+
+TEST(Transient, AnOverpoweredServoComesToRestWhereKinsolSaysItWill) {
+  // At 12 g the servos cannot hold the commanded pose. KINSOL finds where they stop, back-driven
+  // until the load needs only the stall torque (the cranks near -60 deg); the simulation,
+  // started at the command, falls there and stops. Two independent answers, both to 1e-4 rad
+  // (the simulated rest still creeps at 1e-4 rad/s after 1 s).
+  const Plant& plant = reference_plant();
+  const QuasiStaticOutcome eq = evaluate(plant, compliant_case(12, 0.612));
+  ASSERT_TRUE(eq.compliant && eq.compliant->back_driven_rest) << (eq.compliant ? eq.compliant->reason : "");
+  TransientCase t = pad_transient(dynamics::PlantKind::kFast, 1.0);
+  t.base = std::make_shared<const dynamics::BaseMotion>(dynamics::BaseMotion::constant(Vector3d(0, 0, 12 * units::kStandardGravity_mps2)));
+  const TransientOutcome r = simulate(plant, t);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.verdict, Verdict::kFail);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r.samples.back().servo_rad[i], eq.compliant->back_driven_rest->servo_rad[i], 1e-4);
+    EXPECT_LT(eq.compliant->back_driven_rest->servo_rad[i], deg_to_rad(-55));
+    EXPECT_TRUE(r.servo_peaks[i].beyond_travel);
+  }
+  EXPECT_NEAR(r.samples.front().p_BP_B.z() - r.samples.back().p_BP_B.z(), eq.compliant->sag_m, 1e-5);
 }
 
 TEST(Transient, TheFastPlantFollowsSimbodyThroughAStepAndABoost) {

@@ -65,7 +65,7 @@ TEST(ReferenceCad, CommittedStepMatchesTheGenerator) {
 TEST(ReferenceCad, StudyOnCadBodiesAgreesInKindWithSimpleSolids) {
   const fs::path dir = temp_dir("kind");
   std::string study = slurp(fs::path(STEWIE_SOURCE_DIR) / "studies/examples/altair-loads.yaml");
-  study = study.substr(0, study.find("  # Clearance between parts"));  // load cases only
+  study = study.substr(0, study.find("  # Forward dynamics"));  // the quasi-static cases only
   std::ofstream(dir / "cad.yaml") << std::regex_replace(study, std::regex("robot: stewie\n"), "robot: " + reference_robot_path() + "\n");
   std::ofstream(dir / "solids.yaml") << std::regex_replace(study, std::regex("robot: stewie\n"), "robot: " + reference_solids_robot_path() + "\n");
   const StudyReport cad = run_study((dir / "cad.yaml").string(), nullptr);

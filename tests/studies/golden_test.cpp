@@ -19,6 +19,11 @@ const std::string kGolden = std::string(STEWIE_SOURCE_DIR) + "/tests/golden/alta
 // to 1 um, well inside its 0.25 mm sampling bound, so a change of either shows.
 constexpr double kStaticsRelative = 1e-9;
 constexpr double kClearance_m = 1e-6;
+// Transients are deterministic in one build; an integrator or compiler update moves them by its
+// tolerance (1e-7 relative, 1e-9 rad absolute): 1e-5 and 1e-6 rad leave room for that and still
+// catch any change of the model.
+constexpr double kTransientRelative = 1e-5;
+constexpr double kTransient_rad = 1e-6;
 
 TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
   const json report = report_json(run_study(std::string(STEWIE_SOURCE_DIR) + "/studies/examples/altair-loads.yaml", nullptr));
@@ -34,6 +39,12 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
         for (const auto& s : c.at("servos")) torques.push_back(s.at("torque_Nm"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"servo_torque_Nm", torques},
                               {"applied_N", c.at("capacity").at("applied_N")}, {"max_joint_force_N", worst}});
+      } else if (c.at("type") == "transient") {
+        json peak = json::array(), final_angle = json::array();
+        for (const auto& s : c.at("peak").at("servos")) peak.push_back(s.at("torque_Nm"));
+        for (const auto& s : c.at("final").at("servos")) final_angle.push_back(s.at("angle_rad"));
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"peak_servo_torque_Nm", peak},
+                              {"final_servo_angle_rad", final_angle}});
       } else {
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
                               {"min_clearance_m", c.at("clearance").at("min_clearance_m")},
@@ -65,6 +76,13 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
       double worst = 0.0;
       for (const auto& j : c.at("joints")) worst = std::max(worst, j.at("force_magnitude_N").get<double>());
       EXPECT_NEAR(worst, g.at("max_joint_force_N").get<double>(), kStaticsRelative * worst);
+    } else if (g.contains("peak_servo_torque_Nm")) {
+      for (int s = 0; s < 3; ++s) {
+        EXPECT_NEAR(c.at("peak").at("servos")[s].at("torque_Nm").get<double>(), g.at("peak_servo_torque_Nm")[s].get<double>(),
+                    kTransientRelative * std::abs(g.at("peak_servo_torque_Nm")[s].get<double>()));
+        EXPECT_NEAR(c.at("final").at("servos")[s].at("angle_rad").get<double>(), g.at("final_servo_angle_rad")[s].get<double>(),
+                    kTransient_rad);
+      }
     } else {
       EXPECT_NEAR(c.at("clearance").at("min_clearance_m").get<double>(), g.at("min_clearance_m").get<double>(), kClearance_m);
       EXPECT_EQ(c.at("clearance").at("pair"), g.at("pair"));

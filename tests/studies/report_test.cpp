@@ -21,13 +21,23 @@ TEST(Report, JsonHasTheContractFields) {
   EXPECT_EQ(j.at("robot").at("dof"), 3);
   EXPECT_NEAR(j.at("robot").at("moving_mass_kg").get<double>(), 0.113, 1e-12);
   ASSERT_GE(j.at("cases").size(), 5u);
-  int quasi_static = 0, clearance = 0;
+  int quasi_static = 0, clearance = 0, transient = 0;
   for (const auto& c : j.at("cases")) {
     ASSERT_TRUE(c.at("ok").get<bool>()) << c.dump();
+    for (const char* k : {"name", "type", "verdict", "governing", "pass"}) EXPECT_TRUE(c.contains(k)) << k;
     if (c.at("type") == "clearance_sweep") {
       ++clearance;
       for (const char* k : {"min_clearance_m", "pair", "interference", "poses_checked"}) EXPECT_TRUE(c.at("clearance").contains(k)) << k;
       EXPECT_TRUE(c.at("pass").is_boolean());
+      continue;
+    }
+    if (c.at("type") == "transient") {
+      ++transient;
+      for (const char* k : {"pose", "servos"}) EXPECT_TRUE(c.at("final").contains(k)) << k;
+      for (const char* k : {"name", "angle_rad", "torque_Nm"}) EXPECT_TRUE(c.at("final").at("servos")[0].contains(k)) << k;
+      for (const char* k : {"name", "torque_Nm"}) EXPECT_TRUE(c.at("peak").at("servos")[0].contains(k)) << k;
+      for (const char* k : {"name", "force_N"}) EXPECT_TRUE(c.at("peak").at("joints")[0].contains(k)) << k;
+      EXPECT_TRUE(c.at("samples_csv").is_string());
       continue;
     }
     ++quasi_static;
@@ -50,6 +60,7 @@ TEST(Report, JsonHasTheContractFields) {
   }
   EXPECT_GE(quasi_static, 5);
   EXPECT_GE(clearance, 1);
+  EXPECT_GE(transient, 1);
 }
 
 TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
