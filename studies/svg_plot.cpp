@@ -114,7 +114,8 @@ std::string svg_line_plot(const LinePlot& p, int width, int height) {
   // Series, reduced to min/max per pixel column.
   for (std::size_t k = 0; k < p.series.size(); ++k) {
     const PlotSeries& ser = p.series[k];
-    const char* colour = kColours[k % (sizeof(kColours) / sizeof(kColours[0]))];
+    const std::size_t palette = sizeof(kColours) / sizeof(kColours[0]);
+    const char* colour = kColours[(ser.colour >= 0 ? static_cast<std::size_t>(ser.colour) : k) % palette];
     std::string path;
     int column = -1;
     double lo = 0, hi = 0, last_x = 0;

@@ -198,6 +198,7 @@ class TransientKind final : public CaseKind {
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
       PlotSeries t{c.servo_peaks[i].name}, a{c.servo_peaks[i].name}, cmd{c.servo_peaks[i].name + " command"};
       cmd.dashed = true;
+      t.colour = a.colour = cmd.colour = i;
       for (const auto& s : c.samples) {
         t.x.push_back(s.t_s), t.y.push_back(s.torque_Nm[i]);
         a.x.push_back(s.t_s), a.y.push_back(rad_to_deg(s.servo_rad[i]));

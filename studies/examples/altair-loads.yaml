@@ -108,7 +108,7 @@ cases:
     compliant: true
 
   # Forward dynamics: the plate from rest at home when the boost's 12 g comes on at once (the
-  # Simbody plant, the reference), and a 1 mm heave step on the pad (the fast plant, checked
+  # Simbody plant, the reference), and a 0.5 mm heave step on the pad (the fast plant, checked
   # against Simbody at sampled states in its self_check).
   - name: boost-settle
     type: transient
@@ -123,7 +123,7 @@ cases:
     duration_s: 1.5
     load_factor_g: [0, 0, -1]
     payload_kg: 0.612
-    servo_step: {at_s: 0.5, pose: {heave_mm: 1}}
+    servo_step: {at_s: 0.5, pose: {heave_mm: 0.5}}
     plant: fast
     output_hz: 1000
 
