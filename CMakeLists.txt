@@ -27,6 +27,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET GLOBAL fftw3)  # PSD synthesis (loads/psd.cpp)
 
 # Every target includes from the project root: #include "dynamics/kinematics.h".
 set(STEWIE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})

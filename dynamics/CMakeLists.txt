@@ -1,4 +1,5 @@
-# dynamics: the robot description and its plants. Simbody lives only in simbody_model.cpp,
+# dynamics: the robot description and its plants. Simbody lives only in simbody_model.cpp and
+# simbody_linearize.cpp (with their internal header simbody_system.h),
 # CVODE only in fast_simulator.cpp, KINSOL only in equilibrium.cpp; everything else is Eigen.
 find_package(SUNDIALS REQUIRED)
 
@@ -12,6 +13,7 @@ add_library(stewie_dynamics
   reduced_model.cpp
   simulator.cpp
   simbody_model.cpp
+  simbody_linearize.cpp
   fast_simulator.cpp
   equilibrium.cpp
   plant.cpp)
@@ -27,7 +29,7 @@ target_link_libraries(stewie_dynamics PUBLIC stewie_geometry
                               SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static SUNDIALS::generic_static
                               ${Simbody_LIBRARIES})
 # Debian's Simbody was built without NDEBUG; its clients must be too (see TOOLCHAIN.md).
-set_source_files_properties(simbody_model.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
+set_source_files_properties(simbody_model.cpp simbody_linearize.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
 # The fast paths (Eigen only, no Simbody headers) run without Eigen's per-element range checks:
 # they cost half the time of the fast plant's right-hand side. Everything else keeps them.
 set_source_files_properties(kinematics.cpp reactions.cpp reduced_model.cpp fast_simulator.cpp servo_model.cpp

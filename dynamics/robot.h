@@ -14,10 +14,12 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "geometry/body.h"
+#include "geometry/section.h"
 
 namespace stewie::dynamics {
 
@@ -85,6 +87,30 @@ struct Payload {
   }
 };
 
+/// A link (crank or rod) as a beam along its frame's x axis, joint to joint.
+struct LinkBeam {
+  geometry::Section section;
+  std::string material;
+  double youngs_Pa = 0.0, shear_Pa = 0.0, yield_Pa = 0.0, ultimate_Pa = 0.0;
+};
+
+/// A joint's stiffness as a bushing, in the directions it should not move.
+struct JointStiffness {
+  double translational_N_per_m = 0.0;
+  double rotational_Nm_per_rad = 0.0;
+};
+
+/// Compliance beyond the servos' position loops (docs/vibration.md). Off: rigid links and
+/// joints, the mechanism of the plants.
+struct Structure {
+  bool links = false;   ///< cranks and rods bend and twist as beams (rods also stretch)
+  bool joints = false;  ///< the servo output shaft, the elbow bolt and the ball socket are bushings
+  std::optional<LinkBeam> crank, rod;  ///< required with `links`; also the links' stresses
+  JointStiffness servo_shaft, elbow, ball;  ///< `ball` is translational only
+  double damping_ratio = 0.02;  ///< structural (hysteretic) damping of the compliant members
+  bool compliant() const { return links || joints; }
+};
+
 /// Three identical legs on a circle: leg i in the vertical plane at azimuth psi_i, its crank
 /// pointing outward at servo angle 0, its servo axis along -tangent (so a positive angle lifts
 /// the crank tip), its ball centre on a circle in the plate.
@@ -106,6 +132,7 @@ struct Robot {
   double ground_to_base_m = 0.0;  ///< height of frame B above the ground (reporting only)
   std::array<Leg, kNumLegs> legs;
   ServoSpec servo;
+  Structure structure;
   double capacity_N = 0.0;  ///< rated load of the whole robot
 
   /// Pairs of bodies or parts that may touch (joined there), as "a/b" where a and b are a body

@@ -79,6 +79,10 @@ RobotBuilder& RobotBuilder::capacity_N(double capacity) {
   robot_.capacity_N = capacity;
   return *this;
 }
+RobotBuilder& RobotBuilder::structure(const Structure& structure) {
+  robot_.structure = structure;
+  return *this;
+}
 RobotBuilder& RobotBuilder::ground_to_base_m(double height) {
   robot_.ground_to_base_m = height;
   return *this;
@@ -121,6 +125,22 @@ Robot RobotBuilder::build() const {
   require(s.frame_hz > 0.0, who + ": the servo frame rate must be positive");
   require(r.capacity_N > 0.0, who + ": the rated capacity must be positive");
   for (const double d : direction_) require(d == 1.0 || d == -1.0, who + ": a PWM direction is +1 or -1");
+  const Structure& st = r.structure;
+  if (st.links) {
+    for (const auto& [beam, name] : {std::pair{&st.crank, "crank"}, std::pair{&st.rod, "rod"}}) {
+      require(beam->has_value(), fmt::format("{}: with compliant links the {} needs a beam section", who, name));
+      const LinkBeam& b = **beam;
+      require(b.section.area_m2 > 0 && b.section.Iy_m4 > 0 && b.section.Iz_m4 > 0 && b.section.J_m4 > 0 &&
+                  b.youngs_Pa > 0 && b.shear_Pa > 0,
+              fmt::format("{}: the {}'s beam needs a positive section and elastic moduli", who, name));
+    }
+  }
+  if (st.joints) {
+    require(st.servo_shaft.translational_N_per_m > 0 && st.servo_shaft.rotational_Nm_per_rad > 0 &&
+                st.elbow.translational_N_per_m > 0 && st.elbow.rotational_Nm_per_rad > 0 && st.ball.translational_N_per_m > 0,
+            who + ": with compliant joints every joint stiffness must be positive");
+  }
+  require(st.damping_ratio >= 0.0 && st.damping_ratio < 1.0, who + ": the structural damping ratio must be in [0, 1)");
   require(!r.plate.parts.empty() && !r.crank.parts.empty() && !r.rod.parts.empty(),
           who + ": the plate, crank and rod bodies each need at least one part");
   for (const geometry::Body* b : {&r.plate, &r.crank, &r.rod}) {

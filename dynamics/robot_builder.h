@@ -41,6 +41,8 @@ class RobotBuilder {
   /// Per leg: +1 when a longer pulse raises the crank tip (default +1 for every leg).
   RobotBuilder& pwm_direction(const std::array<double, kNumLegs>& direction);
   RobotBuilder& capacity_N(double capacity);
+  /// Compliance of links and joints (default: rigid).
+  RobotBuilder& structure(const Structure& structure);
   RobotBuilder& ground_to_base_m(double height);
   RobotBuilder& body(BodyKind which, geometry::Body body);
   RobotBuilder& clearance_ignore(std::vector<std::string> pairs);

@@ -1,8 +1,9 @@
-// The only translation unit of the dynamics layer that includes Simbody.
+// The Simbody model: its systems (rigid and flexible), statics, forward dynamics and the
+// Simbody plant. Simbody's headers are in this file, simbody_linearize.cpp and
+// simbody_system.h only.
 #include "dynamics/simbody_model.h"
 
 #include <Eigen/Dense>
-#include <Simbody.h>
 #include <fmt/format.h>
 
 #include <map>
@@ -11,6 +12,7 @@
 #include <stdexcept>
 
 #include "dynamics/servo_model.h"
+#include "dynamics/simbody_system.h"
 
 namespace stewie::dynamics {
 namespace {
@@ -19,21 +21,8 @@ using SimTK::Rotation;
 using SimTK::State;
 using SimTK::Transform;
 using SimTK::Vec3;
-
-Vec3 to_simtk(const Eigen::Vector3d& v) { return Vec3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d to_eigen(const Vec3& v) { return {v[0], v[1], v[2]}; }
-SimTK::Mat33 to_simtk(const Eigen::Matrix3d& m) {
-  SimTK::Mat33 out;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) out(i, j) = m(i, j);
-  return out;
-}
-Eigen::Matrix3d to_eigen(const Rotation& R) {
-  Eigen::Matrix3d out;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) out(i, j) = R[i][j];
-  return out;
-}
+using simbody::to_eigen;
+using simbody::to_simtk;
 
 SimTK::Body::Rigid rigid_body(const geometry::MassProperties& mp) {
   // Simbody takes the inertia about the body origin, not about the centre of mass.
@@ -51,47 +40,28 @@ Transform frame(const Eigen::Vector3d& p, const Eigen::Vector3d& x_dir, const Ei
   return Transform(Rotation(to_simtk(R), true), to_simtk(p));
 }
 
-// Where the per-state inputs live: discrete variables of the force subsystem, allocated when
-// the system's topology is realized.
-struct StateSlots {
-  mutable SimTK::DiscreteVariableIndex base_motion;  // const BaseMotion*, Instance stage
-  mutable SimTK::DiscreteVariableIndex command;      // Vec3 servo commands, Dynamics stage
-};
+// A bushing's frames are a joint's frames with the axes turned so that x is the joint's axis:
+// (x, y, z) = (z, x, y) of the crank or rod frame. Its first rotation is then the joint angle,
+// and its other two rotations bend and twist the link in the link's own axes.
+Rotation axis_first() {
+  Eigen::Matrix3d R;
+  R << 0, 1, 0, 0, 0, 1, 1, 0, 0;  // columns: the bushing's x, y, z in the link frame
+  return Rotation(to_simtk(R), true);
+}
 
-const BaseMotion* base_motion_of(const SimTK::GeneralForceSubsystem& forces, const StateSlots& slots, const State& s) {
+const BaseMotion* base_motion_of(const SimTK::GeneralForceSubsystem& forces, const simbody::StateSlots& slots,
+                                 const State& s) {
   return SimTK::Value<const BaseMotion*>::downcast(forces.getDiscreteVariable(s, slots.base_motion)).get();
 }
+
+// Series stiffness of members, each infinite when rigid; infinite overall means rigid.
+double series(std::initializer_list<double> k) {
+  double c = 0.0;
+  for (double v : k) c += std::isfinite(v) ? 1.0 / v : 0.0;
+  return c > 0.0 ? 1.0 / c : std::numeric_limits<double>::infinity();
+}
+constexpr double kRigid = std::numeric_limits<double>::infinity();
 }  // namespace
-
-struct SimbodyModel::System {
-  SimTK::MultibodySystem system;
-  SimTK::SimbodyMatterSubsystem matter{system};
-  SimTK::GeneralForceSubsystem forces{system};
-  SimTK::Force::DiscreteForces discrete{forces, matter};
-  MobilizedBody::Ball base;
-  MobilizedBody::Pin crank[kNumLegs];
-  MobilizedBody::Pin rod[kNumLegs];
-  MobilizedBody::Free plate;
-  MobilizedBody::Weld payload;  // only when the payload has mass
-  bool has_payload = false;
-  SimTK::Motion::Steady lock[kNumLegs];
-  SimTK::Constraint::Ball ball[kNumLegs];
-  SimTK::Force::Custom field, servo;
-  StateSlots slots;
-  std::vector<MobilizedBody> moving;  // every body that feels the apparent force
-  State locked_state, driven_state;   // realized to Model: copied for every evaluation
-
-  System(const Robot& robot, const Payload& p);
-
-  // A state at a configuration (base frame = ground orientation), locked or driven, with the
-  // base motion set and realized to Instance.
-  State state_at(const Configuration& c, bool driven, const BaseMotion* motion) const;
-  // Servo rates -> every speed, from Simbody's constraint Jacobian; the base turns at w.
-  void set_speeds(State& s, const Eigen::Vector3d& servo_rate, const Eigen::Vector3d& w_base_B) const;
-  // Joint reactions at Acceleration stage, in the base frame.
-  JointReactions reactions(const State& s) const;
-  Configuration configuration(const State& s) const;
-};
 
 namespace {
 // -m f on every moving body: uniform gravity and the base's acceleration together.
@@ -127,7 +97,8 @@ class FieldForce : public SimTK::Force::Custom::Implementation {
   const SimbodyModel::System* sys_;
 };
 
-// The three servos' position loops on their pins (the same law as the fast plant).
+// The three servos' position loops on their joints' first coordinate (the same law as the
+// fast plant).
 class ServoForce : public SimTK::Force::Custom::Implementation {
  public:
   ServoForce(const SimbodyModel::System* sys, const ServoSpec& spec) : sys_(sys), spec_(spec) {}
@@ -135,9 +106,11 @@ class ServoForce : public SimTK::Force::Custom::Implementation {
                  SimTK::Vector& mobility_forces) const override {
     const Vec3& command = SimTK::Value<Vec3>::downcast(sys_->forces.getDiscreteVariable(s, sys_->slots.command)).get();
     for (int i = 0; i < kNumLegs; ++i) {
-      const MobilizedBody::Pin& c = sys_->crank[i];
-      const double tau = servo_torque(spec_, command[i], c.getOneQ(s, 0), c.getOneU(s, 0)).torque_Nm;
-      c.applyOneMobilityForce(s, 0, tau, mobility_forces);
+      const MobilizedBody& c = sys_->crank[i];
+      const double tau = servo_torque(spec_, command[i], c.getOneQ(s, SimTK::MobilizerQIndex(0)),
+                                      c.getOneU(s, SimTK::MobilizerUIndex(0)))
+                             .torque_Nm;
+      c.applyOneMobilityForce(s, SimTK::MobilizerUIndex(0), tau, mobility_forces);
     }
   }
   // The servo is not conservative (saturation, back-EMF); energy checks account for it.
@@ -162,21 +135,89 @@ class BaseRotation : public SimTK::Motion::Custom::Implementation {
  private:
   const SimbodyModel::System* sys_;
 };
+
+// Compliant ball sockets: a spring from each rod tip to its ball point on the plate, stiffer
+// along the rod (the socket in series with the rod's axial stiffness).
+class BallSprings : public SimTK::Force::Custom::Implementation {
+ public:
+  explicit BallSprings(const SimbodyModel::System* sys) : sys_(sys) {}
+  void calcForce(const State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<Vec3>&,
+                 SimTK::Vector&) const override {
+    for (int i = 0; i < kNumLegs; ++i) {
+      const Vec3 F = sys_->ball_spring_force(s, i);  // rod on plate
+      sys_->plate.applyForceToBodyPoint(s, to_simtk(sys_->robot.legs[i].p_PBall_P), F, body_forces);
+      sys_->rod[i].applyForceToBodyPoint(s, Vec3(sys_->robot.rod_length_m, 0, 0), -F, body_forces);
+    }
+  }
+  SimTK::Real calcPotentialEnergy(const State& s) const override {
+    SimTK::Real V = 0.0;
+    for (int i = 0; i < kNumLegs; ++i) {
+      const Vec3 F = sys_->ball_spring_force(s, i);
+      const Vec3 d = sys_->plate.findStationLocationInGround(s, to_simtk(sys_->robot.legs[i].p_PBall_P)) -
+                     sys_->rod[i].findStationLocationInGround(s, Vec3(sys_->robot.rod_length_m, 0, 0));
+      V -= 0.5 * SimTK::dot(F, d);
+    }
+    return V;
+  }
+
+ private:
+  const SimbodyModel::System* sys_;
+};
 }  // namespace
 
-SimbodyModel::System::System(const Robot& robot, const Payload& p) {
+SimbodyModel::System::System(const Robot& r, const Payload& p, bool flex) : robot(r), flexible(flex) {
   const MovingMasses masses = MovingMasses::of(robot, p);
+  const Structure& st = robot.structure;
   geometry::MassProperties base_mp = geometry::body_mass_properties(robot.base);
   if (base_mp.mass_kg <= 0.0) base_mp = {1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 1e-3};
   base = MobilizedBody::Ball(matter.Ground(), Transform(), rigid_body(base_mp), Transform());
   SimTK::Motion::Custom(base, new BaseRotation(this));
   const SimTK::Body::Rigid crank_body = rigid_body(masses.crank);  // with the rotor's inertia
   const SimTK::Body::Rigid rod_body = rigid_body(masses.rod);
+
+  // The series stiffness of each joint's non-free coordinates (bushing order: the two rotations
+  // after the joint's own, then the three translations along the bushing's F axes).
+  const bool links = flexible && st.links, joints = flexible && st.joints;
+  auto beam = [&](const std::optional<LinkBeam>& b, double length, int which) {
+    if (!links) return kRigid;
+    const geometry::Section& sec = b->section;
+    // which 0: torsion G J / L; 1: the tip moving out of the leg plane, 3 E Iy / L (a cantilever
+    // tip force, lumped as a rotational spring at the root). In-plane bending is in series with
+    // the joint's own rotation: the servo loop (1000 times softer) or the free elbow pin.
+    return which == 0 ? b->shear_Pa * sec.J_m4 / length : 3.0 * b->youngs_Pa * sec.Iy_m4 / length;
+  };
+  const double shaft_r = joints ? st.servo_shaft.rotational_Nm_per_rad : kRigid;
+  const double shaft_t = joints ? st.servo_shaft.translational_N_per_m : kRigid;
+  const double elbow_r = joints ? st.elbow.rotational_Nm_per_rad : kRigid;
+  const double elbow_t = joints ? st.elbow.translational_N_per_m : kRigid;
+  const std::array<double, 5> servo_k = {series({beam(st.crank, robot.crank_length_m, 0), shaft_r}),
+                                         series({beam(st.crank, robot.crank_length_m, 1), shaft_r}), shaft_t, shaft_t,
+                                         shaft_t};
+  const std::array<double, 5> elbow_k = {series({beam(st.rod, robot.rod_length_m, 0), elbow_r}),
+                                         series({beam(st.rod, robot.rod_length_m, 1), elbow_r}), elbow_t, elbow_t, elbow_t};
+  auto compliant = [](const std::array<double, 5>& k) {
+    return std::any_of(k.begin(), k.end(), [](double v) { return std::isfinite(v); });
+  };
+  std::vector<std::pair<MobilizedBody, std::array<double, 5>>> bushings;
+
   for (int i = 0; i < kNumLegs; ++i) {
     const Leg& leg = robot.legs[i];
-    crank[i] = MobilizedBody::Pin(base, frame(leg.p_BS_B, leg.crank_zero_B, leg.axis_B), crank_body, Transform());
-    rod[i] = MobilizedBody::Pin(crank[i], Transform(Vec3(robot.crank_length_m, 0, 0)), rod_body, Transform());
-    lock[i] = SimTK::Motion::Steady(crank[i], 0.0);  // a locked servo holds its angle
+    const Transform X_BF = frame(leg.p_BS_B, leg.crank_zero_B, leg.axis_B);  // the crank frame at angle 0
+    if (compliant(servo_k)) {
+      crank[i] = MobilizedBody::Bushing(base, Transform(X_BF.R() * axis_first(), X_BF.p()), crank_body,
+                                        Transform(axis_first(), Vec3(0)));
+      bushings.push_back({crank[i], servo_k});
+    } else {
+      crank[i] = MobilizedBody::Pin(base, X_BF, crank_body, Transform());
+    }
+    if (compliant(elbow_k)) {
+      rod[i] = MobilizedBody::Bushing(crank[i], Transform(axis_first(), Vec3(robot.crank_length_m, 0, 0)), rod_body,
+                                      Transform(axis_first(), Vec3(0)));
+      bushings.push_back({rod[i], elbow_k});
+    } else {
+      rod[i] = MobilizedBody::Pin(crank[i], Transform(Vec3(robot.crank_length_m, 0, 0)), rod_body, Transform());
+    }
+    if (!flexible) lock[i] = SimTK::Motion::Steady(crank[i], 0.0);
     moving.push_back(crank[i]);
     moving.push_back(rod[i]);
   }
@@ -188,39 +229,78 @@ SimbodyModel::System::System(const Robot& robot, const Payload& p) {
     has_payload = true;
     moving.push_back(payload);
   }
-  for (int i = 0; i < kNumLegs; ++i) {
-    ball[i] = SimTK::Constraint::Ball(rod[i], Vec3(robot.rod_length_m, 0, 0), plate, to_simtk(robot.legs[i].p_PBall_P));
+  ball_constraint = !joints;
+  if (ball_constraint) {
+    for (int i = 0; i < kNumLegs; ++i) {
+      ball[i] = SimTK::Constraint::Ball(rod[i], Vec3(robot.rod_length_m, 0, 0), plate, to_simtk(robot.legs[i].p_PBall_P));
+    }
+  } else {
+    k_ball_across = st.ball.translational_N_per_m;
+    const geometry::Section* rod_sec = links ? &st.rod->section : nullptr;
+    k_ball_along_rod = series({k_ball_across, rod_sec ? st.rod->youngs_Pa * rod_sec->area_m2 / robot.rod_length_m : kRigid});
+    ball_springs = SimTK::Force::Custom(forces, new BallSprings(this));
+    structural.push_back(ball_springs);
+  }
+  // Each bushing coordinate after the first: a spring with the members' series stiffness, or
+  // held where they are all rigid.
+  for (auto& [mobod, k] : bushings) {
+    for (int c = 0; c < 5; ++c) {
+      if (std::isfinite(k[c])) {
+        structural.push_back(SimTK::Force::MobilityLinearSpring(forces, mobod, SimTK::MobilizerQIndex(c + 1), k[c], 0.0));
+      } else {
+        SimTK::Constraint::ConstantCoordinate(mobod, SimTK::MobilizerQIndex(c + 1), 0.0);
+      }
+    }
   }
   field = SimTK::Force::Custom(forces, new FieldForce(this));
-  servo = SimTK::Force::Custom(forces, new ServoForce(this, robot.servo));
+  servo_spec = robot.servo;
+  if (flexible) servo_spec.deadband_us = 0.0, servo_spec.backlash_rad = 0.0;
+  servo = SimTK::Force::Custom(forces, new ServoForce(this, servo_spec));
   system.realizeTopology();
-  locked_state = system.getDefaultState();
-  servo.disable(locked_state);
-  system.realizeModel(locked_state);
   driven_state = system.getDefaultState();
-  for (int i = 0; i < kNumLegs; ++i) lock[i].disable(driven_state);
+  if (flexible) matter.setUseEulerAngles(driven_state, true);  // q and u line up for linearisation
+  if (!flexible) {
+    locked_state = system.getDefaultState();
+    servo.disable(locked_state);
+    system.realizeModel(locked_state);
+    for (int i = 0; i < kNumLegs; ++i) lock[i].disable(driven_state);
+  }
   system.realizeModel(driven_state);
 }
 
 State SimbodyModel::System::state_at(const Configuration& c, bool driven, const BaseMotion* motion) const {
+  if (!driven && flexible) throw std::logic_error("a flexible system has no locked state");
   State s = driven ? driven_state : locked_state;
   SimTK::Value<const BaseMotion*>::updDowncast(forces.updDiscreteVariable(s, slots.base_motion)).upd() = motion;
   base.setQToFitRotation(s, Rotation());
   for (int i = 0; i < kNumLegs; ++i) {
-    crank[i].setOneQ(s, 0, c.servo_rad[i]);
-    rod[i].setOneQ(s, 0, c.elbow_rad[i]);
+    crank[i].setOneQ(s, SimTK::MobilizerQIndex(0), c.servo_rad[i]);
+    rod[i].setOneQ(s, SimTK::MobilizerQIndex(0), c.elbow_rad[i]);
   }
-  // The Free mobilizer's q holds a quaternion: set the whole transform, never one entry.
+  // The Free mobilizer's q may hold a quaternion: set the whole transform, never one entry.
   plate.setQToFitTransform(s, Transform(Rotation(to_simtk(c.plate.R_BP), true), to_simtk(c.plate.p_BP_B)));
   system.realize(s, SimTK::Stage::Instance);
   return s;
+}
+
+void SimbodyModel::System::set_command(State& s, const Eigen::Vector3d& c) const {
+  SimTK::Value<Vec3>::updDowncast(forces.updDiscreteVariable(s, slots.command)).upd() = to_simtk(c);
+}
+
+Vec3 SimbodyModel::System::ball_spring_force(const State& s, int i) const {
+  // d: from the rod tip to the ball point on the plate; the spring pulls the plate back.
+  const Vec3 tip = rod[i].findStationLocationInGround(s, Vec3(robot.rod_length_m, 0, 0));
+  const Vec3 d = plate.findStationLocationInGround(s, to_simtk(robot.legs[i].p_PBall_P)) - tip;
+  const Vec3 along = rod[i].getBodyRotation(s).x();
+  const Vec3 d_along = SimTK::dot(d, along) * along;
+  return -(k_ball_along_rod * d_along + k_ball_across * (d - d_along));
 }
 
 void SimbodyModel::System::set_speeds(State& s, const Eigen::Vector3d& servo_rate, const Eigen::Vector3d& w_base_B) const {
   system.realize(s, SimTK::Stage::Position);
   const Rotation R_GB = base.getBodyRotation(s);
   base.setUToFitAngularVelocity(s, R_GB * to_simtk(w_base_B));  // (this invalidates Position)
-  for (int i = 0; i < kNumLegs; ++i) crank[i].setOneU(s, 0, servo_rate[i]);
+  for (int i = 0; i < kNumLegs; ++i) crank[i].setOneU(s, SimTK::MobilizerUIndex(0), servo_rate[i]);
   system.realize(s, SimTK::Stage::Position);
   // The rods and the plate take the speeds that keep the loops closed: G u = 0 split into the
   // known (base, cranks) and unknown (rods, plate) columns.
@@ -250,7 +330,7 @@ JointReactions SimbodyModel::System::reactions(const State& s) const {
   const auto in_B = [&](const Vec3& v) { return to_eigen(R_BG * v); };
   JointReactions out;
   for (int i = 0; i < kNumLegs; ++i) {
-    // Pins: the reaction on the child at M (the body origin), in Ground.
+    // Pins and bushings: the reaction on the child at M (the body origin), in Ground.
     JointReaction& servo_j = out[joint_id(i, JointType::kServo)];
     servo_j.id = joint_id(i, JointType::kServo);
     servo_j.p_BJ_B = in_B(crank[i].getBodyOriginLocation(s));
@@ -265,12 +345,12 @@ JointReactions SimbodyModel::System::reactions(const State& s) const {
     elbow.force_B_N = in_B(r[rod[i].getMobilizedBodyIndex()][1]);
     // Ball: Simbody reports the constraint force on body 2 (the plate) in the plate frame with
     // the sign of a constraint force, i.e. minus what the rod exerts (pinned by tests against
-    // plate equilibrium).
+    // plate equilibrium). A compliant socket's force is its spring's.
     JointReaction& b = out[joint_id(i, JointType::kBall)];
     b.id = joint_id(i, JointType::kBall);
     const Transform& X_GP = plate.getBodyTransform(s);
-    b.p_BJ_B = in_B(X_GP * ball[i].getDefaultPointOnBody2());
-    b.force_B_N = -in_B(X_GP.R() * ball[i].getBallReactionForceOnBody2(s));
+    b.p_BJ_B = in_B(X_GP * to_simtk(robot.legs[i].p_PBall_P));
+    b.force_B_N = ball_constraint ? -in_B(X_GP.R() * ball[i].getBallReactionForceOnBody2(s)) : in_B(ball_spring_force(s, i));
   }
   return out;
 }
@@ -278,8 +358,8 @@ JointReactions SimbodyModel::System::reactions(const State& s) const {
 Configuration SimbodyModel::System::configuration(const State& s) const {
   Configuration c;
   for (int i = 0; i < kNumLegs; ++i) {
-    c.servo_rad[i] = crank[i].getOneQ(s, 0);
-    c.elbow_rad[i] = rod[i].getOneQ(s, 0);
+    c.servo_rad[i] = crank[i].getOneQ(s, SimTK::MobilizerQIndex(0));
+    c.elbow_rad[i] = rod[i].getOneQ(s, SimTK::MobilizerQIndex(0));
   }
   const Transform& X_BP = plate.getMobilizerTransform(s);  // F is the base frame
   c.plate.p_BP_B = to_eigen(X_BP.p());
@@ -293,7 +373,12 @@ struct SimbodyModel::Impl {
   Robot robot;
   Kinematics kinematics;
   mutable std::mutex mutex;
-  mutable std::vector<std::pair<Payload, std::unique_ptr<System>>> systems;
+  struct Entry {
+    Payload payload;
+    bool flexible;
+    std::unique_ptr<System> system;
+  };
+  mutable std::vector<Entry> systems;
   explicit Impl(const Robot& r) : robot(r), kinematics(r) {}
 };
 
@@ -330,13 +415,14 @@ SimbodyModel::~SimbodyModel() = default;
 const Robot& SimbodyModel::robot() const { return impl_->robot; }
 const Kinematics& SimbodyModel::kinematics() const { return impl_->kinematics; }
 
-const SimbodyModel::System& SimbodyModel::system_for(const Payload& payload) const {
-  // Mass properties are fixed when a Simbody system is built: one system per payload.
+const SimbodyModel::System& SimbodyModel::system_for(const Payload& payload, bool flexible) const {
+  // Mass properties and topology are fixed when a Simbody system is built: one system per
+  // payload and kind.
   const std::lock_guard<std::mutex> lock(impl_->mutex);
-  for (const auto& [p, sys] : impl_->systems)
-    if (p == payload) return *sys;
-  impl_->systems.emplace_back(payload, std::make_unique<System>(impl_->robot, payload));
-  return *impl_->systems.back().second;
+  for (const auto& e : impl_->systems)
+    if (e.payload == payload && e.flexible == flexible) return *e.system;
+  impl_->systems.push_back({payload, flexible, std::make_unique<System>(impl_->robot, payload, flexible)});
+  return *impl_->systems.back().system;
 }
 
 StaticSolution SimbodyModel::solve_static(const Configuration& config, const StaticLoad& load) const {
@@ -374,7 +460,7 @@ DynamicSolution SimbodyModel::solve_dynamics(const Configuration& config, const 
   b.w_B_radps = base.w_B_radps + base.wdot_B_radps2;
   const BaseMotion motion = BaseMotion::from_samples({a, b}, "instant");
   State s = m.state_at(config, true, &motion);
-  SimTK::Value<Vec3>::updDowncast(m.forces.updDiscreteVariable(s, m.slots.command)).upd() = to_simtk(command);
+  m.set_command(s, command);
   m.set_speeds(s, servo_rate, base.w_B_radps);
   m.system.realize(s, SimTK::Stage::Position);
   m.discrete.clearAllBodyForces(s);
@@ -382,7 +468,7 @@ DynamicSolution SimbodyModel::solve_dynamics(const Configuration& config, const 
   m.system.realize(s, SimTK::Stage::Acceleration);
   DynamicSolution out;
   for (int i = 0; i < kNumLegs; ++i) {
-    out.servo_accel_radps2[i] = m.crank[i].getOneUDot(s, 0);
+    out.servo_accel_radps2[i] = m.crank[i].getOneUDot(s, SimTK::MobilizerUIndex(0));
     out.servo_torque_Nm[i] = servo_torque(impl_->robot.servo, command[i], config.servo_rad[i], servo_rate[i]).torque_Nm;
   }
   out.joints = m.reactions(s);
@@ -428,7 +514,7 @@ class SimbodySimulator final : public Simulator {
         integ_(sys.system) {
     State s = sys.state_at(setup.initial, true, setup.base.get());
     s.setTime(setup.t0_s);
-    set_command_var(s, setup.initial_command_rad);
+    sys_.set_command(s, setup.initial_command_rad);
     sys.set_speeds(s, setup.initial_rate_radps, setup.base->at(setup.t0_s).w_B_radps);
     integ_.setAccuracy(setup.relative_tolerance);
     integ_.setConstraintTolerance(1e-10);
@@ -446,7 +532,7 @@ class SimbodySimulator final : public Simulator {
         if (frames_.next_boundary_s() <= integ_.getTime() + 1e-12) {
           if (frames_.latch()) {
             State s = integ_.getState();
-            set_command_var(s, frames_.held());
+            sys_.set_command(s, frames_.held());
             steps_before_ += integ_.getNumStepsTaken();  // a restart zeroes the count
             integ_.initialize(s);  // a single-step method restarts at no cost
           }
@@ -487,8 +573,8 @@ class SimbodySimulator final : public Simulator {
     out.config = sys_.configuration(s);
     out.command_rad = frames_.held();
     for (int i = 0; i < kNumLegs; ++i) {
-      out.servo_rate_radps[i] = sys_.crank[i].getOneU(s, 0);
-      out.servo_accel_radps2[i] = sys_.crank[i].getOneUDot(s, 0);
+      out.servo_rate_radps[i] = sys_.crank[i].getOneU(s, SimTK::MobilizerUIndex(0));
+      out.servo_accel_radps2[i] = sys_.crank[i].getOneUDot(s, SimTK::MobilizerUIndex(0));
       const ServoTorque t = servo_torque(robot_.servo, out.command_rad[i], out.config.servo_rad[i], out.servo_rate_radps[i]);
       out.servo_torque_Nm[i] = t.torque_Nm;
       out.saturated[i] = t.saturated;
@@ -508,9 +594,6 @@ class SimbodySimulator final : public Simulator {
   }
 
  private:
-  void set_command_var(State& s, const Eigen::Vector3d& c) const {
-    SimTK::Value<Vec3>::updDowncast(sys_.forces.updDiscreteVariable(s, sys_.slots.command)).upd() = to_simtk(c);
-  }
 
   const SimbodyModel::System& sys_;
   const Robot& robot_;

@@ -96,10 +96,12 @@ class SimbodyModel {
   /// independent forward kinematics used by tests. Returns the assembled plate pose.
   PlatePose assemble_with_simbody(const Eigen::Vector3d& servo_rad, const Configuration& guess) const;
 
-  struct System;  ///< one Simbody system (per payload); defined in simbody_model.cpp
+  struct System;  ///< one Simbody system (per payload; rigid or flexible): simbody_system.h
+  /// The system for a payload, built on first use. `flexible`: the linearisation's system, with
+  /// the robot's Structure and the servos' small-signal law (simbody_system.h).
+  const System& system_for(const Payload& payload, bool flexible = false) const;
 
  private:
-  const System& system_for(const Payload& payload) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   Topology topology_;

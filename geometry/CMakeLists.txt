@@ -8,6 +8,7 @@ find_package(CGAL REQUIRED)
 
 add_library(stewie_geometry
   mass_properties.cpp
+  section.cpp
   shapes.cpp
   materials.cpp
   body.cpp

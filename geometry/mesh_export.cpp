@@ -1,5 +1,6 @@
 #include "geometry/mesh_export.h"
 
+#include <algorithm>
 #include <cstring>
 #include <fmt/format.h>
 #include <fstream>
@@ -82,12 +83,29 @@ void write_ply(const TriangleMesh& m, const std::string& path, LengthUnit unit) 
   close_out(f, path);
 }
 
-void write_gltf(const std::vector<PlacedMesh>& meshes, const std::string& path) {
+std::string gltf_document(const std::vector<PlacedMesh>& meshes, const std::vector<GltfAnimation>& animations) {
   using nlohmann::json;
   std::string buffer;
   json views = json::array(), accessors = json::array(), jmeshes = json::array(), nodes = json::array(),
        materials = json::array();
+  auto add_view = [&](std::size_t offset, std::size_t length, int target) {
+    json v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
+    if (target) v["target"] = target;
+    views.push_back(v);
+    return views.size() - 1;
+  };
+  // Each distinct mesh once: its vertices and triangles.
+  std::vector<const TriangleMesh*> distinct;
+  std::vector<std::size_t> geometry_of(meshes.size());
+  std::vector<std::pair<std::size_t, std::size_t>> accessor_of;  // positions, indices
   for (std::size_t i = 0; i < meshes.size(); ++i) {
+    const auto it = std::find(distinct.begin(), distinct.end(), meshes[i].mesh);
+    if (it != distinct.end()) {
+      geometry_of[i] = static_cast<std::size_t>(it - distinct.begin());
+      continue;
+    }
+    geometry_of[i] = distinct.size();
+    distinct.push_back(meshes[i].mesh);
     const TriangleMesh& m = *meshes[i].mesh;
     const Box3 box = bounding_box(m);
     const std::size_t pos_offset = buffer.size();
@@ -96,36 +114,80 @@ void write_gltf(const std::vector<PlacedMesh>& meshes, const std::string& path) 
     const std::size_t idx_offset = buffer.size();
     for (const auto& t : m.triangles)
       for (int k = 0; k < 3; ++k) put<uint32_t>(buffer, static_cast<uint32_t>(t[k]));
-    views.push_back({{"buffer", 0}, {"byteOffset", pos_offset}, {"byteLength", idx_offset - pos_offset}, {"target", 34962}});
-    views.push_back({{"buffer", 0}, {"byteOffset", idx_offset}, {"byteLength", buffer.size() - idx_offset}, {"target", 34963}});
-    accessors.push_back({{"bufferView", 2 * i}, {"componentType", 5126}, {"count", m.vertices.size()}, {"type", "VEC3"},
+    const std::size_t pv = add_view(pos_offset, idx_offset - pos_offset, 34962);
+    const std::size_t iv = add_view(idx_offset, buffer.size() - idx_offset, 34963);
+    accessors.push_back({{"bufferView", pv}, {"componentType", 5126}, {"count", m.vertices.size()}, {"type", "VEC3"},
                          {"min", {float(box.min.x()), float(box.min.y()), float(box.min.z())}},
                          {"max", {float(box.max.x()), float(box.max.y()), float(box.max.z())}}});
-    accessors.push_back({{"bufferView", 2 * i + 1}, {"componentType", 5125}, {"count", 3 * m.triangles.size()}, {"type", "SCALAR"}});
+    accessors.push_back({{"bufferView", iv}, {"componentType", 5125}, {"count", 3 * m.triangles.size()}, {"type", "SCALAR"}});
+    accessor_of.push_back({accessors.size() - 2, accessors.size() - 1});
+  }
+  auto trs = [](const Eigen::Isometry3d& X, json* node) {
+    const Eigen::Quaterniond q(X.linear());
+    (*node)["translation"] = {X.translation().x(), X.translation().y(), X.translation().z()};
+    (*node)["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+  };
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
     materials.push_back({{"name", meshes[i].name},
                          {"pbrMetallicRoughness", {{"baseColorFactor", {meshes[i].rgb.x(), meshes[i].rgb.y(), meshes[i].rgb.z(), 1.0}},
                                                    {"metallicFactor", 0.1}, {"roughnessFactor", 0.7}}}});
+    const auto [pa, ia] = accessor_of[geometry_of[i]];
     jmeshes.push_back({{"name", meshes[i].name},
-                       {"primitives", {{{"attributes", {{"POSITION", 2 * i}}}, {"indices", 2 * i + 1}, {"mode", 4}, {"material", i}}}}});
-    const Eigen::Matrix4d M = meshes[i].X_WM.matrix();
-    json matrix = json::array();
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r) matrix.push_back(M(r, c));  // column-major
-    nodes.push_back({{"name", meshes[i].name}, {"mesh", i}, {"matrix", matrix}});
+                       {"primitives", {{{"attributes", {{"POSITION", pa}}}, {"indices", ia}, {"mode", 4}, {"material", i}}}}});
+    json node = {{"name", meshes[i].name}, {"mesh", i}};
+    trs(meshes[i].X_WM, &node);
+    nodes.push_back(node);
   }
-  json scene_nodes = json::array();
-  for (std::size_t i = 0; i < meshes.size(); ++i) scene_nodes.push_back(i);
-  const json doc = {{"asset", {{"version", "2.0"}, {"generator", "stewie"}}},
-                    {"scene", 0},
-                    {"scenes", {{{"nodes", scene_nodes}}}},
-                    {"nodes", nodes},
-                    {"meshes", jmeshes},
-                    {"materials", materials},
-                    {"accessors", accessors},
-                    {"bufferViews", views},
-                    {"buffers", {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + base64(buffer)}}}}};
+  // The root: z up (the robot) to y up (glTF): a -90 deg turn about x.
+  json root = {{"name", "stewie (z up)"}, {"rotation", {-0.70710678118654752, 0.0, 0.0, 0.70710678118654752}},
+               {"children", json::array()}};
+  for (std::size_t i = 0; i < meshes.size(); ++i) root["children"].push_back(i);
+  nodes.push_back(root);
+  json janims = json::array();
+  for (const GltfAnimation& a : animations) {
+    const std::size_t t_offset = buffer.size();
+    float t_max = 0.0f;
+    for (double t : a.times_s) put<float>(buffer, static_cast<float>(t)), t_max = std::max(t_max, float(t));
+    accessors.push_back({{"bufferView", add_view(t_offset, buffer.size() - t_offset, 0)}, {"componentType", 5126},
+                         {"count", a.times_s.size()}, {"type", "SCALAR"}, {"min", {0.0f}}, {"max", {t_max}}});
+    const std::size_t time_accessor = accessors.size() - 1;
+    json channels = json::array(), samplers = json::array();
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+      const std::size_t p_offset = buffer.size();
+      for (const auto& key : a.X_WM)
+        for (int k = 0; k < 3; ++k) put<float>(buffer, static_cast<float>(key[i].translation()[k]));
+      accessors.push_back({{"bufferView", add_view(p_offset, buffer.size() - p_offset, 0)}, {"componentType", 5126},
+                           {"count", a.X_WM.size()}, {"type", "VEC3"}});
+      const std::size_t r_offset = buffer.size();
+      for (const auto& key : a.X_WM) {
+        const Eigen::Quaterniond q(key[i].linear());
+        for (double v : {q.x(), q.y(), q.z(), q.w()}) put<float>(buffer, static_cast<float>(v));
+      }
+      accessors.push_back({{"bufferView", add_view(r_offset, buffer.size() - r_offset, 0)}, {"componentType", 5126},
+                           {"count", a.X_WM.size()}, {"type", "VEC4"}});
+      samplers.push_back({{"input", time_accessor}, {"output", accessors.size() - 2}, {"interpolation", "LINEAR"}});
+      samplers.push_back({{"input", time_accessor}, {"output", accessors.size() - 1}, {"interpolation", "LINEAR"}});
+      channels.push_back({{"sampler", samplers.size() - 2}, {"target", {{"node", i}, {"path", "translation"}}}});
+      channels.push_back({{"sampler", samplers.size() - 1}, {"target", {{"node", i}, {"path", "rotation"}}}});
+    }
+    janims.push_back({{"name", a.name}, {"channels", channels}, {"samplers", samplers}});
+  }
+  json doc = {{"asset", {{"version", "2.0"}, {"generator", "stewie"}}},
+              {"scene", 0},
+              {"scenes", {{{"nodes", {nodes.size() - 1}}}}},
+              {"nodes", nodes},
+              {"meshes", jmeshes},
+              {"materials", materials},
+              {"accessors", accessors},
+              {"bufferViews", views},
+              {"buffers", {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + base64(buffer)}}}}};
+  if (!janims.empty()) doc["animations"] = janims;
+  return doc.dump();
+}
+
+void write_gltf(const std::vector<PlacedMesh>& meshes, const std::string& path) {
   std::ofstream f = open_out(path, false);
-  f << doc.dump();
+  f << gltf_document(meshes);
   close_out(f, path);
 }
 

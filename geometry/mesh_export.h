@@ -15,11 +15,24 @@ void write_ply(const TriangleMesh& mesh, const std::string& path, LengthUnit uni
 
 struct PlacedMesh {
   std::string name;
-  const TriangleMesh* mesh;       ///< in its own frame
+  const TriangleMesh* mesh;       ///< in its own frame; placed meshes may share one
   Eigen::Isometry3d X_WM;         ///< where it is placed
   Eigen::Vector3d rgb = {0.7, 0.7, 0.75};
 };
-/// A self-contained .gltf (buffers embedded as base64), one node per placed mesh.
+
+/// An animation of the placed meshes: at each key time, every mesh's pose (rigid motions only).
+struct GltfAnimation {
+  std::string name;
+  std::vector<double> times_s;
+  std::vector<std::vector<Eigen::Isometry3d>> X_WM;  ///< [key][mesh]
+};
+
+/// A self-contained glTF 2.0 document (buffers embedded as base64), one node per placed mesh,
+/// each distinct mesh stored once, under a root node that turns the robot's z-up world into
+/// glTF's y-up (so a viewer shows it standing). Animations drive the nodes' translation and
+/// rotation, looping in any viewer that plays glTF animations.
+std::string gltf_document(const std::vector<PlacedMesh>& meshes, const std::vector<GltfAnimation>& animations = {});
+/// The same, written to a file.
 void write_gltf(const std::vector<PlacedMesh>& meshes, const std::string& path);
 
 }  // namespace stewie::geometry

@@ -8,6 +8,9 @@ add_library(stewie_studies
   cases/quasi_static_kind.cpp
   cases/clearance_sweep_kind.cpp
   cases/transient_kind.cpp
+  cases/modal_kind.cpp
+  cases/sine_sweep_kind.cpp
+  cases/random_vibration_kind.cpp
   study_file.cpp
   report.cpp
   svg_plot.cpp

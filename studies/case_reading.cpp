@@ -53,6 +53,24 @@ Eigen::Vector3d read_load_factor(const ConfigNode& c, const std::string& key) {
   return n_g * units::kStandardGravity_mps2;
 }
 
+Eigen::Vector3d read_direction(const ConfigNode& c, const std::string& key) {
+  const Eigen::Vector3d d = c.vec3(key);
+  if (!(d.norm() > 1e-9)) c.fail(key, "a direction [x, y, z] that is not zero");
+  return d.normalized();
+}
+
+std::vector<std::pair<double, double>> read_table(const ConfigNode& c, const std::string& key, const std::string& shape,
+                                                  double lo, double hi) {
+  std::vector<std::pair<double, double>> out;
+  for (const auto& r : c.rows(key, 2)) {
+    if (!(r[0] > 0.0) || (!out.empty() && !(r[0] > out.back().first)) || !(r[1] >= lo && r[1] <= hi)) {
+      c.fail(key, fmt::format("{} with frequencies positive and increasing and values from {:g} to {:g}", shape, lo, hi));
+    }
+    out.push_back({r[0], r[1]});
+  }
+  return out;
+}
+
 dynamics::Payload read_payload(const ConfigNode& c) {
   if (c.has("payload_kg") && c.has("payload")) c.fail_message("payload", "give either payload_kg or payload, not both");
   if (!c.has("payload")) {

@@ -20,6 +20,14 @@ loads::Range read_range(const ConfigNode& c, const std::string& key, double lo, 
 /// `load_factor_g: [x, y, z]`: the apparent gravity in the base frame, m/s^2.
 Eigen::Vector3d read_load_factor(const ConfigNode& c, const std::string& key = "load_factor_g");
 
+/// A direction in the base frame (`[x, y, z]`, not zero), normalised.
+Eigen::Vector3d read_direction(const ConfigNode& c, const std::string& key);
+
+/// A table of (frequency in Hz, value) pairs, `[[f, v], ...]`: frequencies increasing and
+/// positive, values within [lo, hi]. `shape` names the form in messages.
+std::vector<std::pair<double, double>> read_table(const ConfigNode& c, const std::string& key, const std::string& shape,
+                                                  double lo, double hi);
+
 /// `payload_kg: m` (a point mass at the plate point) or
 /// `payload: {mass_kg, com_mm: [x, y, z], inertia_kgm2: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]}`
 /// (centre of mass from the plate point, in the plate frame; inertia about it). Neither: none.

@@ -34,6 +34,7 @@ ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
 
 bool ConfigNode::has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+bool ConfigNode::is_scalar(const std::string& key) const { return has(key) && node_[key].IsScalar(); }
 
 std::string ConfigNode::key_path(const std::string& key) const {
   if (key.empty()) return path_.empty() ? "(top level)" : path_;
@@ -141,6 +142,27 @@ std::vector<double> ConfigNode::numbers(const std::string& key, std::size_t n) c
       throw InputError(fmt::format("{}: {}[{}]: expected a number, found {}", where(seq[i]),
                                    key_path(key), i, describe(seq[i])));
     }
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> ConfigNode::rows(const std::string& key, std::size_t n) const {
+  const YAML::Node seq = get(key);
+  const std::string expected = fmt::format("a non-empty list of [{}] rows", n == 2 ? "a, b" : fmt::format("{} numbers", n));
+  if (!seq.IsSequence() || seq.size() == 0) fail(key, expected);
+  std::vector<std::vector<double>> out;
+  for (std::size_t r = 0; r < seq.size(); ++r) {
+    const YAML::Node row = seq[r];
+    if (!row.IsSequence() || row.size() != n) {
+      throw InputError(fmt::format("{}: {}[{}]: expected a row of {} numbers, found {}", where(row), key_path(key), r, n, describe(row)));
+    }
+    std::vector<double> v(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!as_double(row[i], &v[i])) {
+        throw InputError(fmt::format("{}: {}[{}][{}]: expected a number, found {}", where(row[i]), key_path(key), r, i, describe(row[i])));
+      }
+    }
+    out.push_back(v);
   }
   return out;
 }

@@ -31,6 +31,8 @@ class ConfigNode {
   const std::string& file() const { return file_; }
   const std::string& path() const { return path_; }
   bool has(const std::string& key) const;
+  /// The key is present and holds a scalar (not a list or a mapping).
+  bool is_scalar(const std::string& key) const;
 
   // Required and defaulted scalars. `key` is a key of this mapping.
   double number(const std::string& key) const;
@@ -52,6 +54,9 @@ class ConfigNode {
   bool boolean(const std::string& key, bool fallback) const;
   /// A list of strings (may be empty).
   std::vector<std::string> strings(const std::string& key) const;
+
+  /// A list of rows of n numbers each, `[[a, b], [c, d], ...]` (non-empty).
+  std::vector<std::vector<double>> rows(const std::string& key, std::size_t n) const;
 
   /// A required mapping.
   ConfigNode map(const std::string& key) const;

@@ -64,6 +64,20 @@ int describe_command(const std::string& robot_arg) {
              sv.pwm_max_us, units::rad_to_deg(sv.pwm_range_rad), robot.legs[0].pwm_direction, robot.legs[1].pwm_direction,
              robot.legs[2].pwm_direction);
   fmt::print("capacity: {:.2f} N ({:.2f} kgf)\n", robot.capacity_N, units::N_to_kgf(robot.capacity_N));
+  const dynamics::Structure& st = robot.structure;
+  fmt::print("structure: links {}, joints {}, damping {:.1f} %\n", st.links ? "compliant" : "rigid", st.joints ? "compliant" : "rigid",
+             100 * st.damping_ratio);
+  for (const auto& [beam, name] : {std::pair{&st.crank, "crank"}, std::pair{&st.rod, "rod"}}) {
+    if (!beam->has_value()) continue;
+    const geometry::Section& sec = (*beam)->section;
+    fmt::print("  {} beam: {} {}, A {:.2f} mm^2, Iy {:.1f} mm^4, Iz {:.1f} mm^4, J {:.1f} mm^4\n", name, (*beam)->material,
+               sec.source, sec.area_m2 * 1e6, sec.Iy_m4 * 1e12, sec.Iz_m4 * 1e12, sec.J_m4 * 1e12);
+  }
+  if (st.joints) {
+    fmt::print("  joints: servo shaft {:.3g} N/m, {:.3g} N m/rad; elbow {:.3g} N/m, {:.3g} N m/rad; ball {:.3g} N/m\n",
+               st.servo_shaft.translational_N_per_m, st.servo_shaft.rotational_Nm_per_rad, st.elbow.translational_N_per_m,
+               st.elbow.rotational_Nm_per_rad, st.ball.translational_N_per_m);
+  }
   // Mass reconciliation: each part's mass from its geometry and material against the mass the
   // robot file declares (for STEWIE: the paper's table).
   fmt::print("mass reconciliation (geometry x density vs declared):\n");

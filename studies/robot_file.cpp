@@ -146,7 +146,71 @@ class ShapeReader {
   std::map<std::string, geometry::CadFile> cache_;
 };
 
-geometry::Body read_body(const ConfigNode& bodies, const std::string& name, ShapeReader& shapes) {
+geometry::Material material_or_fail(const ConfigNode& c, const std::string& key, const std::string& name) {
+  const auto m = geometry::find_material(name);
+  if (!m) c.fail(key, fmt::format("a material from the table ({})", geometry::material_names()));
+  return *m;
+}
+
+// A link's beam: a declared `section:`, or the section of a part that is a prism along x.
+std::optional<dynamics::LinkBeam> read_link_beam(const ConfigNode& b, const geometry::Body& body) {
+  dynamics::LinkBeam beam;
+  if (const auto sec = b.optional_map("section")) {
+    const std::vector<std::string> kinds = {"rectangle", "circle", "tube", "area_mm2"};
+    int found = 0;
+    for (const auto& k : kinds) found += sec->has(k) ? 1 : 0;
+    if (found != 1) sec->fail("", "exactly one of: rectangle, circle, tube, or area_mm2 with Iy_mm4, Iz_mm4, J_mm4");
+    if (sec->has("rectangle")) {
+      const ConfigNode r = sec->map("rectangle");
+      beam.section = geometry::rectangle_section(mm_to_m(r.number_in("width_mm", 1e-3, 1e3)), mm_to_m(r.number_in("height_mm", 1e-3, 1e3)));
+      r.finish();
+    } else if (sec->has("circle")) {
+      const ConfigNode r = sec->map("circle");
+      beam.section = geometry::circle_section(mm_to_m(r.number_in("diameter_mm", 1e-3, 1e3)));
+      r.finish();
+    } else if (sec->has("tube")) {
+      const ConfigNode r = sec->map("tube");
+      const double d_out = r.number_in("outer_diameter_mm", 1e-3, 1e3);
+      const double d_in = r.number_in("inner_diameter_mm", 0.0, 1e3);
+      if (d_in >= d_out) r.fail("inner_diameter_mm", fmt::format("a diameter below outer_diameter_mm ({})", d_out));
+      beam.section = geometry::tube_section(mm_to_m(d_out), mm_to_m(d_in));
+      r.finish();
+    } else {
+      beam.section.area_m2 = sec->number_in("area_mm2", 1e-6, 1e6) * 1e-6;
+      beam.section.Iy_m4 = sec->number_in("Iy_mm4", 1e-9, 1e12) * 1e-12;
+      beam.section.Iz_m4 = sec->number_in("Iz_mm4", 1e-9, 1e12) * 1e-12;
+      beam.section.J_m4 = sec->number_in("J_mm4", 1e-9, 1e12) * 1e-12;
+      beam.section.cy_m = mm_to_m(sec->number_in("cy_mm", 1e-3, 1e3));
+      beam.section.cz_m = mm_to_m(sec->number_in("cz_mm", 1e-3, 1e3));
+      beam.section.source = "declared properties";
+    }
+    const std::string m = sec->string("material", body.parts.front().material);
+    const geometry::Material mat = material_or_fail(*sec, "material", m);
+    beam.material = mat.name;
+    beam.youngs_Pa = mat.youngs_Pa, beam.shear_Pa = mat.shear_Pa, beam.yield_Pa = mat.yield_Pa, beam.ultimate_Pa = mat.ultimate_Pa;
+    beam.section.source = "declared " + beam.section.source;
+    sec->finish();
+    return beam;
+  }
+  // The longest part that is a prism along the link.
+  double best = 0.0;
+  std::optional<dynamics::LinkBeam> out;
+  for (const auto& part : body.parts) {
+    double L = 0.0;
+    const auto section = geometry::prism_section_along_x(part, &L);
+    if (!section || L <= best) continue;
+    best = L;
+    const auto mat = geometry::find_material(part.material);
+    beam.section = *section;
+    beam.material = mat->name;
+    beam.youngs_Pa = mat->youngs_Pa, beam.shear_Pa = mat->shear_Pa, beam.yield_Pa = mat->yield_Pa, beam.ultimate_Pa = mat->ultimate_Pa;
+    out = beam;
+  }
+  return out;
+}
+
+geometry::Body read_body(const ConfigNode& bodies, const std::string& name, ShapeReader& shapes,
+                         std::optional<dynamics::LinkBeam>* beam = nullptr) {
   const ConfigNode b = bodies.map(name);
   geometry::Body body;
   body.name = name;
@@ -162,18 +226,26 @@ geometry::Body read_body(const ConfigNode& bodies, const std::string& name, Shap
                      Eigen::AngleAxisd(deg_to_rad(rpy.y()), Vector3d::UnitY()) *
                      Eigen::AngleAxisd(deg_to_rad(rpy.x()), Vector3d::UnitX()));
     part.material = p.string("material");
-    const auto material = geometry::find_material(part.material);
-    if (!material) {
-      p.fail("material", fmt::format("a material from the table ({})", geometry::material_names()));
-    }
-    part.density_kgpm3 = material->density_kgpm3;
+    part.density_kgpm3 = material_or_fail(p, "material", part.material).density_kgpm3;
     if (p.has("mass_g")) part.declared_mass_kg = units::g_to_kg(p.number_in("mass_g", 1e-6, 1e6));
     else p.number("mass_g", 0.0);  // mark as known for the unknown-key check
     p.finish();
     body.parts.push_back(std::move(part));
   }
+  if (beam) *beam = read_link_beam(b, body);
   b.finish();
   return body;
+}
+
+dynamics::JointStiffness read_joint_stiffness(const ConfigNode& st, const std::string& key, double translational,
+                                              double rotational, bool with_rotation) {
+  dynamics::JointStiffness k{translational, rotational};
+  if (const auto j = st.optional_map(key)) {
+    k.translational_N_per_m = j->number_in("translational_N_per_m", 1.0, 1e12, translational);
+    if (with_rotation) k.rotational_Nm_per_rad = j->number_in("rotational_Nm_per_rad", 1e-3, 1e9, rotational);
+    j->finish();
+  }
+  return k;
 }
 }  // namespace
 
@@ -259,11 +331,34 @@ dynamics::Robot load_robot(const std::string& path) {
   std::vector<std::string> notes;
   ShapeReader shapes(dir.empty() ? "." : dir, tol, &notes);
   const ConfigNode bodies = root.map("bodies");
+  dynamics::Structure structure;
   builder.body(dynamics::BodyKind::kBase, read_body(bodies, "base", shapes));
-  builder.body(dynamics::BodyKind::kCrank, read_body(bodies, "crank", shapes));
-  builder.body(dynamics::BodyKind::kRod, read_body(bodies, "rod", shapes));
+  builder.body(dynamics::BodyKind::kCrank, read_body(bodies, "crank", shapes, &structure.crank));
+  builder.body(dynamics::BodyKind::kRod, read_body(bodies, "rod", shapes, &structure.rod));
   builder.body(dynamics::BodyKind::kPlate, read_body(bodies, "plate", shapes));
   bodies.finish();
+
+  // Compliance of links and joints (docs/vibration.md); rigid without a `structure:` section.
+  if (const auto st = root.optional_map("structure")) {
+    structure.links = st->boolean("links", false);
+    structure.joints = st->boolean("joints", false);
+    structure.damping_ratio = st->number_in("damping_ratio", 0.0, 0.5, structure.damping_ratio);
+    // ASSUMPTION defaults for an SG-90 class robot, with their reasoning in docs/vibration.md.
+    structure.servo_shaft = read_joint_stiffness(*st, "servo_shaft", 1.0e6, 15.0, true);
+    structure.elbow = read_joint_stiffness(*st, "elbow", 2.0e7, 50.0, true);
+    structure.ball = read_joint_stiffness(*st, "ball", 1.0e6, 0.0, false);
+    if (structure.links) {
+      for (const auto& [beam, name] : {std::pair{&structure.crank, "crank"}, std::pair{&structure.rod, "rod"}}) {
+        if (!beam->has_value()) {
+          st->fail_message("links", fmt::format("compliant links need the {0}'s beam section: no part of bodies.{0} is a "
+                                                "prism along the link, so give bodies.{0}.section",
+                                                name));
+        }
+      }
+    }
+    st->finish();
+  }
+  builder.structure(structure);
   for (auto& n : notes) builder.note(std::move(n));
 
   // Pairs allowed to touch. By default the joined pairs; a robot file lists them explicitly

@@ -57,6 +57,7 @@ std::string svg_line_plot(const LinePlot& p, int width, int height) {
   }
   if (!std::isfinite(x0)) return "<p>(no data to plot)</p>";
   if (x1 <= x0) x1 = x0 + (p.log_x ? x0 : 1.0);
+  if (p.log_x) x0 /= 1.25, x1 *= 1.25;  // room for stems and markers at the ends
   if (y1 <= y0) {
     const double pad = p.log_y ? y0 : std::max(1e-12, std::abs(y0) * 0.1 + 1e-12);
     y1 = y0 + pad;
@@ -118,15 +119,22 @@ std::string svg_line_plot(const LinePlot& p, int width, int height) {
     const char* colour = kColours[(ser.colour >= 0 ? static_cast<std::size_t>(ser.colour) : k) % palette];
     std::string path;
     int column = -1;
+    bool pen_up = true;  // a non-finite point lifts the pen: the next one starts a new line
     double lo = 0, hi = 0, last_x = 0;
     auto flush = [&]() {
       if (column < 0) return;
-      path += fmt::format("{}{:.1f},{:.1f}", path.empty() ? "M" : " L", last_x, Y(lo));
+      path += fmt::format("{}{:.1f},{:.1f}", pen_up ? " M" : " L", last_x, Y(lo));
       if (hi != lo) path += fmt::format(" L{:.1f},{:.1f}", last_x, Y(hi));
+      pen_up = false;
     };
     for (std::size_t i = 0; i < ser.x.size(); ++i) {
       const double x = ser.x[i], y = ser.y[i];
-      if (!std::isfinite(x) || !std::isfinite(y) || (p.log_x && x <= 0) || (p.log_y && y <= 0)) continue;
+      if (!std::isfinite(x) || !std::isfinite(y) || (p.log_x && x <= 0) || (p.log_y && y <= 0)) {
+        flush();
+        column = -1;
+        pen_up = true;
+        continue;
+      }
       const double px = X(x);
       const int c = static_cast<int>(px);
       if (c != column) {

@@ -29,6 +29,12 @@ struct LinePlot {
   std::optional<std::pair<double, double>> x_band;        ///< a shaded range of x (e.g. an avoid band)
 };
 
+inline LinePlot line_plot(std::string title, std::string x_label, std::string y_label) {
+  LinePlot p;
+  p.title = std::move(title), p.x_label = std::move(x_label), p.y_label = std::move(y_label);
+  return p;
+}
+
 /// A line plot. Series longer than the plot is wide are reduced to their min/max per pixel
 /// column, so peaks survive.
 std::string svg_line_plot(const LinePlot& plot, int width = 760, int height = 280);

@@ -12,9 +12,11 @@ endfunction()
 
 stewie_test(geometry_test geometry/mass_properties_test.cpp geometry/cad_test.cpp)
 stewie_test(dynamics_test dynamics/kinematics_test.cpp dynamics/plant_test.cpp dynamics/servo_model_test.cpp)
-stewie_test(loads_test loads/quasi_static_test.cpp loads/transient_test.cpp)
+stewie_test(loads_test loads/quasi_static_test.cpp loads/transient_test.cpp loads/vibration_test.cpp)
+target_link_libraries(loads_test PRIVATE PkgConfig::FFTW3)
 stewie_test(studies_test studies/config_errors_test.cpp studies/report_test.cpp studies/cad_robot_test.cpp
-            studies/golden_test.cpp studies/firmware_params_test.cpp studies/transient_study_test.cpp)
+            studies/golden_test.cpp studies/firmware_params_test.cpp studies/transient_study_test.cpp
+            studies/vibration_study_test.cpp)
 target_link_libraries(studies_test PRIVATE stewie_firmware_app)
 add_dependencies(studies_test stewie)
 

@@ -8,5 +8,8 @@ namespace stewie::studies {
 const CaseKind& quasi_static_kind();
 const CaseKind& clearance_sweep_kind();
 const CaseKind& transient_kind();
+const CaseKind& modal_kind();
+const CaseKind& sine_sweep_kind();
+const CaseKind& random_vibration_kind();
 
 }  // namespace stewie::studies

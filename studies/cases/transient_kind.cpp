@@ -187,16 +187,19 @@ class TransientKind final : public CaseKind {
     h += "<p>" + escape_html(c.headline) + ". Samples: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
     std::vector<std::pair<double, std::string>> events;
     if (c.input.servo_step) events.push_back({c.input.servo_step->at_s, "servo step"});
-    LinePlot torque{"Servo torque", "time (s)", "torque (N m)"};
-    LinePlot angle{"Servo angle and command", "time (s)", "angle (deg)"};
-    LinePlot plate{"Plate: heave from start (mm) and tilt (deg)", "time (s)", "mm / deg"};
-    LinePlot joints{"Joint forces", "time (s)", "|force| (N)"};
+    LinePlot torque = line_plot("Servo torque", "time (s)", "torque (N m)");
+    LinePlot angle = line_plot("Servo angle and command", "time (s)", "angle (deg)");
+    LinePlot plate = line_plot("Plate: heave from start (mm) and tilt (deg)", "time (s)", "mm / deg");
+    LinePlot joints = line_plot("Joint forces", "time (s)", "|force| (N)");
     torque.x_markers = angle.x_markers = plate.x_markers = joints.x_markers = events;
     const double allowed = c.stall_torque_Nm / c.input.factor_of_safety;
     torque.y_lines = {{c.stall_torque_Nm, "stall"}, {-c.stall_torque_Nm, "-stall"}, {allowed, "stall / FoS"}, {-allowed, "-stall / FoS"}};
     const double z0 = c.samples.front().p_BP_B.z();
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
-      PlotSeries t{c.servo_peaks[i].name}, a{c.servo_peaks[i].name}, cmd{c.servo_peaks[i].name + " command"};
+      PlotSeries t, a, cmd;
+      t.name = c.servo_peaks[i].name;
+      a.name = c.servo_peaks[i].name;
+      cmd.name = c.servo_peaks[i].name + " command";
       cmd.dashed = true;
       t.colour = a.colour = cmd.colour = i;
       for (const auto& s : c.samples) {
@@ -208,7 +211,10 @@ class TransientKind final : public CaseKind {
       angle.series.push_back(std::move(a));
       angle.series.push_back(std::move(cmd));
     }
-    PlotSeries heave{"heave (mm)"}, roll{"roll (deg)"}, pitch{"pitch (deg)"};
+    PlotSeries heave, roll, pitch;
+    heave.name = "heave (mm)";
+    roll.name = "roll (deg)";
+    pitch.name = "pitch (deg)";
     for (const auto& s : c.samples) {
       heave.x.push_back(s.t_s), heave.y.push_back((s.p_BP_B.z() - z0) * 1e3);
       roll.x.push_back(s.t_s), roll.y.push_back(rad_to_deg(s.rpy_rad[0]));
@@ -217,7 +223,8 @@ class TransientKind final : public CaseKind {
     plate.series = {heave, roll, pitch};
     for (int j = 0; j < dynamics::kNumJoints; ++j) {
       if (dynamics::joint_type(j) == dynamics::JointType::kElbow) continue;
-      PlotSeries f{dynamics::joint_name(j)};
+      PlotSeries f;
+      f.name = dynamics::joint_name(j);
       for (const auto& s : c.samples) f.x.push_back(s.t_s), f.y.push_back(s.joint_force_B_N[j].norm());
       joints.series.push_back(std::move(f));
     }

@@ -127,6 +127,47 @@ cases:
     plant: fast
     output_hz: 1000
 
+  # Vibration about the pad's loaded equilibrium, with the servo loops and the structure's
+  # compliance (robot file: structure). The rocket's structure resonates at 70-100 Hz.
+  - name: modes-pad
+    type: modal
+    load_factor_g: [0, 0, -1]
+    payload_kg: 0.612
+    count: 12
+    avoid_band_Hz: [70, 100]
+
+  - name: sine-z
+    type: sine_sweep
+    direction: [0, 0, 1]
+    amplitude_g: [[5, 0.5], [20, 2], [2000, 2]]   # base acceleration vs frequency, log-log between
+    range_Hz: [5, 2000]
+    payload_kg: 0.612
+
+  - name: sine-x
+    type: sine_sweep
+    direction: [1, 0, 0]
+    amplitude_g: [[5, 0.5], [20, 2], [2000, 2]]
+    range_Hz: [5, 2000]
+    payload_kg: 0.612
+
+  - name: gevs-qual-z
+    type: random_vibration
+    direction: [0, 0, 1]
+    psd: gevs_qualification
+    payload_kg: 0.612
+
+  - name: gevs-qual-x
+    type: random_vibration
+    direction: [1, 0, 0]
+    psd: gevs_qualification
+    payload_kg: 0.612
+
+  - name: gevs-workmanship-z
+    type: random_vibration
+    direction: [0, 0, 1]
+    psd: gevs_workmanship
+    payload_kg: 0.612
+
   # Clearance between parts that should not touch (the robot file lists the pairs joined by
   # design) over the workspace; the grid points beyond the servo travel are skipped.
   - name: workspace-clearance

@@ -50,6 +50,21 @@ servo:
 # reference point (top surface centre, where payload and plate forces act), z up; base = B.
 # Shapes are simple solids until CAD parts are imported. Where the paper's table gives a
 # mass, `mass_g` declares it and the shape keeps only the distribution.
+
+# Compliance beyond the servo loops, for the vibration cases (docs/vibration.md). Each can be
+# switched off (false: rigid) to isolate the servo modes.
+structure:
+  links: true                       # cranks and rods bend and twist as beams (sections below / from the CAD)
+  joints: true                      # the servo output shaft, the elbow bolt and the ball socket are bushings
+  # ASSUMPTION: the SG-90's nylon output shaft (4.8 mm, ~5 mm from its bearing to the horn):
+  # 3 E I / L^3 = 1.6e6 N/m and E I / L = 13 N m/rad with E = 2.7 GPa.
+  servo_shaft: {translational_N_per_m: 1.0e6, rotational_Nm_per_rad: 15}
+  # ASSUMPTION: an M3 bolt through 3 + 3 mm of aluminium: bearing and shear ~2e7 N/m; clamped
+  # against tilt ~50 N m/rad.
+  elbow: {translational_N_per_m: 2.0e7, rotational_Nm_per_rad: 50}
+  # ASSUMPTION: a 6 mm POM ball in an ABS socket, Hertz contact at ~20 N: ~1e6 N/m.
+  ball: {translational_N_per_m: 1.0e6}
+  damping_ratio: 0.02               # ASSUMPTION: 2 % structural damping, typical of bolted assemblies
 bodies:
   plate:
     parts:
@@ -59,6 +74,9 @@ bodies:
         material: ABS
         mass_g: 53
   crank:
+    # The crank's CAD part has holes and a hub: not a prism, so its beam section is declared
+    # (the 10 x 6 mm bar it is cut from); the rod's comes from its CAD cylinder.
+    section: {rectangle: {width_mm: 10, height_mm: 6}, material: Al6061}
     parts:
       - name: link1                 # PAPER: aluminium 6061, 13 g (with its servo horn)
         shape: {box: {size_mm: [25, 10, 6]}}   # ASSUMPTION: from 5 mm behind the axis to 5 mm past the elbow

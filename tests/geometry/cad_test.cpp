@@ -220,7 +220,9 @@ TEST(MeshImport, AsciiStlAndOffReadAsTheSameTetrahedron) {
   fs::remove_all(dir);
 }
 
-TEST(MeshImport, GltfExportReadsBackInMetres) {
+TEST(MeshImport, GltfExportReadsBackInMetresWithTheRobotsUpAsYUp) {
+  // glTF is y-up: the export turns the robot's z-up world so that a viewer (here assimp, which
+  // applies the node transforms) sees the plate 0.1 m *up*, along +y.
   const fs::path dir = temp_dir("gltf");
   const CadPart& plate = part(reference_step(), "top_plate");
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -230,8 +232,11 @@ TEST(MeshImport, GltfExportReadsBackInMetres) {
   ASSERT_EQ(back.parts.size(), 1u);
   EXPECT_EQ(back.units, LengthUnit::kMetre);
   EXPECT_EQ(back.parts[0].mesh.triangles.size(), plate.mesh.triangles.size());
-  const Box3 b = bounding_box(back.parts[0].mesh), a = bounding_box(transformed(plate.mesh, X));
+  Eigen::Isometry3d z_up_to_y_up = Eigen::Isometry3d::Identity();
+  z_up_to_y_up.linear() << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // (x, y, z) -> (x, z, -y)
+  const Box3 b = bounding_box(back.parts[0].mesh), a = bounding_box(transformed(plate.mesh, z_up_to_y_up * X));
   EXPECT_LT((b.min - a.min).norm() + (b.max - a.max).norm(), 1e-7);  // float32 positions
+  EXPECT_NEAR(0.5 * (b.min.y() + b.max.y()), 0.1 - 0.002, 1e-6);  // the 4 mm plate's middle, 0.1 m up
   fs::remove_all(dir);
 }
 

@@ -23,6 +23,9 @@ constexpr double kClearance_m = 1e-6;
 // tolerance (1e-7 relative, 1e-9 rad absolute): 1e-5 and 1e-6 rad leave room for that and still
 // catch any change of the model.
 constexpr double kTransientRelative = 1e-5;
+// The linear analyses come from finite differences (1e-7 steps) and eigen-solves: deterministic
+// in one build, and within ~1e-8 across library updates; 1e-6 catches any model change.
+constexpr double kLinearRelative = 1e-6;
 constexpr double kTransient_rad = 1e-6;
 
 TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
@@ -39,6 +42,20 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
         for (const auto& s : c.at("servos")) torques.push_back(s.at("torque_Nm"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"servo_torque_Nm", torques},
                               {"applied_N", c.at("capacity").at("applied_N")}, {"max_joint_force_N", worst}});
+      } else if (c.at("type") == "modal") {
+        json f = json::array();
+        for (const auto& m : c.at("modes")) f.push_back(m.at("frequency_Hz"));
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"frequencies_Hz", f}});
+      } else if (c.at("type") == "sine_sweep") {
+        json t = json::array();
+        for (const auto& s : c.at("response").at("servos")) t.push_back(s.at("peak_load_Nm"));
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
+                              {"plate_peak_g", c.at("response").at("plate_rel_accel_g").at("peak")}, {"servo_peak_load_Nm", t}});
+      } else if (c.at("type") == "random_vibration") {
+        json t = json::array();
+        for (const auto& s : c.at("response").at("servos")) t.push_back(s.at("torque_3sigma_Nm"));
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
+                              {"plate_accel_grms", c.at("response").at("plate_accel_grms")}, {"servo_3sigma_Nm", t}});
       } else if (c.at("type") == "transient") {
         json peak = json::array(), final_angle = json::array();
         for (const auto& s : c.at("peak").at("servos")) peak.push_back(s.at("torque_Nm"));
@@ -76,6 +93,26 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
       double worst = 0.0;
       for (const auto& j : c.at("joints")) worst = std::max(worst, j.at("force_magnitude_N").get<double>());
       EXPECT_NEAR(worst, g.at("max_joint_force_N").get<double>(), kStaticsRelative * worst);
+    } else if (g.contains("frequencies_Hz")) {
+      ASSERT_EQ(c.at("modes").size(), g.at("frequencies_Hz").size());
+      for (std::size_t m = 0; m < g.at("frequencies_Hz").size(); ++m) {
+        const double f = g.at("frequencies_Hz")[m].get<double>();
+        EXPECT_NEAR(c.at("modes")[m].at("frequency_Hz").get<double>(), f, kLinearRelative * f) << "mode " << m + 1;
+      }
+    } else if (g.contains("plate_peak_g")) {
+      const double p = g.at("plate_peak_g").get<double>();
+      EXPECT_NEAR(c.at("response").at("plate_rel_accel_g").at("peak").get<double>(), p, kLinearRelative * p);
+      for (int s = 0; s < 3; ++s) {
+        const double t = g.at("servo_peak_load_Nm")[s].get<double>();
+        EXPECT_NEAR(c.at("response").at("servos")[s].at("peak_load_Nm").get<double>(), t, kLinearRelative * t);
+      }
+    } else if (g.contains("plate_accel_grms")) {
+      for (int a = 0; a < 3; ++a) {
+        const double v = g.at("plate_accel_grms")[a].get<double>();
+        EXPECT_NEAR(c.at("response").at("plate_accel_grms")[a].get<double>(), v, kLinearRelative * v + 1e-9);
+        const double t = g.at("servo_3sigma_Nm")[a].get<double>();
+        EXPECT_NEAR(c.at("response").at("servos")[a].at("torque_3sigma_Nm").get<double>(), t, kLinearRelative * t);
+      }
     } else if (g.contains("peak_servo_torque_Nm")) {
       for (int s = 0; s < 3; ++s) {
         EXPECT_NEAR(c.at("peak").at("servos")[s].at("torque_Nm").get<double>(), g.at("peak_servo_torque_Nm")[s].get<double>(),

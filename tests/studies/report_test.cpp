@@ -31,6 +31,7 @@ TEST(Report, JsonHasTheContractFields) {
       EXPECT_TRUE(c.at("pass").is_boolean());
       continue;
     }
+    if (c.at("type") == "modal" || c.at("type") == "sine_sweep" || c.at("type") == "random_vibration") continue;  // vibration_study_test
     if (c.at("type") == "transient") {
       ++transient;
       for (const char* k : {"pose", "servos"}) EXPECT_TRUE(c.at("final").contains(k)) << k;

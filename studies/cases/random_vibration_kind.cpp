@@ -1,0 +1,214 @@
+// type: random_vibration: reading the case, and its sections of every report.
+#include <fmt/format.h>
+
+#include "geometry/units.h"
+#include "loads/random_vibration.h"
+#include "studies/case_reading.h"
+#include "studies/cases/kinds.h"
+#include "studies/report_format.h"
+#include "studies/svg_plot.h"
+
+namespace stewie::studies {
+namespace {
+using loads::RandomVibrationOutcome;
+using nlohmann::json;
+
+const RandomVibrationOutcome& as_random(const loads::Outcome& o) { return static_cast<const RandomVibrationOutcome&>(o); }
+std::string csv_name(const loads::Outcome& o) { return o.name + ".csv"; }
+
+loads::Psd read_psd(const ConfigNode& c) {
+  const std::vector<std::string> named = {"gevs_qualification", "gevs_acceptance", "gevs_workmanship"};
+  if (c.is_scalar("psd")) {
+    const std::string n = c.choice("psd", named);
+    return n == named[0] ? loads::Psd::gevs_qualification() : n == named[1] ? loads::Psd::gevs_acceptance() : loads::Psd::gevs_workmanship();
+  }
+  const auto table = read_table(c, "psd", "gevs_qualification, gevs_acceptance, gevs_workmanship, or [[Hz, g^2/Hz], ...]", 1e-12, 1e3);
+  if (table.size() < 2) c.fail("psd", "at least two breakpoints [[Hz, g^2/Hz], ...]");
+  return loads::Psd(table, "table");
+}
+
+class RandomVibrationKind final : public CaseKind {
+ public:
+  const char* type() const override { return "random_vibration"; }
+
+  std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
+    loads::RandomVibrationCase r;
+    r.name = name;
+    r.base.gravity_B_mps2 = c.has("load_factor_g") ? read_load_factor(c) : Eigen::Vector3d(0, 0, -units::kStandardGravity_mps2);
+    r.base.payload = read_payload(c);
+    r.base.pose = read_pose(c);
+    r.base.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    r.direction_B = read_direction(c, "direction");
+    r.psd = read_psd(c);
+    r.points_per_decade = static_cast<int>(c.number_in("points_per_decade", 20, 5000, 200));
+    return std::make_unique<loads::RandomVibrationAnalysis>(r);
+  }
+
+  json to_json(const loads::Outcome& o) const override {
+    const RandomVibrationOutcome& r = as_random(o);
+    json c;
+    json points = json::array();
+    for (const auto& [f, s] : r.input.psd.points()) points.push_back({f, s});
+    c["inputs"] = {{"direction", json_vec(r.input.direction_B)},
+                   {"psd", {{"name", r.input.psd.name()}, {"points_g2_per_Hz", points}}},
+                   {"load_factor_g", json_vec(r.input.base.gravity_B_mps2 / units::kStandardGravity_mps2)},
+                   {"payload_kg", r.input.base.payload.mass_kg},
+                   {"factor_of_safety", r.input.base.factor_of_safety}};
+    c["input_grms"] = r.input_grms;
+    if (!r.ok()) return c;
+    json servos = json::array(), joints = json::array(), miles = json::array();
+    for (const auto& s : r.servos) {
+      servos.push_back({{"name", s.name}, {"torque_static_Nm", s.torque_static_Nm}, {"torque_rms_Nm", s.torque_rms_Nm},
+                        {"torque_3sigma_Nm", s.torque_3sigma_Nm}, {"stall_torque_Nm", s.stall_torque_Nm}, {"margin", json_number(s.margin)}});
+    }
+    for (const auto& j : r.joints) {
+      joints.push_back({{"name", j.name}, {"force_static_N", j.force_static_N}, {"force_rms_N", json_vec(j.force_rms_N)},
+                        {"force_3sigma_N", j.force_3sigma_N}});
+    }
+    for (const auto& m : r.miles) {
+      miles.push_back({{"frequency_Hz", m.frequency_Hz}, {"q", m.q}, {"asd_g2_per_Hz", m.asd_g2_per_Hz},
+                       {"effective_mass_fraction", m.effective_mass_fraction}, {"grms_miles", m.grms_miles},
+                       {"grms_full_integral", m.grms_full}, {"ratio", m.ratio}});
+    }
+    c["response"] = {{"plate_accel_grms", json_vec(r.plate_accel_grms)}, {"servos", servos}, {"joints", joints}};
+    c["miles"] = miles;
+    c["spectra_csv"] = csv_name(o);
+    return c;
+  }
+
+  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string md = "## Random vibration\n\nResponse to a random base acceleration; margins at the static load plus 3 sigma.\n\n"
+                     "| case | input | direction | plate x / y / z (Grms) | worst servo static + 3 sigma (N m) | margin | result |\n"
+                     "|---|---|---|---|---|---|---|\n";
+    for (const loads::Outcome* o : cases) {
+      const RandomVibrationOutcome& c = as_random(*o);
+      if (!c.ok()) {
+        md += fmt::format("| {} | {} | | | | | **ERROR**: {} |\n", c.name, c.input.psd.name(), c.error);
+        continue;
+      }
+      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
+      md += fmt::format("| {} | {} ({:.2f} Grms) | {} | {:.2f} / {:.2f} / {:.2f} | {:.4f} ({}) | {} | {} |\n", c.name,
+                        c.input.psd.name(), c.input_grms, format_vec(c.input.direction_B), c.plate_accel_grms.x(),
+                        c.plate_accel_grms.y(), c.plate_accel_grms.z(), std::abs(ws.torque_static_Nm) + ws.torque_3sigma_Nm, ws.name,
+                        md_margin(ws.margin), c.pass() ? "pass" : "**FAIL**");
+    }
+    return md + "\n";
+  }
+
+  std::string markdown_section(const loads::Outcome& o) const override {
+    const RandomVibrationOutcome& c = as_random(o);
+    std::string md = fmt::format("## {}\n\n", c.name);
+    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
+    md += c.headline + fmt::format(". Spectra: `{}`.\n\n", csv_name(o));
+    md += "| servo | static (N m) | RMS (N m) | 3 sigma (N m) | stall (N m) | margin |\n|---|---|---|---|---|---|\n";
+    for (const auto& s : c.servos) {
+      md += fmt::format("| {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {} |\n", s.name, s.torque_static_Nm, s.torque_rms_Nm,
+                        s.torque_3sigma_Nm, s.stall_torque_Nm, md_margin(s.margin));
+    }
+    md += "\n| joint | static (N) | RMS x, y, z (N) | 3 sigma (N) |\n|---|---|---|---|\n";
+    for (const auto& j : c.joints) {
+      md += fmt::format("| {} | {:.3f} | {:.3f}, {:.3f}, {:.3f} | {:.3f} |\n", j.name, j.force_static_N, j.force_rms_N.x(),
+                        j.force_rms_N.y(), j.force_rms_N.z(), j.force_3sigma_N);
+    }
+    if (!c.miles.empty()) {
+      md += "\nMiles' equation for each dominant mode (effective mass at least 10 % of the moving mass along the excitation):\n\n"
+            "| mode (Hz) | Q | ASD (g^2/Hz) | eff. mass | Miles (Grms) | full integral (Grms) | ratio |\n|---|---|---|---|---|---|---|\n";
+      for (const auto& m : c.miles) {
+        md += fmt::format("| {:.2f} | {:.2f} | {:.4g} | {:.0f} % | {:.3f} | {:.3f} | {:.2f} |\n", m.frequency_Hz, m.q, m.asd_g2_per_Hz,
+                          100 * m.effective_mass_fraction, m.grms_miles, m.grms_full, m.ratio);
+      }
+    }
+    return md + "\n";
+  }
+
+  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string h = "<h2>Random vibration</h2><table><tr><th>case</th><th>input</th><th>direction</th><th>plate x / y / z (Grms)</th>"
+                    "<th>worst servo static + 3&sigma; (N m)</th><th>margin</th><th>result</th></tr>";
+    for (const loads::Outcome* o : cases) {
+      const RandomVibrationOutcome& c = as_random(*o);
+      if (!c.ok()) {
+        h += fmt::format("<tr><td>{}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name), escape_html(c.error));
+        continue;
+      }
+      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
+      h += fmt::format("<tr><td>{}</td><td>{} ({:.2f} Grms)</td><td>{}</td><td>{:.2f} / {:.2f} / {:.2f}</td><td>{:.4f} ({})</td>"
+                       "<td>{}</td><td class={}>{}</td></tr>",
+                       escape_html(c.name), escape_html(c.input.psd.name()), c.input_grms, format_vec(c.input.direction_B),
+                       c.plate_accel_grms.x(), c.plate_accel_grms.y(), c.plate_accel_grms.z(),
+                       std::abs(ws.torque_static_Nm) + ws.torque_3sigma_Nm, ws.name, html_margin(ws.margin),
+                       c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
+    }
+    return h + "</table>";
+  }
+
+  std::string html_section(const loads::Outcome& o) const override {
+    const RandomVibrationOutcome& c = as_random(o);
+    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
+    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
+    h += "<p>" + escape_html(c.headline) + ". Spectra: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
+    LinePlot accel = line_plot("Acceleration spectral density: input and the plate's response", "frequency (Hz)", "ASD (g^2/Hz)");
+    LinePlot torque = line_plot("Servo torque spectral density", "frequency (Hz)", "(N m)^2/Hz");
+    accel.log_x = accel.log_y = torque.log_x = torque.log_y = true;
+    PlotSeries in;
+    in.name = "input", in.dashed = true, in.x = c.f_Hz, in.y = c.input_g2_per_Hz;
+    accel.series.push_back(in);
+    const char* axes[3] = {"plate x", "plate y", "plate z"};
+    for (int a = 0; a < 3; ++a) {
+      PlotSeries s;
+      s.name = axes[a], s.x = c.f_Hz, s.y = c.plate_g2_per_Hz[a];
+      accel.series.push_back(s);
+    }
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      PlotSeries s;
+      s.name = c.servos[i].name, s.x = c.f_Hz, s.y = c.servo_Nm2_per_Hz[i];
+      torque.series.push_back(s);
+    }
+    // Each servo's static + 3 sigma load against its allowable.
+    BarChart bars{"Servo torque, static + 3 sigma", "N m", {}, {}, {"static + 3 sigma"}, {}};
+    for (const auto& s : c.servos) {
+      bars.rows.push_back(s.name);
+      bars.values.push_back({std::abs(s.torque_static_Nm) + s.torque_3sigma_Nm});
+      bars.limit.push_back(s.stall_torque_Nm / c.input.base.factor_of_safety);
+    }
+    std::string joints = "<table><tr><th>joint</th><th>static (N)</th><th>3&sigma; (N)</th><th>static + 3&sigma; (N)</th></tr>";
+    for (const auto& j : c.joints) {
+      joints += fmt::format("<tr><td>{}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td></tr>", j.name, j.force_static_N,
+                            j.force_3sigma_N, j.force_static_N + j.force_3sigma_N);
+    }
+    joints += "</table>";
+    std::string miles;
+    if (!c.miles.empty()) {
+      miles = "<table><tr><th>mode (Hz)</th><th>Q</th><th>ASD (g&sup2;/Hz)</th><th>eff. mass</th><th>Miles (Grms)</th>"
+              "<th>full integral (Grms)</th><th>ratio</th></tr>";
+      for (const auto& m : c.miles) {
+        miles += fmt::format("<tr><td>{:.2f}</td><td>{:.2f}</td><td>{:.4g}</td><td>{:.0f} %</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.2f}</td></tr>",
+                             m.frequency_Hz, m.q, m.asd_g2_per_Hz, 100 * m.effective_mass_fraction, m.grms_miles, m.grms_full, m.ratio);
+      }
+      miles += "</table>";
+    }
+    return h + "<p>" + svg_line_plot(accel) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_bars(bars) + "</p>" + joints + miles;
+  }
+
+  void files(const loads::Outcome& o, ReportFiles& f) const override {
+    const RandomVibrationOutcome& c = as_random(o);
+    if (!c.ok()) return;
+    std::string csv = "f_Hz,input_g2_per_Hz,plate_x_g2_per_Hz,plate_y_g2_per_Hz,plate_z_g2_per_Hz";
+    for (int i = 1; i <= dynamics::kNumLegs; ++i) csv += fmt::format(",servo{}_Nm2_per_Hz", i);
+    csv += "\n";
+    for (std::size_t k = 0; k < c.f_Hz.size(); ++k) {
+      csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}", c.f_Hz[k], c.input_g2_per_Hz[k], c.plate_g2_per_Hz[0][k],
+                         c.plate_g2_per_Hz[1][k], c.plate_g2_per_Hz[2][k]);
+      for (int i = 0; i < dynamics::kNumLegs; ++i) csv += fmt::format(",{:.6g}", c.servo_Nm2_per_Hz[i][k]);
+      csv += "\n";
+    }
+    f.add(csv_name(o), csv);
+  }
+};
+}  // namespace
+
+const CaseKind& random_vibration_kind() {
+  static const RandomVibrationKind kind;
+  return kind;
+}
+
+}  // namespace stewie::studies

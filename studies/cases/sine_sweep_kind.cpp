@@ -1,0 +1,179 @@
+// type: sine_sweep: reading the case, and its sections of every report.
+#include <fmt/format.h>
+
+#include "geometry/units.h"
+#include "loads/sine_sweep.h"
+#include "studies/case_reading.h"
+#include "studies/cases/kinds.h"
+#include "studies/report_format.h"
+#include "studies/svg_plot.h"
+
+namespace stewie::studies {
+namespace {
+using loads::SineSweepOutcome;
+using nlohmann::json;
+
+const SineSweepOutcome& as_sine(const loads::Outcome& o) { return static_cast<const SineSweepOutcome&>(o); }
+std::string csv_name(const loads::Outcome& o) { return o.name + ".csv"; }
+
+class SineSweepKind final : public CaseKind {
+ public:
+  const char* type() const override { return "sine_sweep"; }
+
+  std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
+    loads::SineSweepCase s;
+    s.name = name;
+    s.base.gravity_B_mps2 = c.has("load_factor_g") ? read_load_factor(c) : Eigen::Vector3d(0, 0, -units::kStandardGravity_mps2);
+    s.base.payload = read_payload(c);
+    s.base.pose = read_pose(c);
+    s.base.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    s.direction_B = read_direction(c, "direction");
+    s.amplitude_g = read_table(c, "amplitude_g", "[[Hz, g], ...]", 1e-3, 1e3);
+    const std::vector<double> r = c.numbers("range_Hz", 2);
+    if (!(r[0] > 0 && r[0] < r[1] && r[1] <= 1e5)) c.fail("range_Hz", "[low, high] with 0 < low < high <= 100000");
+    s.f_min_Hz = r[0], s.f_max_Hz = r[1];
+    s.points_per_decade = static_cast<int>(c.number_in("points_per_decade", 10, 2000, 100));
+    return std::make_unique<loads::SineSweepAnalysis>(s);
+  }
+
+  json to_json(const loads::Outcome& o) const override {
+    const SineSweepOutcome& r = as_sine(o);
+    json c;
+    json table = json::array();
+    for (const auto& [f, a] : r.input.amplitude_g) table.push_back({f, a});
+    c["inputs"] = {{"direction", json_vec(r.input.direction_B)},
+                   {"amplitude_g", table},
+                   {"range_Hz", {r.input.f_min_Hz, r.input.f_max_Hz}},
+                   {"load_factor_g", json_vec(r.input.base.gravity_B_mps2 / units::kStandardGravity_mps2)},
+                   {"payload_kg", r.input.base.payload.mass_kg},
+                   {"factor_of_safety", r.input.base.factor_of_safety}};
+    if (!r.ok()) return c;
+    json servos = json::array(), joints = json::array();
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      servos.push_back({{"name", r.servos[i].name},
+                        {"peak_torque_Nm", r.servo_peaks[i].value},
+                        {"at_Hz", r.servo_peaks[i].at_Hz},
+                        {"static_torque_Nm", r.static_servo_torque_Nm[i]},
+                        {"peak_load_Nm", r.servos[i].torque_Nm},
+                        {"stall_torque_Nm", r.servos[i].stall_torque_Nm},
+                        {"margin", json_number(r.servos[i].margin)}});
+    }
+    for (int j = 0; j < dynamics::kNumJoints; ++j) {
+      joints.push_back({{"name", r.joint_peaks[j].name},
+                        {"peak_force_N", r.joint_peaks[j].value},
+                        {"at_Hz", r.joint_peaks[j].at_Hz},
+                        {"peak_load_N", r.joint_peak_loads[j].value},
+                        {"peak_load_at_Hz", r.joint_peak_loads[j].at_Hz}});
+    }
+    c["response"] = {{"plate_rel_accel_g", {{"peak", r.plate_peak.value}, {"at_Hz", r.plate_peak.at_Hz}}},
+                     {"servos", servos},
+                     {"joints", joints}};
+    c["curves_csv"] = csv_name(o);
+    return c;
+  }
+
+  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string md = "## Sine sweeps\n\nSteady response to a sinusoidal base acceleration; margins at the static load plus the "
+                     "amplitude.\n\n| case | direction | plate peak (g, relative) | at (Hz) | worst servo peak load (N m) | margin | result |\n"
+                     "|---|---|---|---|---|---|---|\n";
+    for (const loads::Outcome* o : cases) {
+      const SineSweepOutcome& c = as_sine(*o);
+      if (!c.ok()) {
+        md += fmt::format("| {} | | | | | | **ERROR**: {} |\n", c.name, c.error);
+        continue;
+      }
+      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
+      md += fmt::format("| {} | {} | {:.2f} | {:.1f} | {:.4f} ({}) | {} | {} |\n", c.name, format_vec(c.input.direction_B),
+                        c.plate_peak.value, c.plate_peak.at_Hz, ws.torque_Nm, ws.name, md_margin(ws.margin),
+                        c.pass() ? "pass" : "**FAIL**");
+    }
+    return md + "\n";
+  }
+
+  std::string markdown_section(const loads::Outcome& o) const override {
+    const SineSweepOutcome& c = as_sine(o);
+    std::string md = fmt::format("## {}\n\n", c.name);
+    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
+    md += c.headline + fmt::format(". Curves: `{}`.\n\n", csv_name(o));
+    md += "| servo | peak amplitude (N m) | at (Hz) | static (N m) | peak load (N m) | margin |\n|---|---|---|---|---|---|\n";
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      md += fmt::format("| {} | {:.4f} | {:.1f} | {:.4f} | {:.4f} | {} |\n", c.servos[i].name, c.servo_peaks[i].value,
+                        c.servo_peaks[i].at_Hz, c.static_servo_torque_Nm[i], c.servos[i].torque_Nm, md_margin(c.servos[i].margin));
+    }
+    md += "\n| joint | peak amplitude (N) | at (Hz) | peak load (N) |\n|---|---|---|---|\n";
+    for (int j = 0; j < dynamics::kNumJoints; ++j) {
+      md += fmt::format("| {} | {:.3f} | {:.1f} | {:.3f} |\n", c.joint_peaks[j].name, c.joint_peaks[j].value, c.joint_peaks[j].at_Hz,
+                        c.joint_peak_loads[j].value);
+    }
+    return md + "\n";
+  }
+
+  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string h = "<h2>Sine sweeps</h2><table><tr><th>case</th><th>direction</th><th>plate peak (g, relative)</th><th>at (Hz)</th>"
+                    "<th>worst servo peak load (N m)</th><th>margin</th><th>result</th></tr>";
+    for (const loads::Outcome* o : cases) {
+      const SineSweepOutcome& c = as_sine(*o);
+      if (!c.ok()) {
+        h += fmt::format("<tr><td>{}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name), escape_html(c.error));
+        continue;
+      }
+      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
+      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.1f}</td><td>{:.4f} ({})</td><td>{}</td><td class={}>{}</td></tr>",
+                       escape_html(c.name), format_vec(c.input.direction_B), c.plate_peak.value, c.plate_peak.at_Hz, ws.torque_Nm,
+                       ws.name, html_margin(ws.margin), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
+    }
+    return h + "</table>";
+  }
+
+  std::string html_section(const loads::Outcome& o) const override {
+    const SineSweepOutcome& c = as_sine(o);
+    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
+    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
+    h += "<p>" + escape_html(c.headline) + ". Curves: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
+    LinePlot accel = line_plot("Plate acceleration relative to the base, and the input", "frequency (Hz)", "amplitude (g)");
+    LinePlot torque = line_plot("Servo torque amplitude", "frequency (Hz)", "torque (N m)");
+    LinePlot force = line_plot("Joint force amplitude", "frequency (Hz)", "force (N)");
+    for (LinePlot* p : {&accel, &torque, &force}) p->log_x = p->log_y = true;
+    PlotSeries plate, in;
+    plate.name = "plate (relative)", in.name = "input", in.dashed = true;
+    plate.x = in.x = c.f_Hz;
+    plate.y = c.plate_rel_accel_g, in.y = c.input_g;
+    accel.series = {plate, in};
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      PlotSeries s;
+      s.name = c.servos[i].name, s.x = c.f_Hz, s.y = c.servo_torque_Nm[i];
+      torque.series.push_back(s);
+    }
+    for (int j = 0; j < dynamics::kNumJoints; ++j) {
+      if (dynamics::joint_type(j) == dynamics::JointType::kElbow) continue;
+      PlotSeries s;
+      s.name = dynamics::joint_name(j), s.x = c.f_Hz, s.y = c.joint_force_N[j];
+      force.series.push_back(s);
+    }
+    return h + "<p>" + svg_line_plot(accel) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_line_plot(force) + "</p>";
+  }
+
+  void files(const loads::Outcome& o, ReportFiles& f) const override {
+    const SineSweepOutcome& c = as_sine(o);
+    if (!c.ok()) return;
+    std::string csv = "f_Hz,input_g,plate_rel_accel_g";
+    for (int i = 1; i <= dynamics::kNumLegs; ++i) csv += fmt::format(",servo{}_torque_Nm", i);
+    for (int j = 0; j < dynamics::kNumJoints; ++j) csv += "," + dynamics::joint_name(j) + "_force_N";
+    csv += "\n";
+    for (std::size_t k = 0; k < c.f_Hz.size(); ++k) {
+      csv += fmt::format("{:.6g},{:.6g},{:.6g}", c.f_Hz[k], c.input_g[k], c.plate_rel_accel_g[k]);
+      for (int i = 0; i < dynamics::kNumLegs; ++i) csv += fmt::format(",{:.6g}", c.servo_torque_Nm[i][k]);
+      for (int j = 0; j < dynamics::kNumJoints; ++j) csv += fmt::format(",{:.6g}", c.joint_force_N[j][k]);
+      csv += "\n";
+    }
+    f.add(csv_name(o), csv);
+  }
+};
+}  // namespace
+
+const CaseKind& sine_sweep_kind() {
+  static const SineSweepKind kind;
+  return kind;
+}
+
+}  // namespace stewie::studies
