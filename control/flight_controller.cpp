@@ -14,24 +14,46 @@ FlightController::FlightController(const ControllerConfig& config) : config_(con
 }
 
 void FlightController::reset(const ImuSample& top, const ImuSample& base, uint32_t now_us) {
-  filter_[kTop].reset_from_accel(top.accel_mps2);
-  filter_[kBase].reset_from_accel(base.accel_mps2);
-  last_good_us_[kTop] = last_good_us_[kBase] = now_us;
+  ++faults_.resets;
   last_sample_us_[kTop] = top.timestamp_us;
   last_sample_us_[kBase] = base.timestamp_us;
+  last_good_us_[kTop] = last_good_us_[kBase] = now_us;
   last_step_us_ = now_us;
   last_ = ControlOutput{};
-  last_.plate = filter_[kTop].euler();
-  last_.base = filter_[kBase].euler();
-  last_.plate_in_base = euler_from_quat(relative(filter_[kBase].attitude(), filter_[kTop].attitude()));
-  ball_heights_B(config_.reference == LevelReference::kGravity ? last_.plate : last_.plate_in_base,
-                 config_.geometry, last_.ball_z_m);
-  last_.setpoint_z_m = median3(last_.ball_z_m[0], last_.ball_z_m[1], last_.ball_z_m[2]);
   for (int j = 0; j < kNumLegs; ++j) {
-    // Start each PID from neutral at the measured height, so the derivative sees no step.
-    restart_pid(j, 0.0f, last_);
+    pid_[j] = Pid(config_.pid[j]);
     last_.pulse[j] = angle_to_pulse(0.0f, config_.servo[j]);
   }
+  aligned_ = false;
+  gravity_seen_ = false;
+  holding_ = false;
+  if (reads_gravity(top) && reads_gravity(base)) align(top, base, now_us, &last_);
+  else last_.status = kNotAligned;
+}
+
+bool FlightController::reads_gravity(const ImuSample& s) const {
+  if (!finite3(s.accel_mps2) || !finite3(s.gyro_radps)) return false;
+  const float g = fmath::sqrt(dot(s.accel_mps2, s.accel_mps2)) / kStandardGravity_mps2;
+  return fmath::abs(g - 1.0f) < config_.filter.accel_band_g;
+}
+
+void FlightController::align(const ImuSample& top, const ImuSample& base, uint32_t now_us, ControlOutput* out) {
+  filter_[kTop] = AttitudeFilter(config_.filter);
+  filter_[kBase] = AttitudeFilter(config_.filter);
+  filter_[kTop].reset_from_accel(top.accel_mps2);
+  filter_[kBase].reset_from_accel(base.accel_mps2);
+  last_sample_us_[kTop] = top.timestamp_us;
+  last_sample_us_[kBase] = base.timestamp_us;
+  last_good_us_[kTop] = last_good_us_[kBase] = now_us;
+  out->plate = filter_[kTop].euler();
+  out->base = filter_[kBase].euler();
+  out->plate_in_base = euler_from_quat(relative(filter_[kBase].attitude(), filter_[kTop].attitude()));
+  ball_heights_B(config_.reference == LevelReference::kGravity ? out->plate : out->plate_in_base, config_.geometry,
+                 out->ball_z_m);
+  out->setpoint_z_m = median3(out->ball_z_m[0], out->ball_z_m[1], out->ball_z_m[2]);
+  // Each PID starts from the current output at the measured height: no jump, no derivative kick.
+  for (int j = 0; j < kNumLegs; ++j) restart_pid(j, out->servo_angle_rad[j], *out);
+  aligned_ = true;
   holding_ = false;
 }
 
@@ -86,48 +108,87 @@ ControlOutput FlightController::step(const ImuSample& top, const ImuSample& base
   const float dt = fmath::clamp(static_cast<float>(elapsed_us) * 1e-6f, 0.25f * config_.period_s, 4.0f * config_.period_s);
   last_step_us_ = now_us;
 
-  bool top_accepted = false, base_accepted = false;
-  out.status |= ingest(kTop, top, now_us, &top_accepted);
-  out.status |= ingest(kBase, base, now_us, &base_accepted);
-  out.plate = filter_[kTop].euler();
-  out.base = filter_[kBase].euler();
-  out.plate_in_base = euler_from_quat(relative(filter_[kBase].attitude(), filter_[kTop].attitude()));
-  const Euler& level = config_.reference == LevelReference::kGravity ? out.plate : out.plate_in_base;
-
-  if (out.status & kTopImuStale) {
-    // No trustworthy plate attitude: hold, then after safe_after slew to neutral.
-    holding_ = true;
-    if (now_us - last_good_us_[kTop] > config_.safe_after_us) {
-      out.status |= kSafeMode;
-      ++faults_.safe_steps;
-      const float step_rad = config_.safe_slew_radps * dt;
-      for (int j = 0; j < kNumLegs; ++j) {
-        out.servo_angle_rad[j] -= fmath::clamp(out.servo_angle_rad[j], -step_rad, step_rad);
+  const bool rocket = config_.reference == LevelReference::kRocket;
+  if (!aligned_) {
+    // Waiting to align: count bad samples, keep the servos slewing to neutral, and start once
+    // both accelerometers have read 1 g for align_after.
+    const ImuSample* samples[2] = {&top, &base};
+    for (int which = 0; which < 2; ++which) {
+      const ImuSample& s = *samples[which];
+      if (s.fresh && (!finite3(s.gyro_radps) || !finite3(s.accel_mps2))) {
+        out.status |= which == kTop ? kTopImuNan : kBaseImuNan;
+        ++faults_.imu_nan[which];
       }
+    }
+    const bool gravity = top.fresh && base.fresh && reads_gravity(top) && reads_gravity(base);
+    if (!gravity) gravity_seen_ = false;
+    else if (!gravity_seen_) gravity_seen_ = true, gravity_since_us_ = now_us;
+    if (gravity && now_us - gravity_since_us_ >= config_.align_after_us) {
+      align(top, base, now_us, &out);
     } else {
+      out.status |= kNotAligned;
+      ++faults_.unaligned_steps;
+      const float step_rad = config_.safe_slew_radps * dt;
+      for (int j = 0; j < kNumLegs; ++j) out.servo_angle_rad[j] -= fmath::clamp(out.servo_angle_rad[j], -step_rad, step_rad);
+    }
+  } else {
+    bool top_accepted = false, base_accepted = false;
+    out.status |= ingest(kTop, top, now_us, &top_accepted);
+    out.status |= ingest(kBase, base, now_us, &base_accepted);
+    out.plate = filter_[kTop].euler();
+    out.base = filter_[kBase].euler();
+    out.plate_in_base = euler_from_quat(relative(filter_[kBase].attitude(), filter_[kTop].attitude()));
+    const Euler& level = rocket ? out.plate_in_base : out.plate;
+    // The measurement needs the plate IMU, and in rocket mode the base IMU as well.
+    const bool lost = (out.status & kTopImuStale) || (rocket && (out.status & kBaseImuStale));
+    const bool accepted = top_accepted && (!rocket || base_accepted);
+
+    if (lost) {
+      // No trustworthy measurement: hold, then after safe_after slew to neutral.
+      holding_ = true;
+      uint32_t since_good = now_us - last_good_us_[kTop];
+      if (rocket && now_us - last_good_us_[kBase] > since_good) since_good = now_us - last_good_us_[kBase];
+      if (since_good > config_.safe_after_us) {
+        out.status |= kSafeMode;
+        ++faults_.safe_steps;
+        const float step_rad = config_.safe_slew_radps * dt;
+        for (int j = 0; j < kNumLegs; ++j) {
+          out.servo_angle_rad[j] -= fmath::clamp(out.servo_angle_rad[j], -step_rad, step_rad);
+        }
+      } else {
+        out.status |= kHoldingOutput;
+        ++faults_.held_steps;
+      }
+    } else if (!accepted) {
+      // No new measurement this step (not fresh, or rejected): no new control action.
       out.status |= kHoldingOutput;
       ++faults_.held_steps;
-    }
-  } else if (!top_accepted) {
-    // No new plate measurement this step (not fresh, or rejected): no new control action.
-    out.status |= kHoldingOutput;
-    ++faults_.held_steps;
-    holding_ = true;
-  } else {
-    ball_heights_B(level, config_.geometry, out.ball_z_m);
-    out.setpoint_z_m = median3(out.ball_z_m[0], out.ball_z_m[1], out.ball_z_m[2]);
-    for (int j = 0; j < kNumLegs; ++j) {
-      const float e = out.setpoint_z_m - out.ball_z_m[j];
-      if (holding_) restart_pid(j, out.servo_angle_rad[j], out);  // resume bumplessly
-      if (config_.error_mode == ErrorMode::kSigned) {
-        out.servo_angle_rad[j] = pid_[j].update(e, out.ball_z_m[j], dt);
-      } else {
-        // The paper's form: E = |Z_o - Z_p| and D = Kd dE/dt (measurement = -E).
-        const float E = fmath::abs(e);
-        out.servo_angle_rad[j] = pid_[j].update(E, -E, dt);
+      holding_ = true;
+    } else {
+      ball_heights_B(level, config_.geometry, out.ball_z_m);
+      out.setpoint_z_m = median3(out.ball_z_m[0], out.ball_z_m[1], out.ball_z_m[2]);
+      for (int j = 0; j < kNumLegs; ++j) {
+        const float e = out.setpoint_z_m - out.ball_z_m[j];
+        if (holding_) restart_pid(j, out.servo_angle_rad[j], out);  // resume bumplessly
+        if (config_.error_mode == ErrorMode::kSigned) {
+          out.servo_angle_rad[j] = pid_[j].update(e, out.ball_z_m[j], dt);
+        } else {
+          // The paper's form: E = |Z_o - Z_p| and D = Kd dE/dt (measurement = -E).
+          const float E = fmath::abs(e);
+          out.servo_angle_rad[j] = pid_[j].update(E, -E, dt);
+        }
       }
+      if (config_.heave_centring_per_s > 0.0f) {
+        // Equal crank motion is heave, which the IMUs cannot see: bleed its mean to zero.
+        const float mean = (out.servo_angle_rad[0] + out.servo_angle_rad[1] + out.servo_angle_rad[2]) / 3.0f;
+        const float delta = -fmath::clamp(config_.heave_centring_per_s * dt, 0.0f, 1.0f) * mean;
+        for (int j = 0; j < kNumLegs; ++j) {
+          pid_[j].shift(delta);
+          out.servo_angle_rad[j] = pid_[j].output();
+        }
+      }
+      holding_ = false;
     }
-    holding_ = false;
   }
   bool saturated = false;
   for (int j = 0; j < kNumLegs; ++j) {

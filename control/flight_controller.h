@@ -10,6 +10,18 @@
 // counted, and a step without a new accepted plate sample holds the last output; when no good
 // sample has come for stale_timeout that is a stale fault, and after safe_after the servos
 // slew to neutral; when good data returns the PIDs restart bumplessly from where they are.
+// In rocket mode the base IMU is a measurement too: a bad or stale base sample is handled the
+// same way.
+//
+// Alignment: the attitude filters start from the accelerometers, which is right only while
+// they read gravity (|a| = 1 g). A controller reset in flight (a brownout under boost or in free
+// fall) waits, servos slewing to neutral, until both accelerometers have read 1 g +- the
+// filter's band for align_after; only then do the filters start and control resume.
+//
+// Heave: the IMUs see only the plate's attitude, so the plate's mean height (equal motion of
+// the three cranks) is not measured, and the median set-point lets it walk during a sustained
+// tilt until one leg runs out of travel. heave_centring bleeds the mean crank angle back to
+// zero at a slow rate (it moves the three legs together, which leaves the tilt unchanged).
 
 #include "control/attitude_filter.h"
 #include "control/estimator.h"
@@ -42,6 +54,7 @@ enum StatusBit : uint32_t {
   kDeadlineMissed = 1u << 7,
   kHoldingOutput = 1u << 8,
   kSafeMode = 1u << 9,
+  kNotAligned = 1u << 10,  ///< waiting for both accelerometers to read 1 g before starting
 };
 
 struct FaultCounters {
@@ -52,6 +65,8 @@ struct FaultCounters {
   uint32_t deadline_missed = 0;
   uint32_t held_steps = 0;
   uint32_t safe_steps = 0;
+  uint32_t unaligned_steps = 0;    ///< steps spent waiting to align (after a reset in flight)
+  uint32_t resets = 0;             ///< reset() calls: 1 at power-on, more after a brownout
   uint32_t steps = 0;
 };
 
@@ -74,6 +89,8 @@ struct ControllerConfig {
   uint32_t stale_timeout_us = 20000;      ///< 4 periods without fresh top-IMU data
   uint32_t safe_after_us = 250000;        ///< then, after this, slew to neutral
   float safe_slew_radps = 1.0f;
+  uint32_t align_after_us = 200000;      ///< 1 g on both accelerometers for this long to align
+  float heave_centring_per_s = 0.5f;     ///< mean crank angle bled to 0 at this rate (0 = off)
   float gyro_range_radps = 34.9f;         ///< MPU6050 at +-2000 deg/s
   float accel_range_mps2 = 156.9f;        ///< MPU6050 at +-16 g
 };
@@ -93,7 +110,10 @@ class FlightController {
  public:
   explicit FlightController(const ControllerConfig& config);
 
-  /// Initialises both attitude filters from the accelerometers and centres the servos.
+  /// Centres the servos and initialises both attitude filters from the accelerometers when they
+  /// read 1 g; otherwise the controller waits to align (kNotAligned) and starts when they do.
+  /// A reset keeps the fault counters (a brownout is counted, not forgotten, when they live in
+  /// retained memory; `resets` counts the calls).
   void reset(const ImuSample& top, const ImuSample& base, uint32_t now_us);
 
   /// One control step at time now_us (microseconds, wrapping). Never fails: problems are in
@@ -111,6 +131,10 @@ class FlightController {
 
   // Bumpless restart of one leg's PID at `output`, from the heights in `at`.
   void restart_pid(int leg, float output, const ControlOutput& at);
+  // True when an accelerometer sample can start a filter (finite and within 1 g +- band).
+  bool reads_gravity(const ImuSample& s) const;
+  // Starts both filters from these samples and the PIDs from the current output.
+  void align(const ImuSample& top, const ImuSample& base, uint32_t now_us, ControlOutput* out);
 
   ControllerConfig config_;
   AttitudeFilter filter_[2];
@@ -120,6 +144,9 @@ class FlightController {
   uint32_t last_sample_us_[2] = {0, 0};
   uint32_t last_step_us_ = 0;
   bool holding_ = false;
+  bool aligned_ = false;
+  uint32_t gravity_since_us_ = 0;  // since when both accelerometers read 1 g (while unaligned)
+  bool gravity_seen_ = false;
   ControlOutput last_;
 };
 

@@ -5,6 +5,11 @@
 //   u = kp e + I + D,   I += ki e dt (only while the output is not pushing into a limit),
 //   D = -kd d(measurement)/dt, low-passed with cutoff derivative_cutoff_hz,
 //   then u is clamped to [out_min, out_max] and its change per second to rate_limit.
+// "Pushing into a limit" covers both limits: the output's range and its rate. While the rate
+// limiter holds the output back in the direction the error drives it, the integrator does not
+// grow (it would otherwise wind up during every large move and overshoot after it).
+// An update with dt <= 0, or with a non-finite input, changes nothing and returns the last
+// output (limits().rejected says so).
 
 #include "control/types.h"
 
@@ -24,6 +29,7 @@ struct PidGains {
 struct PidLimits {
   bool output_saturated = false;
   bool rate_limited = false;
+  bool rejected = false;  ///< dt <= 0 or a non-finite input: the update changed nothing
 };
 
 class Pid {
@@ -41,6 +47,10 @@ class Pid {
   /// `measurement` returns `output` (plus one step of integration): the output does not jump
   /// when control resumes. The derivative filter restarts from zero.
   void reset(float output, float measurement, float error = 0.0f);
+
+  /// Moves the output and the integrator by `delta` (clamped to the output range), so the next
+  /// updates continue from the shifted output: the controller's heave centring uses it.
+  void shift(float delta);
 
   float output() const { return output_; }
   float integrator() const { return integrator_; }

@@ -8,6 +8,7 @@ add_library(stewie_dynamics
   robot_builder.cpp
   kinematics.cpp
   servo_model.cpp
+  imu_model.cpp
   base_motion.cpp
   reactions.cpp
   reduced_model.cpp

@@ -6,12 +6,6 @@ namespace stewie::dynamics {
 namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-
-Matrix3d skew(const Vector3d& v) {
-  Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
 }  // namespace
 
 JointGeometry JointGeometry::of(const Kinematics& kin, const Configuration& config) {

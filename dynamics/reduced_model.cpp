@@ -258,6 +258,22 @@ PlateMotion ReducedModel::plate_motion(const MechanismKinematics& k, const BaseS
   return m;
 }
 
+PlateMotion ReducedModel::predicted_motion(const MechanismKinematics& k, const Vector3d& q, const Vector3d& qd,
+                                          const Vector3d& qdd, const BaseState& base, PlatePose* pose) const {
+  const Eigen::Matrix<double, 6, 1> dx = k.J_P * (q - k.config.servo_rad);
+  pose->p_BP_B = k.config.plate.p_BP_B + dx.head<3>();
+  pose->R_BP = skew_exp(dx.tail<3>()) * k.config.plate.R_BP;
+  PlateMotion m;
+  const Eigen::Matrix<double, 6, 1> V = k.J_P * qd;
+  const Eigen::Matrix<double, 6, 1> Adot = k.J_P * qdd + k.c_P;
+  m.v_BP_B = V.head<3>();
+  m.w_BP_B = V.tail<3>();
+  m.a_BP_B = Adot.head<3>();
+  m.alpha_BP_B = Adot.tail<3>();
+  m.w_abs_B = base.w_B_radps + m.w_BP_B;
+  return m;
+}
+
 double ReducedModel::kinetic_energy_J(const MechanismKinematics& k) const {
   double T = 0.0;
   for_each_body(k, [&](const BodyKinematics& b) { T += 0.5 * (b.mass_kg * b.v.squaredNorm() + b.w.dot(b.I_cm_B * b.w)); });

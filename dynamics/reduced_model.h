@@ -86,6 +86,11 @@ class ReducedModel {
 
   /// The plate's velocity and acceleration for qddot.
   PlateMotion plate_motion(const MechanismKinematics& k, const BaseState& base, const Eigen::Vector3d& qddot) const;
+  /// The plate's pose and motion at (q, qdot, qddot) to first order about an evaluated state k
+  /// (no Newton solve): pose = k's + J_P (q - q_k), V = J_P qdot, Vdot = J_P qddot + c_P. The
+  /// pose error grows as |q - q_k|^2 (1e-8 m at 1 mrad); for sensors between integrator steps.
+  PlateMotion predicted_motion(const MechanismKinematics& k, const Eigen::Vector3d& q, const Eigen::Vector3d& qdot,
+                               const Eigen::Vector3d& qddot, const BaseState& base, PlatePose* pose) const;
 
   /// Kinetic energy relative to B, and the potential of the apparent weight -m f (base at
   /// rest, f constant), J.

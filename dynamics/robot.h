@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "dynamics/imu_model.h"
 #include "geometry/body.h"
 #include "geometry/section.h"
 
@@ -59,6 +60,7 @@ struct ServoSpec {
   double frame_hz = 50.0;                 ///< the command is sampled and held once per frame
   double backlash_rad = 0.0;              ///< total free play at the output
   double friction_Nm = 0.0;               ///< Coulomb friction at the output
+  double hard_stop_rad = 0.0;             ///< |angle| of the gear train's end stops (0: none)
 
   double us_per_rad() const { return (pwm_max_us - pwm_min_us) / pwm_range_rad; }
   double deadband_rad() const { return deadband_us / us_per_rad(); }
@@ -134,6 +136,8 @@ struct Robot {
   ServoSpec servo;
   Structure structure;
   double capacity_N = 0.0;  ///< rated load of the whole robot
+  ImuSpec imu_plate;        ///< the top-plate MPU6050: p_mount_m in the plate frame P
+  ImuSpec imu_base;         ///< the base-plate MPU6050: p_mount_m in the base frame B
 
   /// Pairs of bodies or parts that may touch (joined there), as "a/b" where a and b are a body
   /// ("crank") or a body's part ("rod.ball_joint"). Leg bodies pair within one leg.

@@ -32,6 +32,8 @@ double default_rotor_inertia_kgm2(double stall_torque_Nm, double no_load_speed_r
   return stall_torque_Nm / no_load_speed_radps * kMotorTimeConstant_s;
 }
 
+double default_hard_stop_rad(double pwm_range_rad) { return 0.5 * pwm_range_rad + units::deg_to_rad(5.0); }
+
 ServoSpec sg90_servo() {
   ServoSpec s;
   s.model = "SG-90";
@@ -49,10 +51,14 @@ ServoSpec sg90_servo() {
   s.deadband_us = kDefaultDeadband_us;
   s.rotor_inertia_kgm2 = default_rotor_inertia_kgm2(s.stall_torque_Nm, s.no_load_speed_radps);
   s.frame_hz = kDefaultFrame_hz;
+  s.hard_stop_rad = default_hard_stop_rad(s.pwm_range_rad);
   return s;
 }
 
-RobotBuilder::RobotBuilder(std::string name) { robot_.name = std::move(name); }
+RobotBuilder::RobotBuilder(std::string name) {
+  robot_.name = std::move(name);
+  robot_.imu_plate = robot_.imu_base = mpu6050_spec();
+}
 
 RobotBuilder::RobotBuilder(const Robot& robot) : robot_(robot), layout_(robot.layout), has_servo_(true) {
   for (int i = 0; i < kNumLegs; ++i) direction_[i] = robot.legs[i].pwm_direction;
@@ -79,6 +85,12 @@ RobotBuilder& RobotBuilder::capacity_N(double capacity) {
   robot_.capacity_N = capacity;
   return *this;
 }
+RobotBuilder& RobotBuilder::imus(const ImuSpec& plate, const ImuSpec& base) {
+  robot_.imu_plate = plate;
+  robot_.imu_base = base;
+  return *this;
+}
+
 RobotBuilder& RobotBuilder::structure(const Structure& structure) {
   robot_.structure = structure;
   return *this;
@@ -123,6 +135,7 @@ Robot RobotBuilder::build() const {
               s.backlash_rad >= 0.0 && s.friction_Nm >= 0.0,
           who + ": servo damping, deadband, rotor inertia, backlash and friction must not be negative");
   require(s.frame_hz > 0.0, who + ": the servo frame rate must be positive");
+  require(s.hard_stop_rad >= 0.0, who + ": the servo's end stops must not be negative (0: none)");
   require(r.capacity_N > 0.0, who + ": the rated capacity must be positive");
   for (const double d : direction_) require(d == 1.0 || d == -1.0, who + ": a PWM direction is +1 or -1");
   const Structure& st = r.structure;

@@ -24,6 +24,9 @@ double default_position_gain_Nm_per_rad(double stall_torque_Nm);
 double default_rotor_inertia_kgm2(double stall_torque_Nm, double no_load_speed_radps);
 inline constexpr double kDefaultDeadband_us = 10.0;  ///< SG-90 datasheet: "dead band 10 us"
 inline constexpr double kDefaultFrame_hz = 50.0;     ///< the standard 20 ms servo frame
+/// The gear train's end stops: 5 deg beyond the ends of the pulse range (an SG-90's output
+/// turns about 180 deg over its pulses and stops a few degrees past them). ASSUMPTION.
+double default_hard_stop_rad(double pwm_range_rad);
 
 /// The SG-90 as the reference robot file describes it (the paper's 2.5 kg-cm and 0.1 s/60 deg,
 /// +-30 deg travel, 500/1450/2400 us over 180 deg) with the default loop dynamics.
@@ -43,6 +46,8 @@ class RobotBuilder {
   RobotBuilder& capacity_N(double capacity);
   /// Compliance of links and joints (default: rigid).
   RobotBuilder& structure(const Structure& structure);
+  /// The two MPU6050s (default: mpu6050_spec() at the plate and base origins).
+  RobotBuilder& imus(const ImuSpec& plate, const ImuSpec& base);
   RobotBuilder& ground_to_base_m(double height);
   RobotBuilder& body(BodyKind which, geometry::Body body);
   RobotBuilder& clearance_ignore(std::vector<std::string> pairs);

@@ -91,6 +91,8 @@ class FieldForce : public SimTK::Force::Custom::Implementation {
     sys_->slots.base_motion =
         sys_->forces.allocateDiscreteVariable(s, SimTK::Stage::Instance, new SimTK::Value<const BaseMotion*>(nullptr));
     sys_->slots.command = sys_->forces.allocateDiscreteVariable(s, SimTK::Stage::Dynamics, new SimTK::Value<Vec3>(Vec3(0)));
+    sys_->slots.servo_state = sys_->forces.allocateDiscreteVariable(
+        s, SimTK::Stage::Dynamics, new SimTK::Value<std::array<ServoState, kNumLegs>>(std::array<ServoState, kNumLegs>{}));
   }
 
  private:
@@ -105,9 +107,12 @@ class ServoForce : public SimTK::Force::Custom::Implementation {
   void calcForce(const State& s, SimTK::Vector_<SimTK::SpatialVec>&, SimTK::Vector_<Vec3>&,
                  SimTK::Vector& mobility_forces) const override {
     const Vec3& command = SimTK::Value<Vec3>::downcast(sys_->forces.getDiscreteVariable(s, sys_->slots.command)).get();
+    const auto& states = SimTK::Value<std::array<ServoState, kNumLegs>>::downcast(
+                             sys_->forces.getDiscreteVariable(s, sys_->slots.servo_state))
+                             .get();
     for (int i = 0; i < kNumLegs; ++i) {
       const MobilizedBody& c = sys_->crank[i];
-      const double tau = servo_torque(spec_, command[i], c.getOneQ(s, SimTK::MobilizerQIndex(0)),
+      const double tau = servo_torque(spec_, states[i], command[i], c.getOneQ(s, SimTK::MobilizerQIndex(0)),
                                       c.getOneU(s, SimTK::MobilizerUIndex(0)))
                              .torque_Nm;
       c.applyOneMobilityForce(s, SimTK::MobilizerUIndex(0), tau, mobility_forces);
@@ -272,7 +277,7 @@ State SimbodyModel::System::state_at(const Configuration& c, bool driven, const 
   if (!driven && flexible) throw std::logic_error("a flexible system has no locked state");
   State s = driven ? driven_state : locked_state;
   SimTK::Value<const BaseMotion*>::updDowncast(forces.updDiscreteVariable(s, slots.base_motion)).upd() = motion;
-  base.setQToFitRotation(s, Rotation());
+  base.setQToFitRotation(s, Rotation(0.0, SimTK::ZAxis));  // identity (the default constructor trips GCC 12's -Warray-bounds in Simbody's headers)
   for (int i = 0; i < kNumLegs; ++i) {
     crank[i].setOneQ(s, SimTK::MobilizerQIndex(0), c.servo_rad[i]);
     rod[i].setOneQ(s, SimTK::MobilizerQIndex(0), c.elbow_rad[i]);
@@ -285,6 +290,10 @@ State SimbodyModel::System::state_at(const Configuration& c, bool driven, const 
 
 void SimbodyModel::System::set_command(State& s, const Eigen::Vector3d& c) const {
   SimTK::Value<Vec3>::updDowncast(forces.updDiscreteVariable(s, slots.command)).upd() = to_simtk(c);
+}
+
+void SimbodyModel::System::set_servo_states(State& s, const std::array<ServoState, kNumLegs>& states) const {
+  SimTK::Value<std::array<ServoState, kNumLegs>>::updDowncast(forces.updDiscreteVariable(s, slots.servo_state)).upd() = states;
 }
 
 Vec3 SimbodyModel::System::ball_spring_force(const State& s, int i) const {
@@ -525,11 +534,23 @@ class SimbodySimulator final : public Simulator {
 
   void set_command(const Eigen::Vector3d& command) override { frames_.set_pending(command); }
 
+  void set_servo_condition(int leg, ServoCondition condition) override {
+    if (states_[leg].condition == condition) return;
+    State s = integ_.getState();
+    states_[leg].condition = condition;
+    states_[leg].jam_angle_rad = sys_.crank[leg].getOneQ(s, SimTK::MobilizerQIndex(0));
+    sys_.set_servo_states(s, states_);
+    steps_before_ += integ_.getNumStepsTaken();
+    integ_.initialize(s);
+  }
+  ServoState servo_state(int leg) const override { return states_[leg]; }
+
   bool advance_to(double t_end) override {
     if (!error_.empty()) return false;
     try {
-      while (integ_.getTime() < t_end) {
-        if (frames_.next_boundary_s() <= integ_.getTime() + 1e-12) {
+      constexpr double kTimeTolerance_s = 1e-10;  // as the fast plant: equal times in their last bits
+      while (integ_.getTime() < t_end - kTimeTolerance_s) {
+        if (frames_.next_boundary_s() <= integ_.getTime() + kTimeTolerance_s) {
           if (frames_.latch()) {
             State s = integ_.getState();
             sys_.set_command(s, frames_.held());
@@ -559,7 +580,7 @@ class SimbodySimulator final : public Simulator {
   const std::string& error() const override { return error_; }
   long steps() const override { return steps_before_ + integ_.getNumStepsTaken(); }
 
-  SimSample sample() const override {
+  SimSample sample(bool reactions) const override {
     // The integrator's state is realized through Acceleration at a step's end; an interpolated
     // one may not be (then a copy is realized).
     std::optional<State> copy;
@@ -575,11 +596,12 @@ class SimbodySimulator final : public Simulator {
     for (int i = 0; i < kNumLegs; ++i) {
       out.servo_rate_radps[i] = sys_.crank[i].getOneU(s, SimTK::MobilizerUIndex(0));
       out.servo_accel_radps2[i] = sys_.crank[i].getOneUDot(s, SimTK::MobilizerUIndex(0));
-      const ServoTorque t = servo_torque(robot_.servo, out.command_rad[i], out.config.servo_rad[i], out.servo_rate_radps[i]);
+      const ServoTorque t =
+          servo_torque(robot_.servo, states_[i], out.command_rad[i], out.config.servo_rad[i], out.servo_rate_radps[i]);
       out.servo_torque_Nm[i] = t.torque_Nm;
       out.saturated[i] = t.saturated;
     }
-    out.joints = sys_.reactions(s);
+    if (reactions) out.joints = sys_.reactions(s);
     out.base = setup_.base->at(out.t_s);
     const SimTK::Vector& u = s.getU();
     const SimTK::Vector& udot = s.getUDot();
@@ -599,6 +621,7 @@ class SimbodySimulator final : public Simulator {
   const Robot& robot_;
   SimSetup setup_;
   ServoFrames frames_;
+  std::array<ServoState, kNumLegs> states_{};
   SimTK::RungeKuttaMersonIntegrator integ_;
   std::string error_;
   long steps_before_ = 0;

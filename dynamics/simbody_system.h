@@ -15,6 +15,7 @@
 
 #include <vector>
 
+#include "dynamics/servo_model.h"
 #include "dynamics/simbody_model.h"
 
 namespace stewie::dynamics {
@@ -40,6 +41,7 @@ inline Eigen::Matrix3d to_eigen(const SimTK::Rotation& R) {
 struct StateSlots {
   mutable SimTK::DiscreteVariableIndex base_motion;  // const BaseMotion*, Instance stage
   mutable SimTK::DiscreteVariableIndex command;      // Vec3 servo commands, Dynamics stage
+  mutable SimTK::DiscreteVariableIndex servo_state;  // std::array<ServoState, 3>, Dynamics stage
 };
 
 }  // namespace simbody
@@ -83,6 +85,7 @@ struct SimbodyModel::System {
   JointReactions reactions(const SimTK::State& s) const;
   Configuration configuration(const SimTK::State& s) const;
   void set_command(SimTK::State& s, const Eigen::Vector3d& command) const;
+  void set_servo_states(SimTK::State& s, const std::array<ServoState, kNumLegs>& states) const;
   // The ball spring's force on the plate (rod on plate), in Ground. Position stage.
   SimTK::Vec3 ball_spring_force(const SimTK::State& s, int leg) const;
 };

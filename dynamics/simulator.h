@@ -17,6 +17,7 @@
 
 #include "dynamics/base_motion.h"
 #include "dynamics/reduced_model.h"
+#include "dynamics/servo_model.h"
 
 namespace stewie::dynamics {
 
@@ -67,8 +68,14 @@ class Simulator {
   /// good time.
   virtual bool advance_to(double t_s) = 0;
   virtual double time_s() const = 0;
-  /// The outputs at the current time (computes reactions: a few microseconds).
-  virtual SimSample sample() const = 0;
+  /// The outputs at the current time (computes reactions: a few microseconds). Without
+  /// `reactions`, `joints` and the elbow angles are left empty (the fast plant may take the
+  /// accelerations from its integrator's interpolant): what the sensors need, for less.
+  virtual SimSample sample(bool reactions = true) const = 0;
+  /// A servo fault from now on: limp, jammed where it is now, or normal again. The change is a
+  /// discontinuity; the integrator restarts at it.
+  virtual void set_servo_condition(int leg, ServoCondition condition) = 0;
+  virtual ServoState servo_state(int leg) const = 0;
   virtual const std::string& error() const = 0;
   /// Integrator steps taken so far (for benchmarks).
   virtual long steps() const = 0;

@@ -21,6 +21,7 @@ namespace {
 using Eigen::Vector3d;
 using units::deg_to_rad;
 using units::mm_to_m;
+using units::rad_to_deg;
 
 int read_axis(const ConfigNode& n) {
   const std::string a = n.choice("axis", {"x", "y", "z"}, "z");
@@ -247,6 +248,25 @@ dynamics::JointStiffness read_joint_stiffness(const ConfigNode& st, const std::s
   }
   return k;
 }
+dynamics::ImuSpec read_imu(const ConfigNode& imus, const std::string& key) {
+  dynamics::ImuSpec s = dynamics::mpu6050_spec();
+  const auto n = imus.optional_map(key);
+  if (!n) return s;
+  if (n->has("position_mm")) {
+    const std::vector<double> p = n->numbers("position_mm", 3);
+    s.p_mount_m = Eigen::Vector3d(p[0], p[1], p[2]) * 1e-3;
+  }
+  s.gyro_noise_radps_per_rthz = deg_to_rad(n->number_in("gyro_noise_dps_per_rthz", 0.0, 10.0, rad_to_deg(s.gyro_noise_radps_per_rthz)));
+  s.accel_noise_mps2_per_rthz =
+      units::gee_to_mps2(1e-6 * n->number_in("accel_noise_ug_per_rthz", 0.0, 1e5, 1e6 * units::mps2_to_gee(s.accel_noise_mps2_per_rthz)));
+  s.gyro_bias_radps = deg_to_rad(n->number_in("gyro_bias_dps", 0.0, 100.0, rad_to_deg(s.gyro_bias_radps)));
+  s.accel_bias_mps2 = units::gee_to_mps2(1e-3 * n->number_in("accel_bias_mg", 0.0, 1000.0, 1e3 * units::mps2_to_gee(s.accel_bias_mps2)));
+  s.sample_hz = n->number_in("sample_hz", 10.0, 10000.0, s.sample_hz);
+  s.dlpf_hz = n->number_in("dlpf_hz", 0.0, 0.499 * s.sample_hz, s.dlpf_hz);
+  n->finish();
+  return s;
+}
+
 }  // namespace
 
 std::string reference_robot_path() { return std::string(STEWIE_SOURCE_DIR) + "/studies/robots/stewie.yaml"; }
@@ -318,6 +338,8 @@ dynamics::Robot load_robot(const std::string& path) {
   s.frame_hz = servo.number_in("frame_hz", 1.0, 10000.0, dynamics::kDefaultFrame_hz);
   s.backlash_rad = deg_to_rad(servo.number_in("backlash_deg", 0.0, 90.0, 0.0));
   s.friction_Nm = servo.number_in("friction_Nm", 0.0, 1e4, 0.0);
+  s.hard_stop_rad = deg_to_rad(servo.number_in("hard_stop_deg", 1.0, 360.0,
+                                               units::rad_to_deg(dynamics::default_hard_stop_rad(s.pwm_range_rad))));
   servo.finish();
   builder.servo(s).pwm_direction(direction);
 
@@ -360,6 +382,13 @@ dynamics::Robot load_robot(const std::string& path) {
   }
   builder.structure(structure);
   for (auto& n : notes) builder.note(std::move(n));
+
+  // The two MPU6050s: where they sit and their noise (defaults: the datasheet, dynamics/imu_model.h).
+  if (const auto imus = root.optional_map("imus")) {
+    const dynamics::ImuSpec plate = read_imu(*imus, "plate"), base = read_imu(*imus, "base");
+    imus->finish();
+    builder.imus(plate, base);
+  }
 
   // Pairs allowed to touch. By default the joined pairs; a robot file lists them explicitly
   // (usually narrowing one to a part, e.g. the ball joint's own socket).

@@ -17,6 +17,7 @@ void FlightApp::start() {
 void FlightApp::imu_task() {
   top_ = top_imu_.read();
   base_ = base_imu_.read();
+  if (tap_) tap_->fn(tap_->context, &top_, &base_);
 }
 
 void FlightApp::control_task() { output_ = controller_.step(top_, base_, hal_.micros()); }

@@ -18,6 +18,14 @@ inline constexpr uint32_t kControlPeriodUs = 5000;
 inline constexpr uint32_t kServoPeriodUs = 20000;
 inline constexpr uint32_t kLogPeriodUs = 20000;
 
+/// A fault-injection point between the IMU driver and the controller (as PX4's failure
+/// injection): null in flight; the simulator uses it to hand the controller samples no register
+/// can hold (NaN). It may modify the two samples in place.
+struct ImuTap {
+  void (*fn)(void* context, control::ImuSample* top, control::ImuSample* base);
+  void* context;
+};
+
 class FlightApp {
  public:
   FlightApp(Hal& hal, const control::ControllerConfig& config);
@@ -29,7 +37,9 @@ class FlightApp {
   void servo_task();
   void log_task();
 
+  void set_imu_tap(const ImuTap* tap) { tap_ = tap; }
   const control::ControlOutput& output() const { return output_; }
+  uint32_t imu_bus_errors(int which) const { return which == 0 ? top_imu_.bus_errors() : base_imu_.bus_errors(); }
   const control::FlightController& controller() const { return controller_; }
 
  private:
@@ -40,6 +50,7 @@ class FlightApp {
   control::ImuSample top_;
   control::ImuSample base_;
   control::ControlOutput output_;
+  const ImuTap* tap_ = nullptr;
 };
 
 /// Optional hooks around each control step (the QEMU backend times it with them).

@@ -65,6 +65,13 @@ structure:
   # ASSUMPTION: a 6 mm POM ball in an ABS socket, Hertz contact at ~20 N: ~1e6 N/m.
   ball: {translational_N_per_m: 1.0e6}
   damping_ratio: 0.02               # ASSUMPTION: 2 % structural damping, typical of bolted assemblies
+
+# The two MPU6050s (flight cases). Noise, bias, filter and rate default to the datasheet
+# (dynamics/imu_model.h); each can be given here (gyro_noise_dps_per_rthz, accel_noise_ug_per_rthz,
+# gyro_bias_dps, accel_bias_mg, dlpf_hz, sample_hz).
+imus:
+  plate: {position_mm: [20, 10, 3]}  # ASSUMPTION: the IMU board on the top plate, 22 mm off centre
+  base: {position_mm: [25, 0, -20]}  # ASSUMPTION: on the base plate, below the servo axes
 bodies:
   plate:
     parts:

@@ -2,6 +2,7 @@
 // quasi-static plate (signed levels it, the paper's |E| cannot).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "control/flight_controller.h"
@@ -94,6 +95,135 @@ TEST(FlightController, MissedDeadlineIsCounted) {
   const ControlOutput late = c.step(level_sample(17000), level_sample(17000), 17000);  // 12 ms later
   EXPECT_TRUE(late.status & kDeadlineMissed);
   EXPECT_EQ(c.faults().deadline_missed, 1u);
+}
+
+struct LoopResult {
+  float spread_m = 0;
+  float mean_servo_rad = 0;
+  uint32_t saturated_steps = 0;
+};
+
+LoopResult run_loop(ControllerConfig cfg, std::array<double, 3> misalignment_m, double seconds) {
+  testing::ToyPlate plate(cfg.geometry, misalignment_m);
+  FlightController c(cfg);
+  uint32_t t = 0;
+  auto sample = [&](uint32_t time) {
+    ImuSample s = level_sample(time);
+    s.gyro_radps = plate.gyro_radps(0.005);
+    s.accel_mps2 = plate.accel_mps2();
+    return s;
+  };
+  c.reset(sample(t), level_sample(t), t);
+  ControlOutput out;
+  for (int k = 0; k < seconds * 200; ++k) {
+    t += 5000;
+    out = c.step(sample(t), level_sample(t), t);
+    plate.servo_step(out.servo_angle_rad, 0.005);
+  }
+  return {static_cast<float>(plate.spread_m()), (out.servo_angle_rad[0] + out.servo_angle_rad[1] + out.servo_angle_rad[2]) / 3,
+          c.faults().output_saturated};
+}
+
+TEST(FlightController, HeaveCentringKeepsTheLegsInsideTheirTravel) {
+  // The base is 8 mm high at leg 1. The IMU sees only tilt, so the median set-point holds
+  // legs 2 and 3 still and asks leg 1 alone for asin(8 / 15) = 32 deg: beyond its 30 deg
+  // travel, the plate cannot level. Centring the mean crank angle splits the correction,
+  // -21 / +10 / +10 deg, and the plate levels.
+  ControllerConfig off = firmware::stewie_controller_config();
+  off.heave_centring_per_s = 0.0f;
+  const LoopResult without = run_loop(off, {0.008, 0.0, 0.0}, 20);
+  EXPECT_GT(without.spread_m, 3e-4f);
+  EXPECT_GT(without.saturated_steps, 100u);
+  const LoopResult with = run_loop(firmware::stewie_controller_config(), {0.008, 0.0, 0.0}, 20);
+  EXPECT_LT(with.spread_m, 5e-5f);
+  // The mean decays as exp(-0.5 t) while the tilt loop keeps level: after 20 s it is within
+  // 1 deg (the toy plate's heights are r sin(theta), so equal angles are not exactly heave).
+  EXPECT_LT(std::abs(with.mean_servo_rad), 0.0175f);
+}
+
+TEST(FlightController, RocketModeHoldsOnABadBaseSampleAndGoesSafeWhenTheBaseIsStale) {
+  ControllerConfig cfg = firmware::stewie_controller_config();
+  cfg.reference = LevelReference::kRocket;
+  FlightController c(cfg);
+  ImuSample tilted = level_sample(0);
+  tilted.accel_mps2 = {0.0f, 1.0f, 9.75f};
+  c.reset(tilted, level_sample(0), 0);
+  uint32_t t = 0;
+  ControlOutput out;
+  for (int k = 0; k < 100; ++k) {
+    t += 5000;
+    tilted.timestamp_us = t;
+    out = c.step(tilted, level_sample(t), t);
+  }
+  ASSERT_GT(std::abs(out.servo_angle_rad[0]), 1e-3f);
+  const ControlOutput before = out;
+  // A NaN base sample: the plate relative to the base is unknown this step: hold.
+  t += 5000;
+  tilted.timestamp_us = t;
+  ImuSample bad = level_sample(t);
+  bad.accel_mps2.z = std::nanf("");
+  out = c.step(tilted, bad, t);
+  EXPECT_TRUE(out.status & kBaseImuNan);
+  EXPECT_TRUE(out.status & kHoldingOutput);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(out.servo_angle_rad[j], before.servo_angle_rad[j]);
+  // The base stops answering: hold, then safe mode after 250 ms, although the plate IMU is fine.
+  ImuSample none = level_sample(t);
+  none.fresh = false;
+  bool saw_safe = false;
+  for (int k = 0; k < 80; ++k) {
+    t += 5000;
+    tilted.timestamp_us = t;
+    out = c.step(tilted, none, t);
+    EXPECT_TRUE(out.status & (kHoldingOutput | kSafeMode));
+    saw_safe = saw_safe || (out.status & kSafeMode);
+  }
+  EXPECT_TRUE(saw_safe);
+  EXPECT_LT(std::abs(out.servo_angle_rad[0]), std::abs(before.servo_angle_rad[0]));
+  // In gravity mode the base IMU is not part of the measurement: a stale base is only counted.
+  FlightController g(firmware::stewie_controller_config());
+  g.reset(tilted, level_sample(t), t);
+  for (int k = 0; k < 80; ++k) {
+    t += 5000;
+    tilted.timestamp_us = t;
+    out = g.step(tilted, none, t);
+  }
+  EXPECT_TRUE(out.status & kBaseImuStale);
+  EXPECT_FALSE(out.status & (kHoldingOutput | kSafeMode));
+}
+
+TEST(FlightController, AResetInFreeFallWaitsForGravityBeforeAligning) {
+  FlightController c(firmware::stewie_controller_config());
+  // A brownout in coast: the accelerometers read only drag, 0.2 g toward the tail. Starting the
+  // filter from that would take the plate for upside down.
+  ImuSample coast = level_sample(0);
+  coast.accel_mps2 = {0.0f, 0.0f, -0.2f * kStandardGravity_mps2};
+  c.reset(coast, coast, 0);
+  uint32_t t = 0;
+  ControlOutput out;
+  for (int k = 0; k < 100; ++k) {
+    t += 5000;
+    coast.timestamp_us = t;
+    out = c.step(coast, coast, t);
+    EXPECT_TRUE(out.status & kNotAligned);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_EQ(out.servo_angle_rad[j], 0.0f);
+      EXPECT_EQ(out.pulse[j].ticks, angle_to_pulse(0.0f, c.config().servo[j]).ticks);
+    }
+  }
+  // Under the parachute the accelerometers read 1 g again: after 200 ms the controller aligns.
+  ImuSample tilted = level_sample(t);
+  tilted.accel_mps2 = {0.0f, 1.0f, 9.75f};
+  int aligned_at = -1;
+  for (int k = 0; k < 100 && aligned_at < 0; ++k) {
+    t += 5000;
+    tilted.timestamp_us = t;
+    out = c.step(tilted, level_sample(t), t);
+    if (!(out.status & kNotAligned)) aligned_at = k;
+  }
+  EXPECT_EQ(aligned_at, 40);  // 200 ms at 5 ms
+  EXPECT_NEAR(out.plate.roll, std::atan2(1.0f, 9.75f), 1e-3f);
+  EXPECT_EQ(c.faults().resets, 1u);
+  EXPECT_GE(c.faults().unaligned_steps, 140u);
 }
 
 float run_closed_loop(ErrorMode mode, uint32_t* saturated_steps) {

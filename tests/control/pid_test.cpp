@@ -87,5 +87,44 @@ TEST(Pid, BumplessResetContinuesFromTheGivenOutput) {
   EXPECT_NEAR(pid.update(0.2f, 4.0f, 0.005f), 0.26f, 1e-6f);
 }
 
+TEST(Pid, NonPositiveOrNonFiniteDtChangesNothing) {
+  Pid pid(wide(2.0f, 5.0f, 0.1f));
+  for (int k = 0; k < 10; ++k) pid.update(0.1f, 0.01f * k, 0.005f);
+  const float u = pid.output(), i = pid.integrator();
+  for (float dt : {0.0f, -0.005f, std::nanf(""), INFINITY}) {
+    EXPECT_EQ(pid.update(0.1f, 0.2f, dt), u);
+    EXPECT_TRUE(pid.limits().rejected);
+    EXPECT_EQ(pid.integrator(), i);
+  }
+  EXPECT_EQ(pid.update(std::nanf(""), 0.2f, 0.005f), u);  // a NaN error is rejected too
+  EXPECT_TRUE(pid.limits().rejected);
+  EXPECT_FALSE((pid.update(0.1f, 0.1f, 0.005f), pid.limits().rejected));
+}
+
+TEST(Pid, IntegratorDoesNotWindUpWhileTheRateLimitHoldsTheOutputBack) {
+  // kp = 1, ki = 10 against a 0.1 /s rate limit: for 1 s at e = 1 the output can only ramp to
+  // 0.1. Integrating anyway would leave I = ki e t = 10, and the output would then overshoot
+  // for 100 s at the rate limit. With the fix the integrator stays at what the output reached.
+  PidGains g = wide(1.0f, 10.0f, 0);
+  g.rate_limit_per_s = 0.1f;
+  Pid pid(g);
+  for (int k = 0; k < 100; ++k) pid.update(1.0f, 0.0f, 0.01f);
+  EXPECT_NEAR(pid.output(), 0.1f, 1e-5f);
+  EXPECT_LE(pid.integrator(), pid.output());
+  // Error gone: the output comes back toward zero at once instead of climbing further.
+  const float before = pid.output();
+  pid.update(0.0f, 0.0f, 0.01f);
+  EXPECT_LE(pid.output(), before);
+}
+
+TEST(Pid, ShiftMovesOutputAndIntegratorTogether) {
+  Pid pid(wide(0, 1.0f, 0));
+  pid.update(0.5f, 0, 0.1f);  // I = 0.05
+  pid.shift(0.02f);
+  EXPECT_FLOAT_EQ(pid.integrator(), 0.07f);
+  EXPECT_FLOAT_EQ(pid.output(), 0.07f);
+  EXPECT_FLOAT_EQ(pid.update(0.0f, 0, 0.1f), 0.07f);  // and the next update continues from there
+}
+
 }  // namespace
 }  // namespace stewie::control

@@ -46,6 +46,38 @@ TEST(ServoModel, FrictionOpposesMotion) {
   EXPECT_NEAR(servo_torque(s, 0.0, 0.0, -1.0).torque_Nm, 0.01 + s.back_emf_damping_Nms_per_rad(), 1e-12);
 }
 
+TEST(ServoModel, EndStopsPushBackOnlyBeyondTheirAngle) {
+  const ServoSpec s = sg90_servo();
+  // The SG-90's pulses sweep 180 deg: its stops sit at +-95 deg.
+  EXPECT_NEAR(s.hard_stop_rad, deg_to_rad(95.0), 1e-12);
+  const double k = stop_stiffness_Nm_per_rad(s);
+  EXPECT_NEAR(k, 100.0 * s.position_gain_Nm_per_rad, 1e-12);
+  // Inside the stops a limp servo carries nothing (no friction set); 1 deg past one, k x 1 deg back.
+  const ServoState limp{ServoCondition::kLimp, 0.0};
+  EXPECT_EQ(servo_torque(s, limp, 0.3, deg_to_rad(94.0), 0.0).torque_Nm, 0.0);
+  EXPECT_NEAR(servo_torque(s, limp, 0.3, deg_to_rad(96.0), 0.0).torque_Nm, -k * deg_to_rad(1.0), 1e-12);
+  EXPECT_NEAR(servo_torque(s, limp, 0.3, -deg_to_rad(96.0), 0.0).torque_Nm, k * deg_to_rad(1.0), 1e-12);
+  // A normal servo feels the stop on top of its own drive.
+  EXPECT_NEAR(servo_torque(s, deg_to_rad(96.0), deg_to_rad(96.0), 0.0).torque_Nm, -k * deg_to_rad(1.0), 1e-12);
+}
+
+TEST(ServoModel, ALimpServoGivesNoDriveAndAJammedOneHoldsItsAngle) {
+  ServoSpec s = sg90_servo();
+  s.friction_Nm = 0.002;
+  const ServoState limp{ServoCondition::kLimp, 0.0};
+  // Far from its command, a healthy servo gives stall; a limp one only its friction.
+  EXPECT_DOUBLE_EQ(servo_torque(s, 1.0, 0.0, 0.0).torque_Nm, s.stall_torque_Nm);
+  EXPECT_EQ(servo_torque(s, limp, 1.0, 0.0, 0.0).torque_Nm, 0.0);
+  EXPECT_NEAR(servo_torque(s, limp, 1.0, 0.0, 1.0).torque_Nm, -0.002, 1e-9);  // no back-EMF either
+  const ServoState jammed{ServoCondition::kJammed, 0.2};
+  const double k = stop_stiffness_Nm_per_rad(s);
+  // Jammed at 0.2 rad: the command is ignored and the gears push back, beyond stall if need be.
+  EXPECT_EQ(servo_torque(s, jammed, -1.0, 0.2, 0.0).torque_Nm, 0.0);
+  EXPECT_NEAR(servo_torque(s, jammed, -1.0, 0.19, 0.0).torque_Nm, 0.01 * k, 1e-12);
+  EXPECT_GT(servo_torque(s, jammed, 0.0, 0.1, 0.0).torque_Nm, s.stall_torque_Nm);
+  EXPECT_FALSE(servo_torque(s, jammed, 0.0, 0.1, 0.0).saturated);
+}
+
 TEST(ServoModel, PulsesMapToAnglesThroughEachLegsDirection) {
   const ServoSpec s = sg90_servo();
   Leg up, down;

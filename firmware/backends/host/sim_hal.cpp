@@ -6,7 +6,7 @@ namespace stewie::firmware {
 
 void SimHal::set_imu(uint8_t address, const control::Vec3& gyro_radps, const control::Vec3& accel_mps2) {
   Imu& s = imu(address);
-  encode_mpu6050(gyro_radps, accel_mps2, s.registers);
+  if (!s.stuck) encode_mpu6050(gyro_radps, accel_mps2, s.registers);
   s.fresh = true;
 }
 
@@ -14,6 +14,7 @@ bool SimHal::i2c_read(uint8_t address, uint8_t reg, uint8_t* data, uint32_t leng
   if (address != kMpuAddressLow && address != kMpuAddressHigh) return false;
   Imu& s = imu(address);
   if (s.offline) return false;
+  if (s.bus_errors && (++s.transactions % 3 == 0)) return false;
   if (reg == kRegIntStatus && length == 1) {
     data[0] = s.fresh ? 0x01 : 0x00;
     return true;

@@ -16,6 +16,10 @@ class SimHal final : public Hal {
   void set_imu(uint8_t address, const control::Vec3& gyro_radps, const control::Vec3& accel_mps2);
   /// An IMU that stops answering on the bus (a dropout), or answers again.
   void set_imu_offline(uint8_t address, bool offline) { imu(address).offline = offline; }
+  /// An IMU whose registers stop changing while it still flags new data (a stuck sensor).
+  void set_imu_stuck(uint8_t address, bool stuck) { imu(address).stuck = stuck; }
+  /// A noisy bus: every third transaction with this IMU fails (NACK): a third of the reads are lost.
+  void set_imu_bus_errors(uint8_t address, bool errors) { imu(address).bus_errors = errors; }
 
   uint32_t pulse_ticks(uint8_t channel) const { return pulse_ticks_[channel]; }
   const LogRecord& last_log() const { return last_log_; }
@@ -35,6 +39,9 @@ class SimHal final : public Hal {
     uint8_t registers[14] = {};
     bool fresh = false;
     bool offline = false;
+    bool stuck = false;
+    bool bus_errors = false;
+    uint32_t transactions = 0;
   };
   Imu& imu(uint8_t address) { return address == kMpuAddressLow ? imus_[0] : imus_[1]; }
 

@@ -1,0 +1,205 @@
+#include "loads/flight.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "geometry/units.h"
+#include "loads/controller_config.h"
+#include "loads/quasi_static.h"
+
+namespace stewie::loads {
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+double plate_tilt_rad(const Quaterniond& q_WB, const Matrix3d& R_BP, control::LevelReference reference) {
+  const Vector3d n_B = R_BP.col(2);  // the plate's normal, in B
+  // Gravity reference: against the local vertical, in W. Rocket reference: against the base's z.
+  const Vector3d n = reference == control::LevelReference::kGravity ? Vector3d(q_WB * n_B) : n_B;
+  return std::atan2(n.head<2>().norm(), n.z());
+}
+
+namespace {
+Vector3d rpy_of(const Matrix3d& R) {
+  // Z-Y-X: R = Rz(yaw) Ry(pitch) Rx(roll).
+  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
+}
+
+struct Accumulator {
+  double sum_sq = 0.0;
+  long n = 0;
+};
+}  // namespace
+
+FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  FlightOutcome out;
+  out.name = c.name;
+  out.type = "flight";
+  out.input = c;
+  const dynamics::Robot& robot = plant.robot();
+  out.stall_torque_Nm = robot.servo.stall_torque_Nm;
+  auto error = [&](const std::string& why) {
+    out.verdict = Verdict::kError;
+    out.error = fmt::format("case '{}': {}", c.name, why);
+    out.headline = out.error;
+    return out;
+  };
+  if (!c.profile) return error("no flight profile");
+  const FlightProfile& profile = *c.profile;
+  out.events = profile.events();
+  out.notes = profile.notes();
+
+  SitlConfig sc;
+  sc.controller = controller_config_for(robot, c.error_mode);
+  sc.controller.reference = c.reference;
+  sc.controller_on = c.controller;
+  sc.plant = c.plant;
+  sc.payload = c.payload;
+  sc.seed = c.seed;
+  sc.faults = c.faults;
+  std::unique_ptr<Sitl> sitl;
+  try {
+    sitl = std::make_unique<Sitl>(plant, profile.base_motion(), sc);
+  } catch (const std::exception& e) {
+    return error(e.what());
+  }
+
+  for (int i = 0; i < dynamics::kNumLegs; ++i) out.servos.push_back({robot.legs[i].name});
+  for (int j = 0; j < dynamics::kNumJoints; ++j) out.joints.push_back({dynamics::joint_name(j)});
+  for (const FlightPhase& ph : profile.phases()) {
+    FlightPhaseStats s;
+    s.name = ph.name;
+    s.start_s = ph.start_s;
+    s.end_s = ph.end_s;
+    s.limited = c.tilt_limit_rad &&
+                (c.tilt_limit_phases.empty() ||
+                 std::find(c.tilt_limit_phases.begin(), c.tilt_limit_phases.end(), ph.name) != c.tilt_limit_phases.end());
+    out.phases.push_back(s);
+  }
+  std::vector<Accumulator> acc(out.phases.size());
+  Accumulator all;
+  const double span_s = c.duration_s ? std::min(*c.duration_s, profile.end_s() - profile.start_s())
+                                      : profile.end_s() - profile.start_s();
+  const long n_ticks = std::lround(span_s * 1000.0);
+  const long output_every = std::max<long>(1, std::lround(1000.0 / c.output_hz));
+  const long progress_every = std::max<long>(1, n_ticks / 200);
+  std::size_t phase = 0;
+  const double dt = 1e-3;
+  for (long k = 0; k <= n_ticks; ++k) {
+    if (k > 0 && !sitl->tick()) {
+      out.plant_failure = sitl->error();
+      break;
+    }
+    const double t = sitl->time_s();
+    while (phase + 1 < out.phases.size() && t >= out.phases[phase + 1].start_s) ++phase;
+    // Joint reactions cost as much as the rest of a tick: every 5 ms (the controller's rate)
+    // and at every output row.
+    const bool reactions = k % 5 == 0 || k % output_every == 0;
+    const dynamics::SimSample s = reactions ? sitl->full_sample() : sitl->motion();
+    const Quaterniond q_WB = profile.q_WB(t);
+    const double tilt = plate_tilt_rad(q_WB, s.config.plate.R_BP, c.reference);
+    const double base_tilt = plate_tilt_rad(q_WB, Matrix3d::Identity(), c.reference);
+    const double load_g = units::mps2_to_gee(s.specific_force_P(Vector3d::Zero()).norm());
+    FlightPhaseStats* ph = out.phases.empty() ? nullptr : &out.phases[phase];
+    if (ph) {
+      if (tilt > ph->tilt_max_rad) ph->tilt_max_rad = tilt, ph->tilt_max_at_s = t;
+      ph->base_tilt_max_rad = std::max(ph->base_tilt_max_rad, base_tilt);
+      ph->max_load_g = std::max(ph->max_load_g, load_g);
+      acc[phase].sum_sq += tilt * tilt;
+      ++acc[phase].n;
+    }
+    all.sum_sq += tilt * tilt;
+    ++all.n;
+    if (tilt > out.tilt_max_rad) out.tilt_max_rad = tilt, out.tilt_max_at_s = t;
+    if (load_g > out.max_load_g) out.max_load_g = load_g, out.max_load_at_s = t;
+    const bool saturated = s.saturated[0] || s.saturated[1] || s.saturated[2];
+    if (k > 0 && saturated) {
+      out.saturation_s += dt;
+      if (ph) ph->saturation_s += dt;
+    }
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      FlightServoPeak& p = out.servos[i];
+      const double tau = s.servo_torque_Nm[i];
+      if (std::abs(tau) > std::abs(p.peak_torque_Nm)) p.peak_torque_Nm = tau, p.at_s = t;
+      if (k > 0 && s.saturated[i]) p.saturated_s += dt;
+      if (ph) ph->peak_servo_torque_Nm = std::max(ph->peak_servo_torque_Nm, std::abs(tau));
+    }
+    if (reactions) {
+      for (int j = 0; j < dynamics::kNumJoints; ++j) {
+        const double f = s.joints[j].force_B_N.norm();
+        if (f > out.joints[j].peak_force_N) out.joints[j].peak_force_N = f, out.joints[j].at_s = t;
+      }
+    }
+    if (k % output_every == 0) {
+      FlightSample r;
+      r.t_s = t;
+      r.tilt_rad = tilt;
+      r.base_tilt_rad = base_tilt;
+      r.load_g = load_g;
+      r.servo_rad = s.config.servo_rad;
+      r.command_rad = s.command_rad;
+      r.torque_Nm = s.servo_torque_Nm;
+      r.plate_rpy_rad = rpy_of(s.config.plate.R_BP);
+      for (int j = 0; j < dynamics::kNumJoints; ++j) r.joint_force_N[j] = s.joints[j].force_B_N.norm();
+      const control::ControlOutput* co = sitl->controller_output();
+      r.status = co ? co->status : 0u;
+      r.faults = sitl->active_faults();
+      out.samples.push_back(std::move(r));
+    }
+    if (progress && k % progress_every == 0) progress->update(static_cast<double>(k) / std::max<long>(1, n_ticks));
+  }
+  for (std::size_t i = 0; i < out.phases.size(); ++i) {
+    out.phases[i].tilt_rms_rad = acc[i].n ? std::sqrt(acc[i].sum_sq / acc[i].n) : 0.0;
+  }
+  out.tilt_rms_rad = all.n ? std::sqrt(all.sum_sq / all.n) : 0.0;
+  out.simulated_s = sitl->time_s() - profile.start_s();
+  out.duration_s = out.simulated_s;
+  out.plant_steps = sitl->simulator().steps();
+  out.counters = sitl->fault_counters();
+  out.bus_errors[0] = sitl->bus_errors(0);
+  out.bus_errors[1] = sitl->bus_errors(1);
+  out.safety = sitl->safety();
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (!out.plant_failure.empty()) return error("the plant stopped at t = " + fmt::format("{:.3f}", sitl->time_s()) + " s: " + out.plant_failure);
+
+  // Verdict: servo margins, the tilt limit where it applies, and no bad pulse ever.
+  bool pass = true;
+  for (FlightServoPeak& p : out.servos) {
+    p.margin = margin_of_safety(robot.servo.stall_torque_Nm, c.factor_of_safety, std::abs(p.peak_torque_Nm));
+    out.governing.consider("servo", p.name, p.margin);
+    pass = pass && p.margin >= 0.0;
+  }
+  double worst_tilt = -1.0;
+  for (const FlightPhaseStats& ph : out.phases) {
+    if (ph.tilt_max_rad > worst_tilt) worst_tilt = ph.tilt_max_rad, out.tilt_worst_phase = ph.name;
+    if (ph.limited) {
+      const double m = *c.tilt_limit_rad / std::max(ph.tilt_max_rad, 1e-12) - 1.0;
+      out.governing.consider("tilt", ph.name, m);
+      pass = pass && m >= 0.0;
+    }
+  }
+  if (out.safety.pulses_out_of_range || out.safety.non_finite_commands) {
+    out.governing.consider("pulse", "servo pulses", -1.0);
+    pass = false;
+  }
+  out.verdict = pass ? Verdict::kPass : Verdict::kFail;
+  const FlightServoPeak& worst = *std::min_element(out.servos.begin(), out.servos.end(),
+                                                   [](const auto& a, const auto& b) { return a.margin < b.margin; });
+  out.headline = fmt::format(
+      "controller {}: tilt max {:.2f} deg ({}), rms {:.2f} deg; peak load {:.1f} g at {:.2f} s; peak servo {} {:.3f} N m "
+      "(margin {:+.2f}); saturated {:.2f} s; {:.0f} s flown in {:.2f} s ({:.0f}x real time, {})",
+      c.controller ? "on" : "off", units::rad_to_deg(out.tilt_max_rad), out.tilt_worst_phase,
+      units::rad_to_deg(out.tilt_rms_rad), out.max_load_g, out.max_load_at_s, worst.name, worst.peak_torque_Nm,
+      worst.margin, out.saturation_s, out.simulated_s, out.wall_s, out.simulated_s / std::max(out.wall_s, 1e-9),
+      dynamics::plant_name(c.plant));
+  return out;
+}
+
+std::unique_ptr<Outcome> FlightAnalysis::run(const RunContext& context) const {
+  return std::make_unique<FlightOutcome>(fly(context.plant(), case_, &context.progress()));
+}
+
+}  // namespace stewie::loads

@@ -1,0 +1,135 @@
+#pragma once
+// Software in the loop: the firmware's own flight application (firmware/app, unchanged) on the
+// simulator's HAL, closed around a plant. One tick is one millisecond, the firmware's tick:
+//
+//   plant (fast | simbody) --motion--> two MPU6050 models (bias, noise, DLPF, 1 kHz)
+//     --SimHal registers--> FlightApp: driver, attitude filters, estimator, PIDs (200 Hz)
+//     --PWM pulses, 50 Hz--> servo model (frame, dead band, speed, torque) --> plant
+//
+// The plate IMU sits off the plate's centre, so it reads the plate's rotating-frame terms
+// (SimSample::specific_force_P); the base IMU reads the base's at its own mount point.
+// Faults are injected where they happen: in the sensor (NaN, stuck), on the bus (dropout, bus
+// errors), in a servo (stall: limp; jam: locked), and in the power (a brownout: the
+// application stops, the servos get no pulses and go limp, then it restarts from scratch).
+// Every pulse the firmware writes is checked against the servo's range; a non-finite angle
+// command is counted too. Neither may ever happen.
+
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/flight_controller.h"
+#include "dynamics/imu_model.h"
+#include "dynamics/plant.h"
+
+namespace stewie::firmware {
+class FlightApp;
+class SimHal;
+struct ImuTap;
+}  // namespace stewie::firmware
+
+namespace stewie::loads {
+
+enum class FaultKind { kImuNan, kImuStuck, kImuDropout, kImuBusErrors, kServoStall, kServoJam, kBrownout };
+
+struct FaultSpec {
+  FaultKind kind = FaultKind::kImuNan;
+  int target = 0;  ///< IMU: 0 plate, 1 base; servo: the leg (0-based); brownout: unused
+  double at_s = 0.0;
+  double duration_s = std::numeric_limits<double>::infinity();  ///< infinite: to the end
+  /// "imu_plate_nan", "servo_jam" ...: the names a study file uses.
+  std::string kind_name() const;
+  std::string describe() const;  ///< "servo_jam on leg2 at 3.0 s for 0.5 s"
+};
+
+/// Parses "imu_plate_nan" etc.; false when unknown. The list of names, for messages.
+bool parse_fault_kind(const std::string& name, FaultKind* kind, int* target);
+const char* fault_kind_names();
+
+struct SitlConfig {
+  control::ControllerConfig controller;  ///< the firmware's (firmware/app/stewie_params.cpp), or tuned
+  bool controller_on = true;             ///< off: no firmware, the servos hold their home pulses
+  dynamics::PlantKind plant = dynamics::PlantKind::kFast;
+  dynamics::Payload payload;
+  uint64_t seed = 1;
+  std::vector<FaultSpec> faults;
+  /// The plant's integrator accuracy (SimSetup). A flight's signals are IMU counts (0.06 deg/s,
+  /// 4.8 mg) and servo pulses (0.03 deg); 1e-5 relative and 1e-7 rad are far below both (a test
+  /// flies the same flight at 100 times tighter tolerances and compares).
+  double relative_tolerance = 1e-4;
+  double angle_tolerance_rad = 1e-6;
+};
+
+/// Safety of what reached the servos: both must stay zero.
+struct PulseSafety {
+  long pulses_written = 0;
+  long pulses_out_of_range = 0;     ///< outside the servo's [min, max] pulse
+  long non_finite_commands = 0;     ///< a NaN or infinite angle out of the controller
+};
+
+class Sitl {
+ public:
+  /// Starts at rest on the base motion's first sample: the servos at home, sagged under the
+  /// load to their compliant equilibrium; the firmware powered on and aligned there.
+  /// Throws std::runtime_error when no rest pose exists (the load overpowers a servo on the pad).
+  Sitl(const dynamics::Plant& plant, std::shared_ptr<const dynamics::BaseMotion> base, const SitlConfig& config);
+  ~Sitl();
+  Sitl(const Sitl&) = delete;
+  Sitl& operator=(const Sitl&) = delete;
+
+  /// One millisecond. False when the plant could not go on (error()).
+  bool tick();
+  double time_s() const { return t0_s_ + 1e-3 * static_cast<double>(tick_); }
+  long tick_count() const { return tick_; }
+  const std::string& error() const { return error_; }
+
+  /// The plant at the current tick without reactions (cheap), and with them.
+  const dynamics::SimSample& motion() const { return motion_; }
+  dynamics::SimSample full_sample() const { return sim_->sample(true); }
+  const dynamics::Simulator& simulator() const { return *sim_; }
+
+  /// Drives one leg open loop from now on (tuning's manual mode): its pulse is this angle's,
+  /// whatever the controller writes. nullopt gives the leg back to the controller.
+  void set_manual(int leg, std::optional<double> angle_rad);
+  /// The controller's latest output (null when off or in a brownout).
+  const control::ControlOutput* controller_output() const;
+  /// The fault counters: the firmware's, summed over every restart, and the drivers' bus errors.
+  control::FaultCounters fault_counters() const;
+  uint32_t bus_errors(int imu) const;
+  const PulseSafety& safety() const { return safety_; }
+  bool powered() const;  ///< false during a brownout
+  bool any_servo_saturated() const;
+  /// Active faults' names at this tick, for the samples file ("" when none).
+  std::string active_faults() const;
+
+ private:
+  static void tap(void* context, control::ImuSample* top, control::ImuSample* base);
+  void apply_faults();
+  void feed_imus();
+  void write_servo_commands();
+
+  const dynamics::Plant& plant_;
+  std::shared_ptr<const dynamics::BaseMotion> base_;
+  SitlConfig config_;
+  std::unique_ptr<dynamics::Simulator> sim_;
+  std::unique_ptr<firmware::SimHal> hal_;
+  std::unique_ptr<firmware::FlightApp> app_;
+  std::unique_ptr<firmware::ImuTap> tap_;
+  dynamics::ImuModel imu_plate_, imu_base_;
+  std::vector<bool> fault_on_;
+  std::array<std::optional<double>, dynamics::kNumLegs> manual_;
+  bool nan_[2] = {false, false};
+  control::FaultCounters previous_;  // counters of the applications before the last restart
+  uint32_t previous_bus_errors_[2] = {0, 0};
+  uint32_t resets_ = 0;
+  PulseSafety safety_;
+  dynamics::SimSample motion_;
+  double t0_s_ = 0.0;
+  long tick_ = 0;
+  int imu_every_ = 1;
+  std::string error_;
+};
+
+}  // namespace stewie::loads

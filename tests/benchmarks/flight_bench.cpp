@@ -1,0 +1,55 @@
+// Speed of flights with the firmware in the loop: a 60 s flight (the altair profile with 5 s on
+// the pad, then boost, coast and the first half minute under the drogue), STEWIE with its
+// 0.612 kg payload, on each plant, with the controller on and off. Counter rtf: simulated /
+// wall time. The goal is 250x on the fast plant with the controller on, on one core.
+#include <benchmark/benchmark.h>
+
+#include "loads/controller_config.h"
+#include "loads/flight.h"
+#include "tests/test_support.h"
+
+namespace {
+using namespace stewie;
+
+void run_flight(benchmark::State& state, dynamics::PlantKind kind, bool controller) {
+  static const auto profile = std::make_shared<const loads::FlightProfile>(loads::altair_profile(5.0));
+  loads::FlightCase c;
+  c.name = "bench";
+  c.profile = profile;
+  c.payload = dynamics::Payload::point(0.612);
+  c.plant = kind;
+  c.controller = controller;
+  c.duration_s = 60.0;
+  double simulated = 0.0, wall = 0.0;
+  for (auto _ : state) {
+    const loads::FlightOutcome o = loads::fly(testing::reference_plant(), c);
+    if (!o.ok()) state.SkipWithError(o.error.c_str());
+    simulated += o.simulated_s;
+    wall += o.wall_s;
+    state.counters["steps_per_s_sim"] = o.plant_steps / o.simulated_s;
+  }
+  state.counters["rtf"] = simulated / wall;
+}
+
+void BM_Flight60sSitlFast(benchmark::State& state) { run_flight(state, dynamics::PlantKind::kFast, true); }
+BENCHMARK(BM_Flight60sSitlFast)->Unit(benchmark::kMillisecond)->Iterations(3);
+void BM_Flight60sOffFast(benchmark::State& state) { run_flight(state, dynamics::PlantKind::kFast, false); }
+BENCHMARK(BM_Flight60sOffFast)->Unit(benchmark::kMillisecond)->Iterations(3);
+void BM_Flight60sSitlSimbody(benchmark::State& state) { run_flight(state, dynamics::PlantKind::kSimbody, true); }
+BENCHMARK(BM_Flight60sSitlSimbody)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The loop alone (no statistics or samples): plant, sensors, firmware, servos, per 1 ms tick.
+void BM_SitlTick(benchmark::State& state) {
+  static const auto profile = std::make_shared<const loads::FlightProfile>(loads::altair_profile(5.0));
+  loads::SitlConfig sc;
+  sc.controller = loads::controller_config_for(testing::reference_robot());
+  sc.payload = dynamics::Payload::point(0.612);
+  loads::Sitl sitl(testing::reference_plant(), profile->base_motion(), sc);
+  for (auto _ : state) {
+    if (!sitl.tick()) state.SkipWithError(sitl.error().c_str());
+  }
+  state.counters["rtf"] = benchmark::Counter(1e-3 * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SitlTick)->Unit(benchmark::kMicrosecond)->Iterations(60000);
+
+}  // namespace
