@@ -31,14 +31,15 @@ Quat relative(const Quat& q_a, const Quat& q_b) {
   return multiply(Quat{q_a.w, -q_a.x, -q_a.y, -q_a.z}, q_b);
 }
 
-void AttitudeFilter::reset_from_accel(Vec3 a) {
+void AttitudeFilter::reset_from_accel(Vec3 a, Vec3 bias) {
   // At rest the accelerometer measures the reaction to gravity: "up" in the body frame.
   const float roll = fmath::atan2(a.y, a.z);
   const float pitch = fmath::atan2(-a.x, fmath::sqrt(a.y * a.y + a.z * a.z));
   const float cr = fmath::cos(0.5f * roll), sr = fmath::sin(0.5f * roll);
   const float cp = fmath::cos(0.5f * pitch), sp = fmath::sin(0.5f * pitch);
   q_ = {cr * cp, sr * cp, cr * sp, -sr * sp};
-  bias_ = {};
+  const float b = config_.max_bias_radps;
+  bias_ = {fmath::clamp(bias.x, -b, b), fmath::clamp(bias.y, -b, b), fmath::clamp(bias.z, -b, b)};
 }
 
 Euler AttitudeFilter::euler() const { return euler_from_quat(q_); }

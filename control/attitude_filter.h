@@ -26,8 +26,9 @@ class AttitudeFilter {
  public:
   explicit AttitudeFilter(const AttitudeFilterConfig& config = {}) : config_(config) {}
 
-  /// Starts from the tilt the accelerometer sees (yaw 0), bias 0.
-  void reset_from_accel(Vec3 accel_mps2);
+  /// Starts from the tilt the accelerometer sees (yaw 0) and a gyro bias estimate (0 when the
+  /// sensor was not at rest), clamped to max_bias_radps.
+  void reset_from_accel(Vec3 accel_mps2, Vec3 gyro_bias_radps = {});
 
   /// One step: gyro in rad/s, specific force in m/s^2 (body frame), dt in s.
   void update(Vec3 gyro_radps, Vec3 accel_mps2, float dt_s);

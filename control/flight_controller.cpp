@@ -5,6 +5,8 @@
 namespace stewie::control {
 namespace {
 bool finite3(Vec3 v) { return fmath::is_finite(v.x) && fmath::is_finite(v.y) && fmath::is_finite(v.z); }
+float min2(float a, float b) { return a < b ? a : b; }
+float max2(float a, float b) { return a > b ? a : b; }
 bool within(Vec3 v, float r) { return fmath::abs(v.x) <= r && fmath::abs(v.y) <= r && fmath::abs(v.z) <= r; }
 }  // namespace
 
@@ -25,10 +27,10 @@ void FlightController::reset(const ImuSample& top, const ImuSample& base, uint32
     last_.pulse[j] = angle_to_pulse(0.0f, config_.servo[j]);
   }
   aligned_ = false;
-  gravity_seen_ = false;
+  align_count_ = 0;
   holding_ = false;
-  if (reads_gravity(top) && reads_gravity(base)) align(top, base, now_us, &last_);
-  else last_.status = kNotAligned;
+  last_.status = kNotAligned;
+  accumulate_alignment(top, base, now_us);
 }
 
 bool FlightController::reads_gravity(const ImuSample& s) const {
@@ -37,24 +39,55 @@ bool FlightController::reads_gravity(const ImuSample& s) const {
   return fmath::abs(g - 1.0f) < config_.filter.accel_band_g;
 }
 
-void FlightController::align(const ImuSample& top, const ImuSample& base, uint32_t now_us, ControlOutput* out) {
-  filter_[kTop] = AttitudeFilter(config_.filter);
-  filter_[kBase] = AttitudeFilter(config_.filter);
-  filter_[kTop].reset_from_accel(top.accel_mps2);
-  filter_[kBase].reset_from_accel(base.accel_mps2);
-  last_sample_us_[kTop] = top.timestamp_us;
-  last_sample_us_[kBase] = base.timestamp_us;
+bool FlightController::accumulate_alignment(const ImuSample& top, const ImuSample& base, uint32_t now_us) {
+  if (!(top.fresh && base.fresh && reads_gravity(top) && reads_gravity(base))) {
+    align_count_ = 0;
+    return false;
+  }
+  const ImuSample* s[2] = {&top, &base};
+  if (align_count_ == 0) {
+    align_since_us_ = now_us;
+    for (int i = 0; i < 2; ++i) {
+      accel_sum_[i] = gyro_sum_[i] = Vec3{};
+      gyro_min_[i] = gyro_max_[i] = s[i]->gyro_radps;
+    }
+  }
+  for (int i = 0; i < 2; ++i) {
+    const Vec3 g = s[i]->gyro_radps;
+    accel_sum_[i] = accel_sum_[i] + s[i]->accel_mps2;
+    gyro_sum_[i] = gyro_sum_[i] + g;
+    gyro_min_[i] = {min2(gyro_min_[i].x, g.x), min2(gyro_min_[i].y, g.y), min2(gyro_min_[i].z, g.z)};
+    gyro_max_[i] = {max2(gyro_max_[i].x, g.x), max2(gyro_max_[i].y, g.y), max2(gyro_max_[i].z, g.z)};
+  }
+  last_top_us_ = top.timestamp_us;
+  last_base_us_ = base.timestamp_us;
+  ++align_count_;
+  return now_us - align_since_us_ >= config_.align_after_us;
+}
+
+void FlightController::align(uint32_t now_us, ControlOutput* out) {
+  const float inv = 1.0f / static_cast<float>(align_count_);
+  for (int i = 0; i < 2; ++i) {
+    const Vec3 spread = gyro_max_[i] - gyro_min_[i];
+    const float r = config_.rest_gyro_spread_radps;
+    const bool at_rest = spread.x < r && spread.y < r && spread.z < r;
+    filter_[i] = AttitudeFilter(config_.filter);
+    filter_[i].reset_from_accel(inv * accel_sum_[i], at_rest ? inv * gyro_sum_[i] : Vec3{});
+  }
+  last_sample_us_[kTop] = last_top_us_;
+  last_sample_us_[kBase] = last_base_us_;
   last_good_us_[kTop] = last_good_us_[kBase] = now_us;
   out->plate = filter_[kTop].euler();
   out->base = filter_[kBase].euler();
   out->plate_in_base = euler_from_quat(relative(filter_[kBase].attitude(), filter_[kTop].attitude()));
   ball_heights_B(config_.reference == LevelReference::kGravity ? out->plate : out->plate_in_base, config_.geometry,
                  out->ball_z_m);
-  out->setpoint_z_m = median3(out->ball_z_m[0], out->ball_z_m[1], out->ball_z_m[2]);
+  out->setpoint_z_m = setpoint_override_ ? setpoint_z_m_ : median3(out->ball_z_m[0], out->ball_z_m[1], out->ball_z_m[2]);
   // Each PID starts from the current output at the measured height: no jump, no derivative kick.
   for (int j = 0; j < kNumLegs; ++j) restart_pid(j, out->servo_angle_rad[j], *out);
   aligned_ = true;
   holding_ = false;
+  align_count_ = 0;
 }
 
 void FlightController::restart_pid(int leg, float output, const ControlOutput& at) {
@@ -120,11 +153,8 @@ ControlOutput FlightController::step(const ImuSample& top, const ImuSample& base
         ++faults_.imu_nan[which];
       }
     }
-    const bool gravity = top.fresh && base.fresh && reads_gravity(top) && reads_gravity(base);
-    if (!gravity) gravity_seen_ = false;
-    else if (!gravity_seen_) gravity_seen_ = true, gravity_since_us_ = now_us;
-    if (gravity && now_us - gravity_since_us_ >= config_.align_after_us) {
-      align(top, base, now_us, &out);
+    if (accumulate_alignment(top, base, now_us)) {
+      align(now_us, &out);
     } else {
       out.status |= kNotAligned;
       ++faults_.unaligned_steps;
@@ -166,7 +196,7 @@ ControlOutput FlightController::step(const ImuSample& top, const ImuSample& base
       holding_ = true;
     } else {
       ball_heights_B(level, config_.geometry, out.ball_z_m);
-      out.setpoint_z_m = median3(out.ball_z_m[0], out.ball_z_m[1], out.ball_z_m[2]);
+      out.setpoint_z_m = setpoint_override_ ? setpoint_z_m_ : median3(out.ball_z_m[0], out.ball_z_m[1], out.ball_z_m[2]);
       for (int j = 0; j < kNumLegs; ++j) {
         const float e = out.setpoint_z_m - out.ball_z_m[j];
         if (holding_) restart_pid(j, out.servo_angle_rad[j], out);  // resume bumplessly

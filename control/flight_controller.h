@@ -14,9 +14,12 @@
 // same way.
 //
 // Alignment: the attitude filters start from the accelerometers, which is right only while
-// they read gravity (|a| = 1 g). A controller reset in flight (a brownout under boost or in free
-// fall) waits, servos slewing to neutral, until both accelerometers have read 1 g +- the
-// filter's band for align_after; only then do the filters start and control resume.
+// they read gravity (|a| = 1 g). After every reset the controller waits, servos slewing to
+// neutral, until both accelerometers have read 1 g +- the filter's band for align_after; the
+// filters then start from the mean specific force, and from the mean gyro rate as their bias
+// when the gyros were at rest (their spread under rest_gyro_spread): the power-on gyro
+// calibration. A reset in flight (a brownout under boost or in free fall) therefore waits for
+// the parachute or the ground; on the pad it costs align_after.
 //
 // Heave: the IMUs see only the plate's attitude, so the plate's mean height (equal motion of
 // the three cranks) is not measured, and the median set-point lets it walk during a sustained
@@ -90,6 +93,7 @@ struct ControllerConfig {
   uint32_t safe_after_us = 250000;        ///< then, after this, slew to neutral
   float safe_slew_radps = 1.0f;
   uint32_t align_after_us = 200000;      ///< 1 g on both accelerometers for this long to align
+  float rest_gyro_spread_radps = 0.02f;  ///< gyro peak-to-peak per axis "at rest" over that window
   float heave_centring_per_s = 0.5f;     ///< mean crank angle bled to 0 at this rate (0 = off)
   float gyro_range_radps = 34.9f;         ///< MPU6050 at +-2000 deg/s
   float accel_range_mps2 = 156.9f;        ///< MPU6050 at +-16 g
@@ -123,6 +127,13 @@ class FlightController {
   const FaultCounters& faults() const { return faults_; }
   const ControllerConfig& config() const { return config_; }
 
+  /// Ground test (the paper's tuning): every leg tracks this ball height instead of the median
+  /// of the three, m in the base frame; off again with on = false.
+  void set_setpoint_override(bool on, float z_m) {
+    setpoint_override_ = on;
+    setpoint_z_m_ = z_m;
+  }
+
  private:
   enum Imu { kTop = 0, kBase = 1 };
   // Validates a sample and updates its filter; returns the status bits it raised and sets
@@ -133,8 +144,10 @@ class FlightController {
   void restart_pid(int leg, float output, const ControlOutput& at);
   // True when an accelerometer sample can start a filter (finite and within 1 g +- band).
   bool reads_gravity(const ImuSample& s) const;
-  // Starts both filters from these samples and the PIDs from the current output.
-  void align(const ImuSample& top, const ImuSample& base, uint32_t now_us, ControlOutput* out);
+  // Adds a pair of samples to the alignment window; true when the window is complete.
+  bool accumulate_alignment(const ImuSample& top, const ImuSample& base, uint32_t now_us);
+  // Starts both filters from the window's means and the PIDs from the current output.
+  void align(uint32_t now_us, ControlOutput* out);
 
   ControllerConfig config_;
   AttitudeFilter filter_[2];
@@ -145,8 +158,13 @@ class FlightController {
   uint32_t last_step_us_ = 0;
   bool holding_ = false;
   bool aligned_ = false;
-  uint32_t gravity_since_us_ = 0;  // since when both accelerometers read 1 g (while unaligned)
-  bool gravity_seen_ = false;
+  bool setpoint_override_ = false;
+  float setpoint_z_m_ = 0.0f;
+  // The alignment window (while unaligned): since when both read 1 g, sums and gyro extremes.
+  uint32_t align_since_us_ = 0;
+  uint32_t align_count_ = 0;
+  Vec3 accel_sum_[2], gyro_sum_[2], gyro_min_[2], gyro_max_[2];
+  uint32_t last_top_us_ = 0, last_base_us_ = 0;  // timestamps of the samples in the window
   ControlOutput last_;
 };
 

@@ -89,7 +89,7 @@ struct Trace {
 };
 
 // Flies the model with a given peak thrust; returns the trace.
-Trace fly(double peak_thrust_N, double pad_s) {
+Trace fly(double peak_thrust_N, double pad_s, bool to_apogee_only = false) {
   Trace tr;
   const double area = units::kPi * 0.25 * kDiameter_m * kDiameter_m;
   const double rail = units::deg_to_rad(90.0 - kRailElevation_deg);
@@ -141,6 +141,7 @@ Trace fly(double peak_thrust_N, double pad_s) {
       tr.max_f_g = t_apogee < 0.0 ? std::max(tr.max_f_g, f.norm() / kG) : tr.max_f_g;
     }
     if (t_ground >= 0.0 && t > t_ground + kLanded_s) break;
+    if (to_apogee_only && t_apogee >= 0.0) break;  // the peak load is in powered flight
 
     // Step: semi-implicit Euler (velocity first), 1 ms.
     v += a * kStep_s;
@@ -212,11 +213,11 @@ FlightProfile altair_profile(double pad_s) {
   // The peak thrust that makes the largest specific force in powered flight 12 g (PAPER):
   // a few secant steps (drag makes it slightly nonlinear).
   double T0 = kPeakSpecificForce_g * kG * kLiftoffMass_kg, T1 = 1.05 * T0;
-  double e0 = fly(T0, pad_s).max_f_g - kPeakSpecificForce_g, e1 = fly(T1, pad_s).max_f_g - kPeakSpecificForce_g;
+  double e0 = fly(T0, pad_s, true).max_f_g - kPeakSpecificForce_g, e1 = fly(T1, pad_s, true).max_f_g - kPeakSpecificForce_g;
   for (int i = 0; i < 6 && std::abs(e1) > 1e-4; ++i) {
     const double T2 = T1 - e1 * (T1 - T0) / (e1 - e0);
     T0 = T1, e0 = e1;
-    T1 = T2, e1 = fly(T1, pad_s).max_f_g - kPeakSpecificForce_g;
+    T1 = T2, e1 = fly(T1, pad_s, true).max_f_g - kPeakSpecificForce_g;
   }
   Trace tr = fly(T1, pad_s);
   FlightProfile p = FlightProfile::from_attitude("altair", "built-in altair profile (loads/altair_profile.cpp)", tr.t, tr.q, tr.f);

@@ -69,7 +69,13 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
 
   for (int i = 0; i < dynamics::kNumLegs; ++i) out.servos.push_back({robot.legs[i].name});
   for (int j = 0; j < dynamics::kNumJoints; ++j) out.joints.push_back({dynamics::joint_name(j)});
-  for (const FlightPhase& ph : profile.phases()) {
+  std::vector<FlightPhase> phases = profile.phases();
+  if (!phases.empty() && phases.front().name == "pad" && phases.front().end_s - phases.front().start_s > c.startup_s + 1.0) {
+    const double split = phases.front().start_s + c.startup_s;
+    phases.insert(phases.begin(), {"startup", phases.front().start_s, split});
+    phases[1].start_s = split;
+  }
+  for (const FlightPhase& ph : phases) {
     FlightPhaseStats s;
     s.name = ph.name;
     s.start_s = ph.start_s;

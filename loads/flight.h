@@ -29,6 +29,9 @@ struct FlightCase {
   std::vector<std::string> tilt_limit_phases;  ///< where the limit applies (empty: everywhere)
   double output_hz = 100.0;              ///< rows of the samples file
   std::optional<double> duration_s;      ///< fly only this much of the profile (default: all of it)
+  /// The first seconds on the pad are the controller levelling the plate from its power-on
+  /// pose: a phase of their own ("startup"), so that "pad" shows what it holds once it has.
+  double startup_s = 10.0;
   double factor_of_safety = 1.5;
 };
 

@@ -233,13 +233,10 @@ bool Sitl::tick() {
   return true;
 }
 
-void Sitl::set_manual(int leg, std::optional<double> angle_rad) {
-  manual_[leg] = angle_rad;
-  if (angle_rad) {
-    Vector3d command = sim_->sample(false).command_rad;
-    command[leg] = *angle_rad;
-    sim_->set_command(command);
-  }
+void Sitl::set_manual(int leg, std::optional<double> angle_rad) { manual_[leg] = angle_rad; }
+
+void Sitl::set_setpoint_override(std::optional<double> z_m) {
+  if (app_) app_->set_setpoint_override(z_m.has_value(), static_cast<float>(z_m.value_or(0.0)));
 }
 
 const control::ControlOutput* Sitl::controller_output() const { return app_ ? &app_->output() : nullptr; }

@@ -90,9 +90,12 @@ class Sitl {
   dynamics::SimSample full_sample() const { return sim_->sample(true); }
   const dynamics::Simulator& simulator() const { return *sim_; }
 
-  /// Drives one leg open loop from now on (tuning's manual mode): its pulse is this angle's,
-  /// whatever the controller writes. nullopt gives the leg back to the controller.
+  /// Drives one leg open loop (tuning's manual mode): from the next servo frame the firmware
+  /// writes (every 20 ms, as its own output would), the leg's pulse is this angle's, whatever
+  /// the controller computes. nullopt gives the leg back to the controller.
   void set_manual(int leg, std::optional<double> angle_rad);
+  /// The controller's ground-test set-point (tuning): every leg tracks z_m; nullopt: the median.
+  void set_setpoint_override(std::optional<double> z_m);
   /// The controller's latest output (null when off or in a brownout).
   const control::ControlOutput* controller_output() const;
   /// The fault counters: the firmware's, summed over every restart, and the drivers' bus errors.

@@ -11,6 +11,7 @@ add_library(stewie_studies
   cases/modal_kind.cpp
   cases/sine_sweep_kind.cpp
   cases/random_vibration_kind.cpp
+  cases/flight_kind.cpp
   study_file.cpp
   report.cpp
   svg_plot.cpp

@@ -100,12 +100,28 @@ std::string svg_line_plot(const LinePlot& p, int width, int height) {
   s += fmt::format(R"(<text x="{:.1f}" y="{}" text-anchor="middle">{}</text>)", left + pw / 2, height - 6, escape_html(p.x_label));
   s += fmt::format(R"svg(<text transform="translate(14,{:.1f}) rotate(-90)" text-anchor="middle">{}</text>)svg", top + ph / 2,
                    escape_html(p.y_label));
-  for (const auto& [x, label] : p.x_markers) {
-    if (!(x >= x0 && x <= x1)) continue;
-    s += fmt::format(R"(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1}" y2="{2}" stroke="#555" stroke-dasharray="2,3"/>)", X(x), top, top + ph);
-    s += fmt::format(R"svg(<text x="{:.1f}" y="{:.1f}" font-size="9" fill="#555" transform="rotate(-90 {:.1f} {:.1f})">{}</text>)svg",
-                     X(x) - 2, top + 4, X(x) - 2, top + 4, escape_html(label));
-    // (rotated labels read upward along the marker)
+  // Event markers: a dotted line each; labels inside the plot, reading up from its top edge.
+  // Markers closer than 10 px share one label ("apogee, drogue"), so none is drawn over another.
+  std::vector<std::pair<double, std::string>> markers;
+  for (const auto& m : p.x_markers) {
+    if (m.first >= x0 && m.first <= x1) markers.push_back(m);
+  }
+  std::stable_sort(markers.begin(), markers.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+  for (std::size_t i = 0; i < markers.size();) {
+    std::size_t j = i;
+    std::string label = markers[i].second;
+    s += fmt::format(R"(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1}" y2="{2}" stroke="#555" stroke-dasharray="2,3"/>)",
+                     X(markers[i].first), top, top + ph);
+    while (j + 1 < markers.size() && X(markers[j + 1].first) - X(markers[i].first) < 10.0) {
+      ++j;
+      s += fmt::format(R"(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1}" y2="{2}" stroke="#555" stroke-dasharray="2,3"/>)",
+                       X(markers[j].first), top, top + ph);
+      if (label.find(markers[j].second) == std::string::npos) label += ", " + markers[j].second;
+    }
+    const double lx = X(markers[j].first) + 9;
+    s += fmt::format(R"svg(<text x="{0:.1f}" y="{1:.1f}" font-size="9" fill="#555" text-anchor="end" transform="rotate(-90 {0:.1f} {1:.1f})">{2}</text>)svg",
+                     lx, top + 4.0, escape_html(label));
+    i = j + 1;
   }
   for (const auto& [y, label] : p.y_lines) {
     if (!(y >= y0 && y <= y1)) continue;

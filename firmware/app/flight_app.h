@@ -38,6 +38,8 @@ class FlightApp {
   void log_task();
 
   void set_imu_tap(const ImuTap* tap) { tap_ = tap; }
+  /// A ground-test command (tuning): a fixed set-point for every leg, or the median again.
+  void set_setpoint_override(bool on, float z_m) { controller_.set_setpoint_override(on, z_m); }
   const control::ControlOutput& output() const { return output_; }
   uint32_t imu_bus_errors(int which) const { return which == 0 ? top_imu_.bus_errors() : base_imu_.bus_errors(); }
   const control::FlightController& controller() const { return controller_; }

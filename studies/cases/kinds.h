@@ -11,5 +11,6 @@ const CaseKind& transient_kind();
 const CaseKind& modal_kind();
 const CaseKind& sine_sweep_kind();
 const CaseKind& random_vibration_kind();
+const CaseKind& flight_kind();
 
 }  // namespace stewie::studies

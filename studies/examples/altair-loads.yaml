@@ -168,6 +168,37 @@ cases:
     psd: gevs_workmanship
     payload_kg: 0.612
 
+  # Whole flights of the reference rocket (docs/flight.md): the flight firmware in the loop,
+  # then the servos holding home, to show what the controller buys. The tilt limit applies on
+  # the pad and in powered flight, where the paper's goal (a level plate) is within reach.
+  - name: altair-flight
+    type: flight
+    profile: altair
+    controller: sitl
+    payload_kg: 0.612
+    plant: fast
+    seed: 1
+    limits: {tilt_deg: 2.0, phases: [pad, boost]}
+
+  - name: altair-flight-off
+    type: flight
+    profile: altair
+    controller: off
+    payload_kg: 0.612
+    limits: {tilt_deg: 2.0, phases: [pad, boost]}
+
+  # The same flight with faults injected: a plate IMU that reads NaN on the pad, a dropout of the
+  # base IMU in coast, a brownout under the drogue and a servo that jams under the main.
+  - name: altair-faults
+    type: flight
+    profile: altair
+    payload_kg: 0.612
+    faults:
+      - {kind: imu_plate_nan, at_s: 30.0, duration_s: 0.2}
+      - {kind: imu_base_dropout, at_s: 70.0, duration_s: 0.5}
+      - {kind: brownout, at_s: 100.0, duration_s: 0.3}
+      - {kind: servo_jam, leg: 2, at_s: 200.0, duration_s: 10.0}
+
   # Clearance between parts that should not touch (the robot file lists the pairs joined by
   # design) over the workspace; the grid points beyond the servo travel are skipped.
   - name: workspace-clearance

@@ -182,6 +182,11 @@ TEST(FlightController, RocketModeHoldsOnABadBaseSampleAndGoesSafeWhenTheBaseIsSt
   // In gravity mode the base IMU is not part of the measurement: a stale base is only counted.
   FlightController g(firmware::stewie_controller_config());
   g.reset(tilted, level_sample(t), t);
+  for (int k = 0; k < 60; ++k) {  // aligned after 200 ms
+    t += 5000;
+    tilted.timestamp_us = t;
+    g.step(tilted, level_sample(t), t);
+  }
   for (int k = 0; k < 80; ++k) {
     t += 5000;
     tilted.timestamp_us = t;
@@ -271,8 +276,12 @@ TEST(FlightController, RocketReferenceUsesThePlateRelativeToTheBase) {
     cfg.reference = ref;
     FlightController c(cfg);
     c.reset(tilted, tilted, 0);
-    tilted.timestamp_us = 5000;
-    const ControlOutput out = c.step(tilted, tilted, 5000);
+    ControlOutput out;
+    for (uint32_t k = 1; k <= 42; ++k) {  // aligned after 200 ms of 1 g, then one control step
+      tilted.timestamp_us = 5000 * k;
+      out = c.step(tilted, tilted, 5000 * k);
+    }
+    ASSERT_FALSE(out.status & kNotAligned);
     EXPECT_NEAR(out.plate_in_base.roll, 0.0f, 1e-5f);
     EXPECT_NEAR(out.plate.roll, 0.0873f, 1e-3f);
     const float spread = out.ball_z_m[0] - out.ball_z_m[1];

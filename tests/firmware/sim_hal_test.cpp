@@ -48,12 +48,17 @@ TEST(SimHal, BusDropoutIsCountedAndTheOutputHeld) {
   hal.set_imu(kMpuAddressLow, {}, level);
   hal.set_imu(kMpuAddressHigh, {}, level);
   app.start();
-  hal.set_imu_offline(kMpuAddressLow, true);
-  for (uint32_t tick = 1; tick <= 100; ++tick) {
+  // 300 ms to align, then the plate IMU drops off the bus for 100 ms.
+  for (uint32_t tick = 1; tick <= 400; ++tick) {
     hal.set_time_us(tick * 1000);
-    if (tick % 5 == 0) hal.set_imu(kMpuAddressHigh, {}, level);
+    if (tick == 300) hal.set_imu_offline(kMpuAddressLow, true);
+    if (tick % 5 == 0) {
+      hal.set_imu(kMpuAddressLow, {}, level);
+      hal.set_imu(kMpuAddressHigh, {}, level);
+    }
     run_tasks_for_tick(app, tick);
   }
+  EXPECT_FALSE(app.output().status & control::kNotAligned);
   EXPECT_GT(app.controller().faults().imu_stale[0], 0u);
   EXPECT_TRUE(app.output().status & control::kTopImuStale);
   EXPECT_EQ(app.controller().faults().imu_stale[1], 0u);

@@ -31,3 +31,33 @@ TEST(Flight, Explore) {
 
 }  // namespace
 }  // namespace stewie::loads
+
+#include "loads/tuning.h"
+namespace stewie::loads {
+
+namespace {
+
+TEST(Tuning, Explore) {
+  TuningCase c;
+  c.name = "tuning";
+  c.payload = dynamics::Payload::point(0.612);
+  dynamics::Robot robot = testing::reference_robot();
+  if (getenv("IMU0")) { robot.imu_plate.p_mount_m.setZero(); robot.imu_base.p_mount_m.setZero(); }
+  if (getenv("NOISE0")) { for (auto* s : {&robot.imu_plate, &robot.imu_base}) { s->gyro_bias_radps = s->accel_bias_mps2 = s->gyro_noise_radps_per_rthz = s->accel_noise_mps2_per_rthz = 0; } }
+  const dynamics::Plant plant(robot);
+  const TuningOutcome o = tune(plant, c);
+  std::printf("%s\n%s\n", o.headline.c_str(), o.error.c_str());
+  for (const auto& m : o.methods) {
+    std::printf("%s: overshoot %.3f settle %.3f final %.4f deg sat %u\n", m.method.c_str(), m.step.overshoot, m.step.settling_s,
+                m.step.final_tilt_rad * 57.3, m.step.saturated_steps);
+    if (getenv("STEP_DUMP")) for (std::size_t k = 0; k < m.step.t_s.size(); k += 10) std::fprintf(stderr, "%s %.3f %.4f\n", m.method.c_str(), m.step.t_s[k], m.step.tilt_rad[k] * 57.3);
+    for (const auto& l : m.legs)
+      std::printf("  %s ok %d %s ku %.1f tu %.3f k %.5f taud %.4f taum %.4f t1 %.4f t2 %.4f kp %.2f ki %.2f kd %.4f\n", l.leg.c_str(), l.ok,
+                  l.why.c_str(), l.ku, l.tu_s, l.k, l.tau_d_s, l.tau_m_s, l.t1_s, l.t2_s, l.gains.kp, l.gains.ki, l.gains.kd);
+  }
+  std::printf("paper final %.3f deg settled %d; signed final %.3f settled %d overshoot %.3f settle %.3f\n", o.paper_error.final_tilt_rad * 57.3,
+              o.paper_error.settled, o.signed_error.final_tilt_rad * 57.3, o.signed_error.settled, o.signed_error.overshoot,
+              o.signed_error.settling_s);
+}
+}  // namespace
+}  // namespace stewie::loads

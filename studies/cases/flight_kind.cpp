@@ -1,0 +1,372 @@
+// type: flight: reading the case (its profile, faults and limits), and its sections of every
+// report: tilt per phase, loads, servo margins, the firmware's fault counters, plots with the
+// flight's events.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include "geometry/units.h"
+#include "loads/flight.h"
+#include "studies/case_reading.h"
+#include "studies/cases/kinds.h"
+#include "studies/report_format.h"
+#include "studies/svg_plot.h"
+
+namespace stewie::studies {
+namespace {
+using loads::FlightOutcome;
+using nlohmann::json;
+using units::rad_to_deg;
+
+const FlightOutcome& as_fl(const loads::Outcome& o) { return static_cast<const FlightOutcome&>(o); }
+std::string csv_name(const loads::Outcome& o) { return o.name + ".csv"; }
+
+// The built-in profile is a few hundred milliseconds to make: once per pad time per run.
+std::shared_ptr<const loads::FlightProfile> altair(double pad_s) {
+  static std::mutex m;
+  static std::map<double, std::shared_ptr<const loads::FlightProfile>> cache;
+  std::lock_guard<std::mutex> lock(m);
+  auto& p = cache[pad_s];
+  if (!p) p = std::make_shared<const loads::FlightProfile>(loads::altair_profile(pad_s));
+  return p;
+}
+
+// profile: altair | {altair: {pad_s}} | {openrocket_csv: FILE, pad_s} | {csv: FILE, pad_s}
+std::shared_ptr<const loads::FlightProfile> read_profile(const ConfigNode& c, const CaseDefaults& d, std::string* what) {
+  constexpr double kDefaultPad_s = 60.0;
+  if (c.is_scalar("profile")) {
+    c.choice("profile", {"altair"});
+    *what = "altair";
+    return altair(kDefaultPad_s);
+  }
+  const ConfigNode p = c.map("profile");
+  const int given = p.has("altair") + p.has("openrocket_csv") + p.has("csv");
+  if (given != 1) p.fail_message("", "one of altair, openrocket_csv: FILE or csv: FILE (t_s, ax, ay, az, wx, wy, wz)");
+  const double pad = p.number_in("pad_s", 0.0, 3600.0, kDefaultPad_s);
+  std::shared_ptr<const loads::FlightProfile> out;
+  if (p.has("altair")) {
+    p.map("altair").finish();
+    *what = fmt::format("altair ({:g} s on the pad)", pad);
+    out = altair(pad);
+  } else {
+    const bool openrocket = p.has("openrocket_csv");
+    const std::string key = openrocket ? "openrocket_csv" : "csv";
+    const std::string path = (std::filesystem::path(d.study_dir) / p.string(key)).lexically_normal().string();
+    try {
+      if (openrocket) {
+        out = std::make_shared<const loads::FlightProfile>(loads::read_openrocket_csv(path).with_pad(pad));
+      } else {
+        const auto base = read_base_motion_csv(path);
+        out = std::make_shared<const loads::FlightProfile>(
+            loads::FlightProfile::from_base_samples("csv", path, base->samples()).with_pad(pad));
+      }
+    } catch (const std::invalid_argument& e) {
+      p.fail_message(key, e.what());
+    }
+    *what = fmt::format("{} {} ({:g} s on the pad)", key, path, pad);
+  }
+  p.finish();
+  return out;
+}
+
+std::vector<loads::FaultSpec> read_faults(const ConfigNode& c, double duration_s) {
+  std::vector<loads::FaultSpec> out;
+  if (!c.has("faults")) return out;
+  for (const ConfigNode& f : c.list("faults")) {
+    loads::FaultSpec s;
+    const std::string kind = f.string("kind");
+    if (!loads::parse_fault_kind(kind, &s.kind, &s.target)) {
+      f.fail("kind", std::string("one of ") + loads::fault_kind_names());
+    }
+    s.at_s = f.number_in("at_s", 0.0, duration_s);
+    if (f.has("duration_s")) s.duration_s = f.number_in("duration_s", 1e-3, 1e6);
+    const bool servo = s.kind == loads::FaultKind::kServoStall || s.kind == loads::FaultKind::kServoJam;
+    if (servo) {
+      s.target = static_cast<int>(f.number_in("leg", 1, dynamics::kNumLegs)) - 1;
+      if (f.number("leg") != std::floor(f.number("leg"))) f.fail("leg", "a leg number: 1, 2 or 3");
+    } else if (f.has("leg")) {
+      f.fail("leg", "no leg: only servo_stall and servo_jam act on one servo");
+    }
+    f.finish();
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string phase_list(const loads::FlightCase& c) {
+  std::string s;
+  for (const auto& p : c.tilt_limit_phases) s += (s.empty() ? "" : ", ") + p;
+  return s.empty() ? "all phases" : s;
+}
+
+class FlightKind final : public CaseKind {
+ public:
+  const char* type() const override { return "flight"; }
+
+  std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
+    loads::FlightCase f;
+    f.name = name;
+    f.profile = read_profile(c, d, &f.profile_description);
+    const double span = f.profile->end_s() - f.profile->start_s();
+    f.controller = c.choice("controller", {"sitl", "off"}, "sitl") == "sitl";
+    f.payload = read_payload(c);
+    f.plant = c.choice("plant", {"fast", "simbody"}, "fast") == "fast" ? dynamics::PlantKind::kFast : dynamics::PlantKind::kSimbody;
+    f.seed = static_cast<uint64_t>(c.number_in("seed", 0.0, 4294967295.0, 1.0));
+    f.error_mode = c.choice("error_mode", {"signed", "paper"}, "signed") == "signed" ? control::ErrorMode::kSigned
+                                                                                     : control::ErrorMode::kPaper;
+    f.reference = c.choice("reference", {"gravity", "rocket"}, "gravity") == "gravity" ? control::LevelReference::kGravity
+                                                                                       : control::LevelReference::kRocket;
+    if (c.has("duration_s")) f.duration_s = c.number_in("duration_s", 1e-3, span);
+    f.faults = read_faults(c, f.duration_s.value_or(span));
+    if (const auto lim = c.optional_map("limits")) {
+      if (lim->has("tilt_deg")) f.tilt_limit_rad = units::deg_to_rad(lim->number_in("tilt_deg", 0.0, 90.0));
+      if (lim->has("phases")) {
+        std::vector<std::string> known;
+        for (const auto& ph : f.profile->phases()) known.push_back(ph.name);
+        for (const std::string& ph : lim->strings("phases")) {
+          if (std::find(known.begin(), known.end(), ph) == known.end()) {
+            std::string k;
+            for (const auto& s : known) k += (k.empty() ? "" : ", ") + s;
+            lim->fail("phases", "phases of this flight: " + k + " (found '" + ph + "')");
+          }
+          f.tilt_limit_phases.push_back(ph);
+        }
+      }
+      lim->finish();
+    }
+    f.output_hz = c.number_in("output_hz", 1.0, 1000.0, 100.0);
+    f.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    return std::make_unique<loads::FlightAnalysis>(f);
+  }
+
+  json to_json(const loads::Outcome& o) const override {
+    const FlightOutcome& r = as_fl(o);
+    const loads::FlightCase& in = r.input;
+    json c;
+    json faults_in = json::array();
+    for (const auto& f : in.faults) faults_in.push_back(f.describe());
+    c["inputs"] = {{"profile", in.profile_description},
+                   {"controller", in.controller ? "sitl" : "off"},
+                   {"plant", dynamics::plant_name(in.plant)},
+                   {"payload_kg", in.payload.mass_kg},
+                   {"seed", in.seed},
+                   {"error_mode", in.error_mode == control::ErrorMode::kSigned ? "signed" : "paper"},
+                   {"reference", in.reference == control::LevelReference::kGravity ? "gravity" : "rocket"},
+                   {"faults", faults_in},
+                   {"factor_of_safety", in.factor_of_safety}};
+    if (in.tilt_limit_rad) c["inputs"]["limits"] = {{"tilt_deg", rad_to_deg(*in.tilt_limit_rad)}, {"phases", phase_list(in)}};
+    json events = json::array();
+    for (const auto& e : r.events) events.push_back({{"name", e.name}, {"t_s", e.t_s}, {"source", e.source}});
+    c["events"] = events;
+    c["profile_notes"] = r.notes;
+    if (!r.ok()) return c;
+    c["flight"] = {{"duration_s", r.duration_s}, {"max_load_g", r.max_load_g}, {"max_load_at_s", r.max_load_at_s}};
+    json phases = json::array();
+    for (const auto& p : r.phases) {
+      phases.push_back({{"name", p.name},
+                        {"start_s", p.start_s},
+                        {"end_s", p.end_s},
+                        {"max", rad_to_deg(p.tilt_max_rad)},
+                        {"rms", rad_to_deg(p.tilt_rms_rad)},
+                        {"max_at_s", p.tilt_max_at_s},
+                        {"base_max", rad_to_deg(p.base_tilt_max_rad)},
+                        {"max_load_g", p.max_load_g},
+                        {"peak_servo_torque_Nm", p.peak_servo_torque_Nm},
+                        {"saturation_s", p.saturation_s},
+                        {"limited", p.limited}});
+    }
+    c["tilt_deg"] = {{"max", rad_to_deg(r.tilt_max_rad)},
+                     {"rms", rad_to_deg(r.tilt_rms_rad)},
+                     {"max_at_s", r.tilt_max_at_s},
+                     {"worst_phase", r.tilt_worst_phase},
+                     {"phases", phases}};
+    c["saturation_s"] = r.saturation_s;
+    json servos = json::array(), joints = json::array();
+    for (const auto& s : r.servos) {
+      servos.push_back({{"name", s.name}, {"peak_torque_Nm", s.peak_torque_Nm}, {"at_s", s.at_s},
+                        {"stall_torque_Nm", r.stall_torque_Nm}, {"margin", json_number(s.margin)},
+                        {"saturated_s", s.saturated_s}});
+    }
+    for (const auto& j : r.joints) joints.push_back({{"name", j.name}, {"peak_force_N", j.peak_force_N}, {"at_s", j.at_s}});
+    c["servos"] = servos;
+    c["joints"] = joints;
+    const control::FaultCounters& f = r.counters;
+    c["faults"] = {{"imu_stale", {f.imu_stale[0], f.imu_stale[1]}},
+                   {"imu_nan", {f.imu_nan[0], f.imu_nan[1]}},
+                   {"imu_range", {f.imu_range[0], f.imu_range[1]}},
+                   {"imu_bus_errors", {r.bus_errors[0], r.bus_errors[1]}},
+                   {"output_saturated", f.output_saturated},
+                   {"deadline_missed", f.deadline_missed},
+                   {"held_steps", f.held_steps},
+                   {"safe_steps", f.safe_steps},
+                   {"unaligned_steps", f.unaligned_steps},
+                   {"resets", f.resets},
+                   {"steps", f.steps},
+                   {"order", "[plate, base]"}};
+    c["safety"] = {{"pulses_written", r.safety.pulses_written},
+                   {"pulses_out_of_range", r.safety.pulses_out_of_range},
+                   {"non_finite_commands", r.safety.non_finite_commands}};
+    c["samples_csv"] = csv_name(o);
+    c["timing"] = {{"simulated_s", r.simulated_s},
+                   {"wall_s", r.wall_s},
+                   {"real_time_factor", r.simulated_s / std::max(r.wall_s, 1e-9)},
+                   {"plant_steps", r.plant_steps}};
+    return c;
+  }
+
+  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string md =
+        "## Flights\n\nWhole flights with the flight firmware in the loop (`sitl`) or the servos holding home "
+        "(`off`). Tilt is the plate against its reference (the local vertical, or the rocket with `reference: "
+        "rocket`); the base's own tilt is what the controller had to take out.\n\n";
+    md += "| case | controller | profile | max tilt (deg) | worst phase | rms tilt (deg) | peak load (g) | peak servo "
+          "(N m) | margin | saturated (s) | faults | result |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const loads::Outcome* o : cases) {
+      const FlightOutcome& c = as_fl(*o);
+      if (!c.ok()) {
+        md += fmt::format("| {} | {} | {} | | | | | | | | | **ERROR**: {} |\n", c.name, c.input.controller ? "sitl" : "off",
+                          c.input.profile_description, c.error);
+        continue;
+      }
+      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
+      md += fmt::format("| {} | {} | {} | {:.2f} | {} | {:.2f} | {:.1f} | {:.3f} ({}) | {} | {:.2f} | {} | {} |\n", c.name,
+                        c.input.controller ? "sitl" : "off", c.input.profile_description, rad_to_deg(c.tilt_max_rad),
+                        c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g, ws.peak_torque_Nm, ws.name,
+                        md_margin(ws.margin), c.saturation_s, c.input.faults.size(), c.pass() ? "pass" : "**FAIL**");
+    }
+    return md + "\n";
+  }
+
+  std::string markdown_section(const loads::Outcome& o) const override {
+    const FlightOutcome& c = as_fl(o);
+    std::string md = fmt::format("## {}\n\n", c.name);
+    for (const auto& n : c.notes) md += "- " + n + "\n";
+    if (!c.notes.empty()) md += "\n";
+    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
+    md += c.headline + fmt::format(". Samples: `{}`.\n\n", csv_name(o));
+    md += "| phase | from (s) | to (s) | max tilt (deg) | rms tilt (deg) | base tilt (deg) | max load (g) | peak servo (N m) "
+          "| saturated (s) |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& p : c.phases) {
+      md += fmt::format("| {}{} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.3f} | {:.2f} |\n", p.name,
+                        p.limited ? " (limited)" : "", p.start_s, p.end_s, rad_to_deg(p.tilt_max_rad), rad_to_deg(p.tilt_rms_rad),
+                        rad_to_deg(p.base_tilt_max_rad), p.max_load_g, p.peak_servo_torque_Nm, p.saturation_s);
+    }
+    md += "\n| servo | peak torque (N m) | at (s) | margin | saturated (s) |\n|---|---|---|---|---|\n";
+    for (const auto& s : c.servos) {
+      md += fmt::format("| {} | {:.4f} | {:.3f} | {} | {:.3f} |\n", s.name, s.peak_torque_Nm, s.at_s, md_margin(s.margin), s.saturated_s);
+    }
+    md += "\n| joint | peak force (N) | at (s) |\n|---|---|---|\n";
+    for (const auto& j : c.joints) md += fmt::format("| {} | {:.2f} | {:.3f} |\n", j.name, j.peak_force_N, j.at_s);
+    const control::FaultCounters& f = c.counters;
+    md += fmt::format(
+        "\nFirmware counters (plate/base): stale {}/{}, NaN {}/{}, out of range {}/{}, bus errors {}/{}; held {}, safe "
+        "{}, waiting to align {}, output saturated {}, resets {}. Pulses written {}, out of range {}, non-finite "
+        "commands {}.\n\n",
+        f.imu_stale[0], f.imu_stale[1], f.imu_nan[0], f.imu_nan[1], f.imu_range[0], f.imu_range[1], c.bus_errors[0],
+        c.bus_errors[1], f.held_steps, f.safe_steps, f.unaligned_steps, f.output_saturated, f.resets,
+        c.safety.pulses_written, c.safety.pulses_out_of_range, c.safety.non_finite_commands);
+    return md;
+  }
+
+  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string h = "<h2>Flights</h2><table><tr><th>case</th><th>controller</th><th>profile</th><th>max tilt (deg)</th>"
+                    "<th>worst phase</th><th>rms tilt (deg)</th><th>peak load (g)</th><th>peak servo (N m)</th><th>margin</th>"
+                    "<th>saturated (s)</th><th>real time</th><th>result</th></tr>";
+    for (const loads::Outcome* o : cases) {
+      const FlightOutcome& c = as_fl(*o);
+      if (!c.ok()) {
+        h += fmt::format("<tr><td>{}</td><td>{}</td><td colspan=9>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
+                         c.input.controller ? "sitl" : "off", escape_html(c.error));
+        continue;
+      }
+      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
+      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{}</td><td>{:.2f}</td><td>{:.1f}</td>"
+                       "<td>{:.3f} ({})</td><td>{}</td><td>{:.2f}</td><td>{:.0f}x</td><td class={}>{}</td></tr>",
+                       escape_html(c.name), c.input.controller ? "sitl" : "off", escape_html(c.input.profile_description),
+                       rad_to_deg(c.tilt_max_rad), c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g,
+                       ws.peak_torque_Nm, ws.name, html_margin(ws.margin), c.saturation_s,
+                       c.simulated_s / std::max(c.wall_s, 1e-9), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
+    }
+    return h + "</table>";
+  }
+
+  std::string html_section(const loads::Outcome& o) const override {
+    const FlightOutcome& c = as_fl(o);
+    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
+    if (!c.notes.empty()) {
+      h += "<ul>";
+      for (const auto& n : c.notes) h += "<li>" + escape_html(n) + "</li>";
+      h += "</ul>";
+    }
+    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
+    h += "<p>" + escape_html(c.headline) + ". Samples: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
+    h += "<table><tr><th>phase</th><th>from (s)</th><th>to (s)</th><th>max tilt (deg)</th><th>rms tilt (deg)</th>"
+         "<th>base tilt (deg)</th><th>max load (g)</th><th>peak servo (N m)</th><th>saturated (s)</th></tr>";
+    for (const auto& p : c.phases) {
+      const bool over = p.limited && c.input.tilt_limit_rad && p.tilt_max_rad > *c.input.tilt_limit_rad;
+      h += fmt::format("<tr><td>{}{}</td><td>{:.2f}</td><td>{:.2f}</td><td{}>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td>"
+                       "<td>{:.2f}</td><td>{:.3f}</td><td>{:.2f}</td></tr>",
+                       p.name, p.limited ? " (limited)" : "", p.start_s, p.end_s, over ? " class=err" : "",
+                       rad_to_deg(p.tilt_max_rad), rad_to_deg(p.tilt_rms_rad), rad_to_deg(p.base_tilt_max_rad), p.max_load_g,
+                       p.peak_servo_torque_Nm, p.saturation_s);
+    }
+    h += "</table>";
+    std::vector<std::pair<double, std::string>> events;
+    for (const auto& e : c.events) events.push_back({e.t_s, e.name});
+    for (const auto& f : c.input.faults) events.push_back({f.at_s, f.kind_name()});
+    LinePlot tilt = line_plot("Plate tilt against its reference, and the base's", "time (s)", "tilt (deg)");
+    LinePlot torque = line_plot("Servo torque", "time (s)", "torque (N m)");
+    LinePlot load = line_plot("Apparent load factor on the plate", "time (s)", "load (g)");
+    tilt.x_markers = torque.x_markers = load.x_markers = events;
+    if (c.input.tilt_limit_rad) tilt.y_lines = {{rad_to_deg(*c.input.tilt_limit_rad), "limit"}};
+    const double allowed = c.stall_torque_Nm / c.input.factor_of_safety;
+    torque.y_lines = {{c.stall_torque_Nm, "stall"}, {-c.stall_torque_Nm, "-stall"}, {allowed, "stall / FoS"}, {-allowed, "-stall / FoS"}};
+    PlotSeries plate_tilt, base_tilt, lf;
+    plate_tilt.name = "plate";
+    base_tilt.name = "base";
+    base_tilt.dashed = true;
+    lf.name = "|load|";
+    for (const auto& s : c.samples) {
+      plate_tilt.x.push_back(s.t_s), plate_tilt.y.push_back(rad_to_deg(s.tilt_rad));
+      base_tilt.x.push_back(s.t_s), base_tilt.y.push_back(rad_to_deg(s.base_tilt_rad));
+      lf.x.push_back(s.t_s), lf.y.push_back(s.load_g);
+    }
+    tilt.series = {plate_tilt, base_tilt};
+    load.series = {lf};
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      PlotSeries t;
+      t.name = c.servos[i].name;
+      t.colour = i;
+      for (const auto& s : c.samples) t.x.push_back(s.t_s), t.y.push_back(s.torque_Nm[i]);
+      torque.series.push_back(std::move(t));
+    }
+    return h + "<p>" + svg_line_plot(tilt) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_line_plot(load) + "</p>";
+  }
+
+  void files(const loads::Outcome& o, ReportFiles& f) const override {
+    const FlightOutcome& c = as_fl(o);
+    if (c.samples.empty()) return;
+    std::string csv = "t_s,tilt_rad,base_tilt_rad,load_g,plate_roll_rad,plate_pitch_rad,plate_yaw_rad";
+    for (int i = 1; i <= dynamics::kNumLegs; ++i) csv += fmt::format(",servo{0}_angle_rad,servo{0}_command_rad,servo{0}_torque_Nm", i);
+    for (int j = 0; j < dynamics::kNumJoints; ++j) csv += fmt::format(",{}_force_N", dynamics::joint_name(j));
+    csv += ",status,faults\n";
+    for (const auto& s : c.samples) {
+      csv += fmt::format("{:.3f},{:.7g},{:.7g},{:.6g},{:.7g},{:.7g},{:.7g}", s.t_s, s.tilt_rad, s.base_tilt_rad, s.load_g,
+                         s.plate_rpy_rad.x(), s.plate_rpy_rad.y(), s.plate_rpy_rad.z());
+      for (int i = 0; i < dynamics::kNumLegs; ++i) csv += fmt::format(",{:.7g},{:.7g},{:.6g}", s.servo_rad[i], s.command_rad[i], s.torque_Nm[i]);
+      for (double F : s.joint_force_N) csv += fmt::format(",{:.6g}", F);
+      csv += fmt::format(",{},{}\n", s.status, s.faults);
+    }
+    f.add(csv_name(o), std::move(csv));
+  }
+};
+}  // namespace
+
+const CaseKind& flight_kind() {
+  static const FlightKind kind;
+  return kind;
+}
+
+}  // namespace stewie::studies
