@@ -28,6 +28,7 @@ void FlightController::reset(const ImuSample& top, const ImuSample& base, uint32
   }
   aligned_ = false;
   align_count_ = 0;
+  reset_us_ = now_us;
   holding_ = false;
   last_.status = kNotAligned;
   accumulate_alignment(top, base, now_us);
@@ -62,17 +63,25 @@ bool FlightController::accumulate_alignment(const ImuSample& top, const ImuSampl
   last_top_us_ = top.timestamp_us;
   last_base_us_ = base.timestamp_us;
   ++align_count_;
-  return now_us - align_since_us_ >= config_.align_after_us;
+  if (now_us - align_since_us_ < config_.align_after_us) return false;
+  if (!(gyro_at_rest(0) && gyro_at_rest(1)) && now_us - reset_us_ < config_.align_rest_wait_us) {
+    align_count_ = 0;  // still moving: start the window again, to calibrate the gyros at rest
+    return false;
+  }
+  return true;
+}
+
+bool FlightController::gyro_at_rest(int i) const {
+  const Vec3 spread = gyro_max_[i] - gyro_min_[i];
+  const float r = config_.rest_gyro_spread_radps;
+  return spread.x < r && spread.y < r && spread.z < r;
 }
 
 void FlightController::align(uint32_t now_us, ControlOutput* out) {
   const float inv = 1.0f / static_cast<float>(align_count_);
   for (int i = 0; i < 2; ++i) {
-    const Vec3 spread = gyro_max_[i] - gyro_min_[i];
-    const float r = config_.rest_gyro_spread_radps;
-    const bool at_rest = spread.x < r && spread.y < r && spread.z < r;
     filter_[i] = AttitudeFilter(config_.filter);
-    filter_[i].reset_from_accel(inv * accel_sum_[i], at_rest ? inv * gyro_sum_[i] : Vec3{});
+    filter_[i].reset_from_accel(inv * accel_sum_[i], gyro_at_rest(i) ? inv * gyro_sum_[i] : Vec3{});
   }
   last_sample_us_[kTop] = last_top_us_;
   last_sample_us_[kBase] = last_base_us_;
@@ -96,6 +105,17 @@ void FlightController::restart_pid(int leg, float output, const ControlOutput& a
   else pid_[leg].reset(output, -fmath::abs(e), fmath::abs(e));
 }
 
+uint32_t FlightController::repeats(Imu which, const ImuSample& s) {
+  const Vec3& g = s.gyro_radps;
+  const Vec3& a = s.accel_mps2;
+  const Vec3& pg = previous_[which].gyro_radps;
+  const Vec3& pa = previous_[which].accel_mps2;
+  const bool same = g.x == pg.x && g.y == pg.y && g.z == pg.z && a.x == pa.x && a.y == pa.y && a.z == pa.z;
+  repeats_[which] = same ? repeats_[which] + 1 : 0;
+  previous_[which] = s;
+  return repeats_[which];
+}
+
 uint32_t FlightController::ingest(Imu which, const ImuSample& s, uint32_t now_us, bool* accepted) {
   *accepted = false;
   const uint32_t stale = which == kTop ? kTopImuStale : kBaseImuStale;
@@ -110,6 +130,11 @@ uint32_t FlightController::ingest(Imu which, const ImuSample& s, uint32_t now_us
       // A reading at full scale is clipped: the true value is unknown.
       status |= range;
       ++faults_.imu_range[which];
+    } else if (repeats(which, s) > config_.stuck_after_samples) {
+      // The same six values again and again: a live sensor's noise never repeats them all, so
+      // the registers have stopped changing. Not used; the IMU goes stale.
+      status |= which == kTop ? kTopImuStuck : kBaseImuStuck;
+      ++faults_.imu_stuck[which];
     } else {
       const float dt = static_cast<float>(s.timestamp_us - last_sample_us_[which]) * 1e-6f;
       // Integrate over the real interval since the last used sample, bounded so one late

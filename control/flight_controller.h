@@ -6,7 +6,7 @@
 //   base IMU --AttitudeFilter--> rocket attitude; plate relative to rocket = conj(q_base) q_top
 //   (LevelReference::kRocket levels the plate to the base plate instead of to gravity)
 //
-// Faults never make it go silent: a bad sample (NaN, out of range) is not used and is
+// Faults never make it go silent: a bad sample (NaN, out of range, stuck) is not used and is
 // counted, and a step without a new accepted plate sample holds the last output; when no good
 // sample has come for stale_timeout that is a stale fault, and after safe_after the servos
 // slew to neutral; when good data returns the PIDs restart bumplessly from where they are.
@@ -18,8 +18,12 @@
 // neutral, until both accelerometers have read 1 g +- the filter's band for align_after; the
 // filters then start from the mean specific force, and from the mean gyro rate as their bias
 // when the gyros were at rest (their spread under rest_gyro_spread): the power-on gyro
-// calibration. A reset in flight (a brownout under boost or in free fall) therefore waits for
-// the parachute or the ground; on the pad it costs align_after.
+// calibration. While the gyros move (a plate still swinging after a brownout), the window
+// starts again, for up to align_rest_wait after the reset; after that the filters start with
+// zero bias and learn it at the filter's ki (a time constant of kp/ki = 20 s), since an
+// uncalibrated bias b tilts the estimate by b/kp (2 deg/s gives 2 deg). A reset in flight (a
+// brownout under boost or in free fall) therefore waits for the parachute or the ground; on
+// the pad it costs align_after.
 //
 // Heave: the IMUs see only the plate's attitude, so the plate's mean height (equal motion of
 // the three cranks) is not measured, and the median set-point lets it walk during a sustained
@@ -58,12 +62,15 @@ enum StatusBit : uint32_t {
   kHoldingOutput = 1u << 8,
   kSafeMode = 1u << 9,
   kNotAligned = 1u << 10,  ///< waiting for both accelerometers to read 1 g before starting
+  kTopImuStuck = 1u << 11,
+  kBaseImuStuck = 1u << 12,
 };
 
 struct FaultCounters {
   uint32_t imu_stale[2] = {0, 0};  ///< [top, base]: steps with no fresh data beyond the timeout
   uint32_t imu_nan[2] = {0, 0};
   uint32_t imu_range[2] = {0, 0};
+  uint32_t imu_stuck[2] = {0, 0};  ///< samples rejected as repeats of the last one
   uint32_t output_saturated = 0;   ///< steps where some servo command hit its travel
   uint32_t deadline_missed = 0;
   uint32_t held_steps = 0;
@@ -94,6 +101,8 @@ struct ControllerConfig {
   float safe_slew_radps = 1.0f;
   uint32_t align_after_us = 200000;      ///< 1 g on both accelerometers for this long to align
   float rest_gyro_spread_radps = 0.02f;  ///< gyro peak-to-peak per axis "at rest" over that window
+  uint32_t align_rest_wait_us = 2000000; ///< wait this long after a reset for a window at rest
+  uint32_t stuck_after_samples = 10;     ///< this many exact repeats of all six values: stuck
   float heave_centring_per_s = 0.5f;     ///< mean crank angle bled to 0 at this rate (0 = off)
   float gyro_range_radps = 34.9f;         ///< MPU6050 at +-2000 deg/s
   float accel_range_mps2 = 156.9f;        ///< MPU6050 at +-16 g
@@ -125,6 +134,8 @@ class FlightController {
   ControlOutput step(const ImuSample& top, const ImuSample& base, uint32_t now_us);
 
   const FaultCounters& faults() const { return faults_; }
+  /// The attitude filter of the plate (0) or base (1) IMU: its attitude and gyro bias estimate.
+  const AttitudeFilter& attitude_filter(int imu) const { return filter_[imu == 0 ? kTop : kBase]; }
   const ControllerConfig& config() const { return config_; }
 
   /// Ground test (the paper's tuning): every leg tracks this ball height instead of the median
@@ -142,12 +153,16 @@ class FlightController {
 
   // Bumpless restart of one leg's PID at `output`, from the heights in `at`.
   void restart_pid(int leg, float output, const ControlOutput& at);
+  // How many times in a row this IMU has given exactly the same sample (0: it changed).
+  uint32_t repeats(Imu which, const ImuSample& s);
   // True when an accelerometer sample can start a filter (finite and within 1 g +- band).
   bool reads_gravity(const ImuSample& s) const;
   // Adds a pair of samples to the alignment window; true when the window is complete.
   bool accumulate_alignment(const ImuSample& top, const ImuSample& base, uint32_t now_us);
   // Starts both filters from the window's means and the PIDs from the current output.
   void align(uint32_t now_us, ControlOutput* out);
+  // True when gyro i's spread over the window is under rest_gyro_spread on every axis.
+  bool gyro_at_rest(int i) const;
 
   ControllerConfig config_;
   AttitudeFilter filter_[2];
@@ -162,9 +177,12 @@ class FlightController {
   float setpoint_z_m_ = 0.0f;
   // The alignment window (while unaligned): since when both read 1 g, sums and gyro extremes.
   uint32_t align_since_us_ = 0;
+  uint32_t reset_us_ = 0;
   uint32_t align_count_ = 0;
   Vec3 accel_sum_[2], gyro_sum_[2], gyro_min_[2], gyro_max_[2];
   uint32_t last_top_us_ = 0, last_base_us_ = 0;  // timestamps of the samples in the window
+  ImuSample previous_[2];
+  uint32_t repeats_[2] = {0, 0};
   ControlOutput last_;
 };
 

@@ -60,6 +60,8 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   sc.payload = c.payload;
   sc.seed = c.seed;
   sc.faults = c.faults;
+  sc.relative_tolerance = c.relative_tolerance;
+  sc.angle_tolerance_rad = c.angle_tolerance_rad;
   std::unique_ptr<Sitl> sitl;
   try {
     sitl = std::make_unique<Sitl>(plant, profile.base_motion(), sc);

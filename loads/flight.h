@@ -33,6 +33,9 @@ struct FlightCase {
   /// pose: a phase of their own ("startup"), so that "pad" shows what it holds once it has.
   double startup_s = 10.0;
   double factor_of_safety = 1.5;
+  /// The plant's integrator accuracy (SitlConfig's defaults; tests tighten it).
+  double relative_tolerance = SitlConfig{}.relative_tolerance;
+  double angle_tolerance_rad = SitlConfig{}.angle_tolerance_rad;
 };
 
 /// One row of the samples file (at output_hz).

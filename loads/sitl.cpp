@@ -39,6 +39,7 @@ void add(control::FaultCounters& a, const control::FaultCounters& b) {
     a.imu_stale[i] += b.imu_stale[i];
     a.imu_nan[i] += b.imu_nan[i];
     a.imu_range[i] += b.imu_range[i];
+    a.imu_stuck[i] += b.imu_stuck[i];
   }
   a.output_saturated += b.output_saturated;
   a.deadline_missed += b.deadline_missed;

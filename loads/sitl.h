@@ -56,8 +56,8 @@ struct SitlConfig {
   uint64_t seed = 1;
   std::vector<FaultSpec> faults;
   /// The plant's integrator accuracy (SimSetup). A flight's signals are IMU counts (0.06 deg/s,
-  /// 4.8 mg) and servo pulses (0.03 deg); 1e-5 relative and 1e-7 rad are far below both (a test
-  /// flies the same flight at 100 times tighter tolerances and compares).
+  /// 4.8 mg) and servo pulses (0.03 deg); 1e-4 relative and 1e-6 rad are far below both (a test
+  /// flies the same flight at 100 times tighter tolerances, and on Simbody's plant, and compares).
   double relative_tolerance = 1e-4;
   double angle_tolerance_rad = 1e-6;
 };

@@ -276,18 +276,22 @@ StepResponse step_response(const dynamics::Plant& plant, const TuningCase& c, co
     r.overshoot = INFINITY;
     return r;
   }
-  double fin = 0.0;
-  int n = 0;
-  for (std::size_t k = 0; k < r.t_s.size(); ++k)
+  // The plate should come back to where it held before the step (its level, biases and all).
+  double before = 0.0, fin = 0.0;
+  int nb = 0, n = 0;
+  for (std::size_t k = 0; k < r.t_s.size(); ++k) {
+    if (r.t_s[k] >= kStepAt_s - 1.0 && r.t_s[k] < kStepAt_s) before += r.tilt_rad[k], ++nb;
     if (r.t_s[k] >= end - 1.0) fin += r.tilt_rad[k], ++n;
+  }
+  before /= std::max(nb, 1);
   r.final_tilt_rad = fin / std::max(n, 1);
   const double band = c.settle_band * std::abs(step);
   double last_out = kStepAt_s, worst_past = 0.0;
   for (std::size_t k = 0; k < r.t_s.size(); ++k) {
     if (r.t_s[k] < kStepAt_s) continue;
-    const double d = r.tilt_rad[k] - r.final_tilt_rad;
+    const double d = r.tilt_rad[k] - before;
     if (std::abs(d) > band) last_out = r.t_s[k];
-    // The step tilts the plate by +step; going past the final value is d < 0.
+    // The step tilts the plate by +step; going past the level it held is d < 0.
     worst_past = std::max(worst_past, -d * (step > 0 ? 1.0 : -1.0));
   }
   r.overshoot = worst_past / std::abs(step);
@@ -348,9 +352,9 @@ TuningOutcome tune(const dynamics::Plant& plant, const TuningCase& c, Progress* 
     const control::ControllerConfig fw = controller_config_for(plant.robot());
     std::vector<LegGains> fw_gains;
     for (int j = 0; j < dynamics::kNumLegs; ++j) fw_gains.push_back({fw.pid[j].kp, fw.pid[j].ki, fw.pid[j].kd});
-    out.signed_error = step_response(plant, c, "signed E (firmware gains)", fw_gains, control::ErrorMode::kSigned);
+    out.signed_error = step_response(plant, c, "firmware, signed E", fw_gains, control::ErrorMode::kSigned);
     tick();
-    out.paper_error = step_response(plant, c, "paper |E| (firmware gains)", fw_gains, control::ErrorMode::kPaper);
+    out.paper_error = step_response(plant, c, "firmware, paper abs(E)", fw_gains, control::ErrorMode::kPaper);
     tick();
   } catch (const std::exception& e) {
     out.verdict = Verdict::kError;
@@ -374,7 +378,7 @@ TuningOutcome tune(const dynamics::Plant& plant, const TuningCase& c, Progress* 
                      m.step.settled ? fmt::format("overshoot {:.0f} %, settles in {:.2f} s", 100 * m.step.overshoot, m.step.settling_s)
                                     : std::string("does not settle"));
   }
-  out.headline = fmt::format("{}; paper |E| ends {:.2f} deg from level, signed {:.2f} deg ({:.1f} s)", s,
+  out.headline = fmt::format("{}; the paper's abs(E) ends {:.2f} deg from level, the signed E {:.2f} deg ({:.1f} s)", s,
                              units::rad_to_deg(out.paper_error.final_tilt_rad), units::rad_to_deg(out.signed_error.final_tilt_rad),
                              out.wall_s);
   return out;

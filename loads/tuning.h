@@ -66,9 +66,9 @@ struct StepResponse {
   std::string label;           ///< "ziegler_nichols", "paper |E|", ...
   std::vector<LegGains> gains;
   control::ErrorMode mode = control::ErrorMode::kSigned;
-  double overshoot = 0.0;      ///< fraction of the step, beyond the final value
-  double settling_s = 0.0;     ///< from the step to the last exit from the band (inf: never)
-  double final_tilt_rad = 0.0; ///< mean over the last second
+  double overshoot = 0.0;      ///< fraction of the step, beyond the tilt held before the step
+  double settling_s = 0.0;     ///< from the step to the last exit from the band around it (inf: never)
+  double final_tilt_rad = 0.0; ///< mean over the last second (against the local vertical)
   bool settled = false;
   uint32_t saturated_steps = 0;
   double peak_servo_torque_Nm = 0.0;

@@ -12,6 +12,7 @@ add_library(stewie_studies
   cases/sine_sweep_kind.cpp
   cases/random_vibration_kind.cpp
   cases/flight_kind.cpp
+  cases/tuning_kind.cpp
   study_file.cpp
   report.cpp
   svg_plot.cpp

@@ -49,7 +49,7 @@ void FlightApp::log_task() {
   copy(base_.accel_mps2, r.base_accel_mps2);
   const control::FaultCounters& f = controller_.faults();
   r.fault_total = f.imu_stale[0] + f.imu_stale[1] + f.imu_nan[0] + f.imu_nan[1] + f.imu_range[0] +
-                  f.imu_range[1] + f.output_saturated + f.deadline_missed;
+                  f.imu_range[1] + f.imu_stuck[0] + f.imu_stuck[1] + f.output_saturated + f.deadline_missed;
   hal_.log(r);
 }
 

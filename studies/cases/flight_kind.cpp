@@ -196,6 +196,7 @@ class FlightKind final : public CaseKind {
     c["faults"] = {{"imu_stale", {f.imu_stale[0], f.imu_stale[1]}},
                    {"imu_nan", {f.imu_nan[0], f.imu_nan[1]}},
                    {"imu_range", {f.imu_range[0], f.imu_range[1]}},
+                   {"imu_stuck", {f.imu_stuck[0], f.imu_stuck[1]}},
                    {"imu_bus_errors", {r.bus_errors[0], r.bus_errors[1]}},
                    {"output_saturated", f.output_saturated},
                    {"deadline_missed", f.deadline_missed},
@@ -261,10 +262,11 @@ class FlightKind final : public CaseKind {
     for (const auto& j : c.joints) md += fmt::format("| {} | {:.2f} | {:.3f} |\n", j.name, j.peak_force_N, j.at_s);
     const control::FaultCounters& f = c.counters;
     md += fmt::format(
-        "\nFirmware counters (plate/base): stale {}/{}, NaN {}/{}, out of range {}/{}, bus errors {}/{}; held {}, safe "
+        "\nFirmware counters (plate/base): stale {}/{}, NaN {}/{}, out of range {}/{}, stuck {}/{}, bus errors {}/{}; held {}, safe "
         "{}, waiting to align {}, output saturated {}, resets {}. Pulses written {}, out of range {}, non-finite "
         "commands {}.\n\n",
-        f.imu_stale[0], f.imu_stale[1], f.imu_nan[0], f.imu_nan[1], f.imu_range[0], f.imu_range[1], c.bus_errors[0],
+        f.imu_stale[0], f.imu_stale[1], f.imu_nan[0], f.imu_nan[1], f.imu_range[0], f.imu_range[1], f.imu_stuck[0],
+        f.imu_stuck[1], c.bus_errors[0],
         c.bus_errors[1], f.held_steps, f.safe_steps, f.unaligned_steps, f.output_saturated, f.resets,
         c.safety.pulses_written, c.safety.pulses_out_of_range, c.safety.non_finite_commands);
     return md;

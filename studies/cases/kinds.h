@@ -12,5 +12,6 @@ const CaseKind& modal_kind();
 const CaseKind& sine_sweep_kind();
 const CaseKind& random_vibration_kind();
 const CaseKind& flight_kind();
+const CaseKind& tuning_kind();
 
 }  // namespace stewie::studies

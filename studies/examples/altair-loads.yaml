@@ -199,6 +199,13 @@ cases:
       - {kind: brownout, at_s: 100.0, duration_s: 0.3}
       - {kind: servo_jam, leg: 2, at_s: 200.0, duration_s: 10.0}
 
+  # The paper's PID tuning methods on the simulated plant (docs/flight.md), each gain set then
+  # flown through a 2 deg step of the base; and the paper's |E| error against the signed one.
+  - name: pid-tuning
+    type: tuning
+    methods: [ziegler_nichols, cohen_coon, custom]
+    payload_kg: 0.612
+
   # Clearance between parts that should not touch (the robot file lists the pairs joined by
   # design) over the workspace; the grid points beyond the servo travel are skipped.
   - name: workspace-clearance

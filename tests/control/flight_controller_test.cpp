@@ -12,9 +12,13 @@
 namespace stewie::control {
 namespace {
 
+// A live sensor's last bits never repeat for long (a frozen one is rejected as stuck): the
+// samples carry a small deterministic dither, far below anything the controller acts on.
+float dither(uint32_t t_us) { return 1e-4f * static_cast<float>((t_us / 5000) % 5); }
+
 ImuSample level_sample(uint32_t t_us) {
   ImuSample s;
-  s.accel_mps2 = {0.0f, 0.0f, kStandardGravity_mps2};
+  s.accel_mps2 = {dither(t_us), 0.0f, kStandardGravity_mps2};
   s.timestamp_us = t_us;
   s.fresh = true;
   return s;
@@ -31,6 +35,7 @@ TEST(FlightController, FaultsHoldTheOutputCountAndRecoverBumplessly) {
   for (int k = 0; k < 200; ++k) {
     t += 5000;
     tilted.timestamp_us = t;
+    tilted.accel_mps2.x = dither(t);
     out = c.step(tilted, level_sample(t), t);
   }
   const ControlOutput before = out;
@@ -81,6 +86,7 @@ TEST(FlightController, FaultsHoldTheOutputCountAndRecoverBumplessly) {
   const float held = out.servo_angle_rad[0];
   t += 5000;
   tilted.timestamp_us = t;
+  tilted.accel_mps2.x = dither(t);
   out = c.step(tilted, level_sample(t), t);
   EXPECT_FALSE(out.status & (kTopImuStale | kHoldingOutput | kSafeMode));
   // Without the bumpless reset the proportional part would jump by kp e = 0.05 rad; what is
@@ -153,6 +159,7 @@ TEST(FlightController, RocketModeHoldsOnABadBaseSampleAndGoesSafeWhenTheBaseIsSt
   for (int k = 0; k < 100; ++k) {
     t += 5000;
     tilted.timestamp_us = t;
+    tilted.accel_mps2.x = dither(t);
     out = c.step(tilted, level_sample(t), t);
   }
   ASSERT_GT(std::abs(out.servo_angle_rad[0]), 1e-3f);
@@ -160,6 +167,7 @@ TEST(FlightController, RocketModeHoldsOnABadBaseSampleAndGoesSafeWhenTheBaseIsSt
   // A NaN base sample: the plate relative to the base is unknown this step: hold.
   t += 5000;
   tilted.timestamp_us = t;
+  tilted.accel_mps2.x = dither(t);
   ImuSample bad = level_sample(t);
   bad.accel_mps2.z = std::nanf("");
   out = c.step(tilted, bad, t);
@@ -173,6 +181,7 @@ TEST(FlightController, RocketModeHoldsOnABadBaseSampleAndGoesSafeWhenTheBaseIsSt
   for (int k = 0; k < 80; ++k) {
     t += 5000;
     tilted.timestamp_us = t;
+    tilted.accel_mps2.x = dither(t);
     out = c.step(tilted, none, t);
     EXPECT_TRUE(out.status & (kHoldingOutput | kSafeMode));
     saw_safe = saw_safe || (out.status & kSafeMode);
@@ -185,11 +194,13 @@ TEST(FlightController, RocketModeHoldsOnABadBaseSampleAndGoesSafeWhenTheBaseIsSt
   for (int k = 0; k < 60; ++k) {  // aligned after 200 ms
     t += 5000;
     tilted.timestamp_us = t;
+    tilted.accel_mps2.x = dither(t);
     g.step(tilted, level_sample(t), t);
   }
   for (int k = 0; k < 80; ++k) {
     t += 5000;
     tilted.timestamp_us = t;
+    tilted.accel_mps2.x = dither(t);
     out = g.step(tilted, none, t);
   }
   EXPECT_TRUE(out.status & kBaseImuStale);
@@ -208,6 +219,7 @@ TEST(FlightController, AResetInFreeFallWaitsForGravityBeforeAligning) {
   for (int k = 0; k < 100; ++k) {
     t += 5000;
     coast.timestamp_us = t;
+    coast.accel_mps2.x = dither(t);
     out = c.step(coast, coast, t);
     EXPECT_TRUE(out.status & kNotAligned);
     for (int j = 0; j < 3; ++j) {
@@ -222,6 +234,7 @@ TEST(FlightController, AResetInFreeFallWaitsForGravityBeforeAligning) {
   for (int k = 0; k < 100 && aligned_at < 0; ++k) {
     t += 5000;
     tilted.timestamp_us = t;
+    tilted.accel_mps2.x = dither(t);
     out = c.step(tilted, level_sample(t), t);
     if (!(out.status & kNotAligned)) aligned_at = k;
   }
@@ -279,6 +292,7 @@ TEST(FlightController, RocketReferenceUsesThePlateRelativeToTheBase) {
     ControlOutput out;
     for (uint32_t k = 1; k <= 42; ++k) {  // aligned after 200 ms of 1 g, then one control step
       tilted.timestamp_us = 5000 * k;
+      tilted.accel_mps2.x = dither(5000 * k);
       out = c.step(tilted, tilted, 5000 * k);
     }
     ASSERT_FALSE(out.status & kNotAligned);
@@ -288,6 +302,121 @@ TEST(FlightController, RocketReferenceUsesThePlateRelativeToTheBase) {
     if (ref == LevelReference::kGravity) EXPECT_GT(spread, 1e-3f);
     else EXPECT_NEAR(spread, 0.0f, 1e-6f);
   }
+}
+
+// A level, still sensor whose gyro reads a constant zero-rate offset, plus a little noise
+// (+-2e-4 rad/s, a live sensor's: the MPU6050's 0.005 deg/s/sqrt(Hz) over 44 Hz is 7e-4 rms).
+ImuSample offset_gyro_sample(uint32_t t_us, Vec3 bias_radps) {
+  ImuSample s = level_sample(t_us);
+  const float n = 2e-4f * (static_cast<float>((t_us / 5000) % 3) - 1.0f);
+  s.gyro_radps = {bias_radps.x + n, bias_radps.y - n, bias_radps.z + n};
+  return s;
+}
+
+float roll_after(FlightController& c, Vec3 bias, uint32_t* t, int steps) {
+  ControlOutput out;
+  for (int k = 0; k < steps; ++k) {
+    *t += 5000;
+    out = c.step(offset_gyro_sample(*t, bias), offset_gyro_sample(*t, bias), *t);
+  }
+  return out.plate.roll;
+}
+
+TEST(FlightController, PowerOnCalibrationTakesTheGyroOffsetAtRest) {
+  // 2 deg/s on x, the ASSUMPTION bound of the sensor model, and smaller offsets on y and z.
+  const Vec3 bias{0.035f, -0.02f, 0.01f};
+  FlightController c(firmware::stewie_controller_config());
+  uint32_t t = 0;
+  c.reset(offset_gyro_sample(0, bias), offset_gyro_sample(0, bias), 0);
+  const float calibrated = roll_after(c, bias, &t, 400);  // 2 s, aligned after 0.2 s
+  // The window's mean: the noise averages to within 1e-4 rad/s.
+  const Vec3 b = c.attitude_filter(0).gyro_bias_radps();
+  EXPECT_NEAR(b.x, bias.x, 1e-4f);
+  EXPECT_NEAR(b.y, bias.y, 1e-4f);
+  EXPECT_NEAR(b.z, bias.z, 1e-4f);
+  EXPECT_LT(std::abs(calibrated), 1e-3f);
+  // Without it (a window never at rest, and no wait for one), the filter starts from zero bias
+  // and holds the plate tilted by about b / kp = 0.035 rad until ki learns it (20 s).
+  ControllerConfig cfg = firmware::stewie_controller_config();
+  cfg.rest_gyro_spread_radps = 0.0f;
+  cfg.align_rest_wait_us = 0;
+  FlightController u(cfg);
+  t = 0;
+  u.reset(offset_gyro_sample(0, bias), offset_gyro_sample(0, bias), 0);
+  const float uncalibrated = roll_after(u, bias, &t, 400);
+  EXPECT_NEAR(std::abs(uncalibrated), bias.x / cfg.filter.kp, 0.4f * bias.x / cfg.filter.kp);
+}
+
+TEST(FlightController, AlignmentWaitsForTheGyrosToComeToRest) {
+  // After a brownout the plate still swings: the gyro reads +-0.1 rad/s for 0.5 s, then rests
+  // with its offset. The window starts again while it moves, so the bias is the offset.
+  const Vec3 bias{0.03f, 0.0f, 0.0f};
+  FlightController c(firmware::stewie_controller_config());
+  uint32_t t = 0;
+  c.reset(offset_gyro_sample(0, bias), offset_gyro_sample(0, bias), 0);
+  ControlOutput out;
+  int aligned_at = -1;
+  for (int k = 0; k < 400 && aligned_at < 0; ++k) {
+    t += 5000;
+    ImuSample s = offset_gyro_sample(t, bias);
+    if (t <= 500000) s.gyro_radps.y = (k % 2 ? 0.1f : -0.1f);
+    out = c.step(s, offset_gyro_sample(t, bias), t);
+    if (!(out.status & kNotAligned)) aligned_at = k;
+  }
+  EXPECT_GE(aligned_at, 100 + 40 - 1);  // 0.5 s moving, then a 200 ms window at rest
+  EXPECT_LE(aligned_at, 100 + 2 * 40);
+  EXPECT_NEAR(c.attitude_filter(0).gyro_bias_radps().x, bias.x, 1e-4f);
+  // Moving for ever: after align_rest_wait it aligns anyway, without a bias.
+  FlightController m(firmware::stewie_controller_config());
+  t = 0;
+  m.reset(level_sample(0), level_sample(0), 0);
+  aligned_at = -1;
+  for (int k = 0; k < 1000 && aligned_at < 0; ++k) {
+    t += 5000;
+    ImuSample s = level_sample(t);
+    s.gyro_radps.y = (k % 2 ? 0.1f : -0.1f);
+    out = m.step(s, level_sample(t), t);
+    if (!(out.status & kNotAligned)) aligned_at = k;
+  }
+  const int wait_steps = static_cast<int>(m.config().align_rest_wait_us / 5000);
+  EXPECT_GE(aligned_at, wait_steps - 1);
+  EXPECT_LE(aligned_at, wait_steps + 40);
+  EXPECT_EQ(m.attitude_filter(0).gyro_bias_radps().y, 0.0f);
+}
+
+TEST(FlightController, AFrozenImuIsStuckThenStaleAndTheOutputHeld) {
+  FlightController c(firmware::stewie_controller_config());
+  uint32_t t = 0;
+  c.reset(level_sample(0), level_sample(0), 0);
+  ControlOutput out;
+  for (int k = 0; k < 100; ++k) {
+    t += 5000;
+    out = c.step(level_sample(t), level_sample(t), t);
+  }
+  ASSERT_FALSE(out.status & kNotAligned);
+  // The plate IMU's registers freeze: the same six values every sample (fresh timestamps).
+  const ImuSample frozen = level_sample(t);
+  const uint32_t n = c.config().stuck_after_samples;
+  int first_stuck = -1, first_stale = -1;
+  for (int k = 0; k < 40; ++k) {
+    t += 5000;
+    ImuSample s = frozen;
+    s.timestamp_us = t;
+    out = c.step(s, level_sample(t), t);
+    if (first_stuck < 0 && (out.status & kTopImuStuck)) first_stuck = k;
+    if (first_stale < 0 && (out.status & kTopImuStale)) first_stale = k;
+  }
+  // The frozen value is the last live sample's: its n-th repeat is the first one rejected.
+  EXPECT_EQ(first_stuck, static_cast<int>(n));
+  EXPECT_EQ(c.faults().imu_stuck[0], 40u - n);
+  // Stale 20 ms (4 periods) after the last sample used.
+  EXPECT_EQ(first_stale, static_cast<int>(n) + 4);
+  EXPECT_TRUE(out.status & kHoldingOutput);
+  EXPECT_EQ(c.faults().imu_stuck[1], 0u);
+  // It comes back: live samples are used again at once.
+  t += 5000;
+  out = c.step(level_sample(t), level_sample(t), t);
+  EXPECT_FALSE(out.status & (kTopImuStuck | kTopImuStale));
 }
 
 }  // namespace

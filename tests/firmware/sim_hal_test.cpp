@@ -24,8 +24,14 @@ TEST(SimHal, FlightAppLevelsAPlateThroughTheRealDriverAndPulses) {
   for (uint32_t tick = 1; tick <= 10000; ++tick) {  // 10 s of 1 ms ticks
     hal.set_time_us(tick * 1000);
     if (tick % 5 == 0) {
-      hal.set_imu(kMpuAddressLow, plate.gyro_radps(0.005), plate.accel_mps2());
-      hal.set_imu(kMpuAddressHigh, {}, level);
+      // One count of dither on each z (a live sensor never repeats all six values; a frozen one
+      // is rejected as stuck).
+      const float d = 0.005f * static_cast<float>(tick % 2);
+      const control::Vec3 base{0.0f, 0.0f, level.z + d};
+      control::Vec3 top = plate.accel_mps2();
+      top.z += d;
+      hal.set_imu(kMpuAddressLow, plate.gyro_radps(0.005), top);
+      hal.set_imu(kMpuAddressHigh, {}, base);
     }
     run_tasks_for_tick(app, tick);
     // The servos see only the 50 Hz pulses, decoded with each servo's calibration.
@@ -53,8 +59,9 @@ TEST(SimHal, BusDropoutIsCountedAndTheOutputHeld) {
     hal.set_time_us(tick * 1000);
     if (tick == 300) hal.set_imu_offline(kMpuAddressLow, true);
     if (tick % 5 == 0) {
-      hal.set_imu(kMpuAddressLow, {}, level);
-      hal.set_imu(kMpuAddressHigh, {}, level);
+      const control::Vec3 live{0.0f, 0.0f, level.z + 0.005f * static_cast<float>(tick % 2)};
+      hal.set_imu(kMpuAddressLow, {}, live);
+      hal.set_imu(kMpuAddressHigh, {}, live);
     }
     run_tasks_for_tick(app, tick);
   }

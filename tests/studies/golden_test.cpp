@@ -27,6 +27,15 @@ constexpr double kTransientRelative = 1e-5;
 // in one build, and within ~1e-8 across library updates; 1e-6 catches any model change.
 constexpr double kLinearRelative = 1e-6;
 constexpr double kTransient_rad = 1e-6;
+// A flight's load factor is the profile's, computed without the loop: 1e-9. The closed loop is
+// deterministic in one build, but its sensors are quantised and its servos have a dead band, so
+// a last-bit change anywhere moves a sample across an LSB and the trajectory departs from the
+// golden one; its statistics do not: within 5 % for the tilts and torques (a different
+// integrator, Simbody's, moves them by under 1 %: tests/loads/flight_test.cpp), and 1e-3 for identified gains (a bisection to 1 %
+// of a bracket; any model change moves them by more).
+constexpr double kFlightLoadRelative = 1e-9;
+constexpr double kFlightRelative = 0.05;
+constexpr double kTuningRelative = 1e-3;
 
 TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
   const json report = report_json(run_study(std::string(STEWIE_SOURCE_DIR) + "/studies/examples/altair-loads.yaml", nullptr));
@@ -62,6 +71,18 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
         for (const auto& s : c.at("final").at("servos")) final_angle.push_back(s.at("angle_rad"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"peak_servo_torque_Nm", peak},
                               {"final_servo_angle_rad", final_angle}});
+      } else if (c.at("type") == "flight") {
+        json peak = json::array();
+        for (const auto& s : c.at("servos")) peak.push_back(s.at("peak_torque_Nm"));
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"max_load_g", c.at("flight").at("max_load_g")},
+                              {"tilt_max_deg", c.at("tilt_deg").at("max")}, {"tilt_rms_deg", c.at("tilt_deg").at("rms")},
+                              {"flight_peak_servo_torque_Nm", peak}});
+      } else if (c.at("type") == "tuning") {
+        json ku = json::array();
+        for (const auto& m : c.at("methods"))
+          if (m.at("method") == "ziegler_nichols")
+            for (const auto& l : m.at("legs")) ku.push_back(l.at("ku_rad_per_m"));
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"ku_rad_per_m", ku}});
       } else {
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
                               {"min_clearance_m", c.at("clearance").at("min_clearance_m")},
@@ -120,6 +141,26 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
         EXPECT_NEAR(c.at("final").at("servos")[s].at("angle_rad").get<double>(), g.at("final_servo_angle_rad")[s].get<double>(),
                     kTransient_rad);
       }
+    } else if (g.contains("max_load_g")) {
+      const double load = g.at("max_load_g").get<double>();
+      EXPECT_NEAR(c.at("flight").at("max_load_g").get<double>(), load, kFlightLoadRelative * load);
+      for (const char* k : {"max", "rms"}) {
+        const double v = g.at(std::string("tilt_") + k + "_deg").get<double>();
+        EXPECT_NEAR(c.at("tilt_deg").at(k).get<double>(), v, kFlightRelative * v) << k;
+      }
+      for (int s = 0; s < 3; ++s) {
+        const double t = g.at("flight_peak_servo_torque_Nm")[s].get<double>();
+        EXPECT_NEAR(c.at("servos")[s].at("peak_torque_Nm").get<double>(), t, kFlightRelative * t);
+      }
+    } else if (g.contains("ku_rad_per_m")) {
+      std::size_t i = 0;
+      for (const auto& m : c.at("methods"))
+        if (m.at("method") == "ziegler_nichols")
+          for (const auto& l : m.at("legs")) {
+            const double ku = g.at("ku_rad_per_m")[i++].get<double>();
+            EXPECT_NEAR(l.at("ku_rad_per_m").get<double>(), ku, kTuningRelative * ku);
+          }
+      EXPECT_EQ(i, g.at("ku_rad_per_m").size());
     } else {
       EXPECT_NEAR(c.at("clearance").at("min_clearance_m").get<double>(), g.at("min_clearance_m").get<double>(), kClearance_m);
       EXPECT_EQ(c.at("clearance").at("pair"), g.at("pair"));

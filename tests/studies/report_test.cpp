@@ -32,6 +32,7 @@ TEST(Report, JsonHasTheContractFields) {
       continue;
     }
     if (c.at("type") == "modal" || c.at("type") == "sine_sweep" || c.at("type") == "random_vibration") continue;  // vibration_study_test
+    if (c.at("type") == "flight" || c.at("type") == "tuning") continue;  // flight_study_test
     if (c.at("type") == "transient") {
       ++transient;
       for (const char* k : {"pose", "servos"}) EXPECT_TRUE(c.at("final").contains(k)) << k;

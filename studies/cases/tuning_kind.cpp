@@ -1,0 +1,219 @@
+// type: tuning: reading the case, and its sections of every report: the paper's tables with
+// ours beside them, the closed-loop step of each gain set, the paper's |E| against the signed
+// error.
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "geometry/units.h"
+#include "loads/tuning.h"
+#include "studies/case_reading.h"
+#include "studies/cases/kinds.h"
+#include "studies/report_format.h"
+#include "studies/svg_plot.h"
+
+namespace stewie::studies {
+namespace {
+using loads::TuningOutcome;
+using nlohmann::json;
+using units::rad_to_deg;
+
+const TuningOutcome& as_tu(const loads::Outcome& o) { return static_cast<const TuningOutcome&>(o); }
+double paper(double si) { return si * loads::kPaperGainPerSi; }
+json finite(double v) { return json_number(v); }
+
+json gains_json(const loads::LegGains& g) {
+  return {{"kp_rad_per_m", g.kp}, {"ki_rad_per_m_s", g.ki}, {"kd_rad_s_per_m", g.kd}, {"ti_s", g.ti_s()}, {"td_s", g.td_s()},
+          {"kp_paper", paper(g.kp)}, {"ki_paper", paper(g.ki)}, {"kd_paper", paper(g.kd)}};
+}
+
+json step_json(const loads::StepResponse& s) {
+  return {{"label", s.label},
+          {"error_mode", s.mode == control::ErrorMode::kSigned ? "signed" : "paper"},
+          {"overshoot", finite(s.overshoot)},
+          {"settling_s", finite(s.settling_s)},
+          {"settled", s.settled},
+          {"final_tilt_deg", rad_to_deg(s.final_tilt_rad)},
+          {"saturated_steps", s.saturated_steps},
+          {"peak_servo_torque_Nm", s.peak_servo_torque_Nm}};
+}
+
+std::string settle_text(const loads::StepResponse& s) {
+  return s.settled ? fmt::format("{:.2f} s", s.settling_s) : std::string("never");
+}
+
+class TuningKind final : public CaseKind {
+ public:
+  const char* type() const override { return "tuning"; }
+
+  std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
+    loads::TuningCase t;
+    t.name = name;
+    if (c.has("methods")) {
+      t.methods.clear();
+      for (const std::string& m : c.strings("methods")) {
+        if (m != "ziegler_nichols" && m != "cohen_coon" && m != "custom") c.fail("methods", "ziegler_nichols, cohen_coon or custom");
+        t.methods.push_back(m);
+      }
+      if (t.methods.empty()) c.fail("methods", "at least one of ziegler_nichols, cohen_coon, custom");
+    }
+    t.payload = read_payload(c);
+    t.plant = c.choice("plant", {"fast", "simbody"}, "fast") == "fast" ? dynamics::PlantKind::kFast : dynamics::PlantKind::kSimbody;
+    t.seed = static_cast<uint64_t>(c.number_in("seed", 0.0, 4294967295.0, 1.0));
+    t.step_deg = c.number_in("step_deg", 0.1, 10.0, 2.0);
+    t.settle_band = c.number_in("settle_band", 0.01, 0.5, 0.05);
+    t.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    return std::make_unique<loads::TuningAnalysis>(t);
+  }
+
+  json to_json(const loads::Outcome& o) const override {
+    const TuningOutcome& r = as_tu(o);
+    json c;
+    c["inputs"] = {{"methods", r.input.methods},
+                   {"payload_kg", r.input.payload.mass_kg},
+                   {"plant", dynamics::plant_name(r.input.plant)},
+                   {"step_deg", r.input.step_deg},
+                   {"settle_band", r.input.settle_band},
+                   {"paper_units", "deg of servo per mm of ball height (1 deg/mm = 17.45 rad/m)"}};
+    if (!r.ok()) return c;
+    json methods = json::array();
+    for (const auto& m : r.methods) {
+      json legs = json::array();
+      for (std::size_t i = 0; i < m.legs.size(); ++i) {
+        const loads::LegIdentification& l = m.legs[i];
+        json leg = {{"name", l.leg}, {"ok", l.ok}, {"gains", gains_json(l.gains)}};
+        if (!l.ok) leg["why"] = l.why;
+        if (m.method == "ziegler_nichols") {
+          const loads::PaperTuningRow& p = loads::paper_ziegler_nichols()[i];
+          leg["ku_rad_per_m"] = l.ku;
+          leg["ku_paper"] = paper(l.ku);
+          leg["tu_s"] = l.tu_s;
+          leg["paper"] = {{"ku", p.ku}, {"tu_s", p.tu}, {"kp", p.kp}, {"ti_s", p.ti}, {"td_s", p.td}};
+        } else if (m.method == "cohen_coon") {
+          const loads::PaperCohenCoonRow& p = loads::paper_cohen_coon()[i];
+          leg["k_m_per_rad"] = l.k;
+          leg["k_mm_per_deg"] = l.k * 1e3 * units::kPi / 180.0;
+          leg["tau_d_s"] = l.tau_d_s;
+          leg["tau_m_s"] = l.tau_m_s;
+          leg["t1_s"] = l.t1_s;
+          leg["t2_s"] = l.t2_s;
+          leg["paper"] = {{"k", p.k}, {"tau_d_s", p.tau_d}, {"tau_m_s", p.tau_m}, {"kp", p.kp}, {"ti_s", p.ti}, {"td_s", p.td}};
+        }
+        legs.push_back(leg);
+      }
+      methods.push_back({{"method", m.method}, {"legs", legs}, {"step", step_json(m.step)}});
+    }
+    c["methods"] = methods;
+    c["error_modes"] = {{"signed", step_json(r.signed_error)}, {"paper", step_json(r.paper_error)}};
+    return c;
+  }
+
+  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string md = "## Tuning\n\nThe paper's tuning methods repeated on the simulated plant with the firmware in the loop. "
+                     "Each gain set flies a closed-loop step: the base tilts and the plate must level again.\n\n";
+    md += "| case | method | overshoot | settles in | final tilt (deg) | result |\n|---|---|---|---|---|---|\n";
+    for (const loads::Outcome* o : cases) {
+      const TuningOutcome& c = as_tu(*o);
+      if (!c.ok()) {
+        md += fmt::format("| {} | | | | | **ERROR**: {} |\n", c.name, c.error);
+        continue;
+      }
+      for (const auto& m : c.methods) {
+        md += fmt::format("| {} | {} | {:.0f} % | {} | {:.2f} | {} |\n", c.name, m.method, 100 * m.step.overshoot,
+                          settle_text(m.step), rad_to_deg(m.step.final_tilt_rad), m.step.settled ? "settles" : "**does not settle**");
+      }
+    }
+    return md + "\n";
+  }
+
+  std::string markdown_section(const loads::Outcome& o) const override {
+    const TuningOutcome& c = as_tu(o);
+    std::string md = fmt::format("## {}\n\n", c.name);
+    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
+    md += c.headline + ".\n\nGains in the paper's units, read as deg/mm (servo degrees per millimetre of ball height); "
+                       "SI in report.json.\n\n";
+    for (const auto& m : c.methods) {
+      if (m.method == "ziegler_nichols") {
+        md += "Ziegler-Nichols (closed loop, proportional only, one leg at a time to a fixed set-point):\n\n"
+              "| leg | Ku | tau_u (s) | Kp | Ti (s) | Td (s) | paper Ku | paper tau_u | paper Kp | paper Ti | paper Td |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        for (std::size_t i = 0; i < m.legs.size(); ++i) {
+          const auto& l = m.legs[i];
+          const auto& p = loads::paper_ziegler_nichols()[i];
+          if (!l.ok) md += fmt::format("| {} | {} | | | | | {} | {} | {} | {} | {} |\n", l.leg, l.why, p.ku, p.tu, p.kp, p.ti, p.td);
+          else md += fmt::format("| {} | {:.2f} | {:.3f} | {:.2f} | {:.3f} | {:.4f} | {} | {} | {} | {} | {} |\n", l.leg, paper(l.ku), l.tu_s,
+                                 paper(l.gains.kp), l.gains.ti_s(), l.gains.td_s(), p.ku, p.tu, p.kp, p.ti, p.td);
+        }
+      } else if (m.method == "cohen_coon") {
+        md += "\nCohen-Coon (open-loop servo step, first order plus dead time through the paper's two points):\n\n"
+              "| leg | K (mm/deg) | tau_d (s) | tau_m (s) | Kp | Ti (s) | Td (s) | paper K | paper tau_d | paper tau_m | "
+              "paper Kp | paper Ti | paper Td |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        for (std::size_t i = 0; i < m.legs.size(); ++i) {
+          const auto& l = m.legs[i];
+          const auto& p = loads::paper_cohen_coon()[i];
+          if (!l.ok) md += fmt::format("| {} | {} | | | | | | {} | {} | {} | {} | {} | {} |\n", l.leg, l.why, p.k, p.tau_d, p.tau_m, p.kp, p.ti, p.td);
+          else md += fmt::format("| {} | {:.3f} | {:.4f} | {:.4f} | {:.2f} | {:.4f} | {:.4f} | {} | {} | {} | {} | {} | {} |\n", l.leg,
+                                 l.k * 1e3 * units::kPi / 180.0, l.tau_d_s, l.tau_m_s, paper(l.gains.kp), l.gains.ti_s(),
+                                 l.gains.td_s(), p.k, p.tau_d, p.tau_m, p.kp, p.ti, p.td);
+        }
+      }
+    }
+    md += "\n| step response | overshoot | settles in | final tilt (deg) | saturated steps | peak servo (N m) |\n"
+          "|---|---|---|---|---|---|\n";
+    auto row = [&](const loads::StepResponse& s) {
+      md += fmt::format("| {} | {:.0f} % | {} | {:.2f} | {} | {:.3f} |\n", s.label, 100 * s.overshoot, settle_text(s),
+                        rad_to_deg(s.final_tilt_rad), s.saturated_steps, s.peak_servo_torque_Nm);
+    };
+    for (const auto& m : c.methods) row(m.step);
+    row(c.signed_error);
+    row(c.paper_error);
+    return md + "\n";
+  }
+
+  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
+    std::string h = "<h2>Tuning</h2><table><tr><th>case</th><th>method</th><th>overshoot</th><th>settles in</th>"
+                    "<th>final tilt (deg)</th><th>result</th></tr>";
+    for (const loads::Outcome* o : cases) {
+      const TuningOutcome& c = as_tu(*o);
+      if (!c.ok()) {
+        h += fmt::format("<tr><td>{}</td><td colspan=4>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name), escape_html(c.error));
+        continue;
+      }
+      for (const auto& m : c.methods) {
+        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.0f} %</td><td>{}</td><td>{:.2f}</td><td class={}>{}</td></tr>",
+                         escape_html(c.name), m.method, 100 * m.step.overshoot, settle_text(m.step),
+                         rad_to_deg(m.step.final_tilt_rad), m.step.settled ? "pass" : "fail",
+                         m.step.settled ? "settles" : "does not settle");
+      }
+    }
+    return h + "</table>";
+  }
+
+  std::string html_section(const loads::Outcome& o) const override {
+    const TuningOutcome& c = as_tu(o);
+    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
+    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
+    h += "<p>" + escape_html(c.headline) + ".</p>";
+    LinePlot methods = line_plot("Closed-loop step: plate tilt about the step's axis", "time (s)", "tilt (deg)");
+    LinePlot modes = line_plot("Error modes with the firmware's gains: signed E and the paper's abs(E)", "time (s)", "tilt (deg)");
+    auto series = [](const loads::StepResponse& s) {
+      PlotSeries p;
+      p.name = s.label;
+      for (std::size_t k = 0; k < s.t_s.size(); ++k) p.x.push_back(s.t_s[k]), p.y.push_back(rad_to_deg(s.tilt_rad[k]));
+      return p;
+    };
+    for (const auto& m : c.methods) methods.series.push_back(series(m.step));
+    methods.series.push_back(series(c.signed_error));
+    modes.series = {series(c.signed_error), series(c.paper_error)};
+    methods.x_markers = modes.x_markers = {{3.0, "base tilts"}};
+    return h + "<p>" + svg_line_plot(methods) + "</p><p>" + svg_line_plot(modes) + "</p>";
+  }
+};
+}  // namespace
+
+const CaseKind& tuning_kind() {
+  static const TuningKind kind;
+  return kind;
+}
+
+}  // namespace stewie::studies

@@ -1,0 +1,198 @@
+// Flight and tuning cases from a study file: the report fields other tools read, what the
+// controller buys against the servos holding home, and the errors of a bad flight case.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <vector>
+
+#include "studies/config.h"
+#include "studies/report.h"
+#include "studies/run.h"
+
+namespace stewie::studies {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class FlightStudy : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("stewie-flight-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    // A base standing still, tilted 5 deg about x: the accelerometer reads g along the local
+    // vertical, (0, g sin 5, g cos 5) in the base frame.
+    const double s = 9.80665 * std::sin(5.0 * M_PI / 180.0), c = 9.80665 * std::cos(5.0 * M_PI / 180.0);
+    std::ofstream(dir_ / "tilted.csv") << "t_s,ax,ay,az,wx,wy,wz\n0,0," << s << "," << c << ",0,0,0\n30,0," << s << "," << c
+                                       << ",0,0,0\n";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  std::string study(const std::string& case_body) {
+    return write("s.yaml", "robot: stewie\ncases:\n  - name: f\n    type: flight\n    profile: {csv: tilted.csv}\n" + case_body);
+  }
+  static std::string error_of(const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  }
+  fs::path dir_;
+};
+
+TEST_F(FlightStudy, TheControllerLevelsATiltedPadAndTheServosHoldingHomeDoNot) {
+  // The load factor of the same tilted pad, for the quasi-static torques.
+  const double s = std::sin(5.0 * M_PI / 180.0), c = std::cos(5.0 * M_PI / 180.0);
+  const std::string f = write("s.yaml",
+                              "robot: stewie\ncases:\n"
+                              "  - {name: on, type: flight, profile: {csv: tilted.csv, pad_s: 10}, controller: sitl, payload_kg: 0.612, "
+                              "limits: {tilt_deg: 2.0, phases: [flight]}}\n"
+                              "  - {name: off, type: flight, profile: {csv: tilted.csv, pad_s: 10}, controller: off, payload_kg: 0.612, "
+                              "limits: {tilt_deg: 2.0}}\n"
+                              "  - {name: statics, type: quasi_static, payload_kg: 0.612, load_factor_g: [0, " +
+                                  std::to_string(-s) + ", " + std::to_string(-c) + "]}\n");
+  const StudyReport r = run_study(f, nullptr);
+  const json j = report_json(r);
+  const json& on = j.at("cases")[0];
+  const json& off = j.at("cases")[1];
+  const json& statics = j.at("cases")[2];
+  ASSERT_TRUE(on.at("ok").get<bool>()) << on.dump();
+  ASSERT_TRUE(off.at("ok").get<bool>()) << off.dump();
+
+  // The contract fields.
+  for (const json* k : {&on, &off}) {
+    for (const char* f : {"duration_s", "max_load_g", "max_load_at_s"}) EXPECT_TRUE(k->at("flight").contains(f)) << f;
+    for (const char* f : {"max", "rms", "phases", "worst_phase"}) EXPECT_TRUE(k->at("tilt_deg").contains(f)) << f;
+    EXPECT_TRUE(k->at("saturation_s").is_number());
+    ASSERT_EQ(k->at("servos").size(), 3u);
+    for (const char* f : {"name", "peak_torque_Nm", "margin"}) EXPECT_TRUE(k->at("servos")[0].contains(f)) << f;
+    ASSERT_EQ(k->at("joints").size(), 9u);
+    for (const char* f : {"name", "peak_force_N"}) EXPECT_TRUE(k->at("joints")[0].contains(f)) << f;
+    for (const char* f : {"imu_nan", "imu_stale", "imu_stuck", "resets", "steps"}) EXPECT_TRUE(k->at("faults").contains(f)) << f;
+    EXPECT_TRUE(k->at("samples_csv").is_string());
+    EXPECT_TRUE(k->at("pass").is_boolean());
+    EXPECT_NEAR(k->at("flight").at("duration_s").get<double>(), 40.0, 1e-9);
+  }
+  // Standing still with the servos at home: the load is 1 g, to the plate's own sway (1e-3).
+  // Levelling at start-up moves the plate, which adds its own acceleration, but not 10 %.
+  EXPECT_NEAR(off.at("flight").at("max_load_g").get<double>(), 1.0, 1e-3);
+  EXPECT_GT(on.at("flight").at("max_load_g").get<double>(), 1.0 - 1e-3);
+  EXPECT_LT(on.at("flight").at("max_load_g").get<double>(), 1.1);
+  // Phases: 10 s on the pad added before the file's 30 s; the pad's first 10 s would be the
+  // start-up (alignment, levelling) but a pad this short is not split.
+  ASSERT_EQ(on.at("tilt_deg").at("phases").size(), 2u);
+  EXPECT_EQ(on.at("tilt_deg").at("phases")[0].at("name"), "pad");
+  const json& held = on.at("tilt_deg").at("phases")[1];
+  EXPECT_EQ(held.at("name"), "flight");
+  // On: levelled to within the servos' dead band (10 us of pulse, 0.9 deg of crank: about
+  // 0.5 deg of plate), far inside the 2 deg limit; the base stays at its 5 deg.
+  EXPECT_LT(held.at("max").get<double>(), 1.0);
+  EXPECT_NEAR(held.at("base_max").get<double>(), 5.0, 0.01);
+  EXPECT_TRUE(on.at("pass").get<bool>());
+  // Off: the plate follows the base, 5 deg, plus the servos' sag under the payload (a small
+  // fraction of a degree): the case fails its 2 deg limit, and says so.
+  EXPECT_NEAR(off.at("tilt_deg").at("max").get<double>(), 5.0, 0.3);
+  EXPECT_FALSE(off.at("pass").get<bool>());
+  // The servos holding home carry the static load of the tilted pad: the quasi-static torques
+  // within 3 % (the flight's pose sags by torque / position gain, which moves the lever arms).
+  for (int i = 0; i < 3; ++i) {
+    const double qs = std::abs(statics.at("servos")[i].at("torque_Nm").get<double>());
+    EXPECT_NEAR(off.at("servos")[i].at("peak_torque_Nm").get<double>(), qs, 0.03 * qs + 1e-4) << i;
+  }
+
+  // The samples file is written beside the report, and its header names its units.
+  const std::string out = write_report(r, (dir_ / "out").string());
+  std::ifstream csv(fs::path(out) / on.at("samples_csv").get<std::string>());
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t_s,tilt_rad,base_tilt_rad,load_g,", 0), 0u) << header;
+  int rows = 0;
+  for (std::string l; std::getline(csv, l);) ++rows;
+  EXPECT_NEAR(rows, 40 * 100, 2);  // 100 Hz output over 40 s
+  // With their signs, at the end of the held run: a flight that took the file's specific force
+  // for an acceleration (gravity upside down) would flip them.
+  std::ifstream off_csv(fs::path(out) / off.at("samples_csv").get<std::string>());
+  std::string last;
+  for (std::string l; std::getline(off_csv, l);) last = l;
+  std::vector<double> v;
+  std::stringstream ss(last);
+  for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::atof(cell.c_str()));
+  ASSERT_GT(v.size(), 15u);
+  for (int i = 0; i < 3; ++i) {
+    const double qs = statics.at("servos")[i].at("torque_Nm").get<double>();
+    EXPECT_NEAR(v[9 + 3 * i], qs, 0.03 * std::abs(qs) + 1e-4) << "servo" << i + 1 << "_torque_Nm";
+  }
+}
+
+TEST_F(FlightStudy, BadFlightCasesNameTheKeyAndWhatWasExpected) {
+  std::string f = study("    faults: [{kind: imu_plate_wobble, at_s: 1}]\n");
+  std::string e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("cases[0].faults[0].kind: expected one of"), std::string::npos) << e;
+  EXPECT_NE(e.find("imu_plate_nan"), std::string::npos) << e;
+
+  f = study("    faults: [{kind: servo_jam, at_s: 1}]\n");
+  e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("cases[0].faults[0]: missing required key 'leg'"), std::string::npos) << e;
+
+  f = study("    faults: [{kind: brownout, at_s: 1, leg: 2}]\n");
+  e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("cases[0].faults[0].leg: expected no leg"), std::string::npos) << e;
+
+  f = study("    faults: [{kind: servo_stall, at_s: 1, leg: 1.5}]\n");
+  e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("cases[0].faults[0].leg: expected a leg number"), std::string::npos) << e;
+
+  f = study("    faults: [{kind: brownout, at_s: 99}]\n");  // the flight is 30 s (plus 60 s on the pad)
+  e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("cases[0].faults[0].at_s: expected a number from 0 to 90"), std::string::npos) << e;
+
+  f = study("    limits: {tilt_deg: 2, phases: [boost]}\n");  // a csv flight has no boost
+  e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("cases[0].limits.phases: expected phases of this flight: pad, flight (found 'boost')"), std::string::npos) << e;
+
+  f = study("    controller: pid\n");
+  e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("cases[0].controller: expected one of: sitl, off, found 'pid'"), std::string::npos) << e;
+
+  write("bad.csv", "t_s,ax,ay,az,wx,wy,wz\n0,0,0,9.8,0,0,0\n1,0,0,nine,0,0,0\n");
+  f = write("s.yaml", "robot: stewie\ncases:\n  - {name: f, type: flight, profile: {csv: bad.csv}}\n");
+  e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("bad.csv:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("az"), std::string::npos) << e;
+
+  f = write("s.yaml", "robot: stewie\ncases:\n  - {name: f, type: flight, profile: {openrocket_csv: none.csv}}\n");
+  e = error_of([&] { load_study(f); });
+  EXPECT_NE(e.find("none.csv"), std::string::npos) << e;
+  EXPECT_NE(e.find("cases[0].profile.openrocket_csv"), std::string::npos) << e;
+}
+
+TEST_F(FlightStudy, TuningReportsEachMethodsGainsAndItsClosedLoopStep) {
+  const std::string f = write("s.yaml", "robot: stewie\ncases:\n  - {name: t, type: tuning, methods: [custom], payload_kg: 0.612}\n");
+  const json j = report_json(run_study(f, nullptr));
+  const json& t = j.at("cases")[0];
+  ASSERT_TRUE(t.at("ok").get<bool>()) << t.dump();
+  ASSERT_EQ(t.at("methods").size(), 1u);
+  EXPECT_EQ(t.at("methods")[0].at("method"), "custom");
+  ASSERT_EQ(t.at("methods")[0].at("legs").size(), 3u);
+  for (const char* k : {"overshoot", "settled"}) EXPECT_TRUE(t.at("methods")[0].at("step").contains(k)) << k;
+  // The signed error levels the plate again after the step; the paper's |E| cannot tell the
+  // side, and ends away from level (docs/flight.md).
+  const json& signed_step = t.at("error_modes").at("signed");
+  const json& paper_step = t.at("error_modes").at("paper");
+  EXPECT_LT(std::abs(signed_step.at("final_tilt_deg").get<double>()), 1.0);
+  EXPECT_GT(std::abs(paper_step.at("final_tilt_deg").get<double>()), 2.0);
+  const std::string bad = write("b.yaml", "robot: stewie\ncases:\n  - {name: t, type: tuning, methods: [lqr]}\n");
+  const std::string e = error_of([&] { load_study(bad); });
+  EXPECT_NE(e.find("cases[0].methods: expected ziegler_nichols, cohen_coon or custom"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace stewie::studies
