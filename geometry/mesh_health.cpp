@@ -11,6 +11,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <map>
 
 namespace stewie::geometry {
@@ -62,25 +63,47 @@ std::vector<int> canonical_vertices(const TriangleMesh& m, int* duplicates) {
 }
 }  // namespace
 
-std::vector<std::string> MeshHealth::problems() const {
-  std::vector<std::string> out;
-  auto add = [&](int n, const char* what) {
-    if (n > 0) out.push_back(fmt::format("{} {}", n, what));
-  };
-  add(duplicate_vertices, "duplicate vertices (repairable: merge)");
-  add(boundary_edges, "boundary edges: the mesh is open (has holes), so it encloses no volume");
-  add(nonmanifold_edges, "non-manifold edges (shared by more than two triangles)");
-  add(misoriented_edges, "edges whose triangles are oriented inconsistently (repairable: orient)");
-  add(degenerate_faces, "degenerate (zero-area) triangles");
-  add(self_intersections, "pairs of self-intersecting triangles");
-  if (closed && manifold && consistently_oriented && !outward) out.push_back("the surface faces inward (repairable: orient)");
-  if (!self_intersection_checked) out.push_back("self-intersections not checked: the mesh is not a valid surface");
-  if (!out.empty() && !faults.empty()) {
-    const auto& f = faults.front();
-    out.back() += fmt::format(" (e.g. triangle {} near [{:.3f}, {:.3f}, {:.3f}] mm)", f.triangle, f.point.x() * 1e3,
-                              f.point.y() * 1e3, f.point.z() * 1e3);
+const char* fault_kind_name(FaultKind kind) {
+  switch (kind) {
+    case FaultKind::kBoundaryEdge: return "boundary_edge";
+    case FaultKind::kNonmanifoldEdge: return "nonmanifold_edge";
+    case FaultKind::kMisorientedEdge: return "misoriented_edge";
+    case FaultKind::kSelfIntersection: return "self_intersection";
   }
+  return "unknown";
+}
+
+std::vector<std::string> MeshHealth::problems() const {
+  // Each line carries the first example of its own kind of fault, if there is one.
+  auto mm = [](const Eigen::Vector3d& p) { return fmt::format("[{:.3f}, {:.3f}, {:.3f}]", p.x() * 1e3, p.y() * 1e3, p.z() * 1e3); };
+  auto example = [&](FaultKind kind) -> std::string {
+    for (const auto& f : faults) {
+      if (f.kind != kind) continue;
+      if (f.edge) return fmt::format(" (e.g. the edge from {} to {} mm, of triangle {})", mm((*f.edge)[0]), mm((*f.edge)[1]), f.triangle);
+      return fmt::format(" (e.g. triangle {} near {} mm)", f.triangle, mm(f.point));
+    }
+    return "";
+  };
+  std::vector<std::string> out;
+  auto add = [&](int n, const char* what, std::optional<FaultKind> kind = std::nullopt) {
+    if (n > 0) out.push_back(fmt::format("{} {}", n, what) + (kind ? example(*kind) : ""));
+  };
+  if (triangles == 0) out.push_back("no triangles");
+  add(duplicate_vertices, "duplicate vertices (repairable: merge)");
+  add(boundary_edges, "boundary edges: the mesh is open (has holes), so it encloses no volume", FaultKind::kBoundaryEdge);
+  add(nonmanifold_edges, "non-manifold edges (shared by more than two triangles)", FaultKind::kNonmanifoldEdge);
+  add(misoriented_edges, "edges whose triangles are oriented inconsistently (repairable: orient)", FaultKind::kMisorientedEdge);
+  add(degenerate_faces, "degenerate (zero-area) triangles");
+  add(self_intersections, "pairs of self-intersecting triangles", FaultKind::kSelfIntersection);
+  if (outward_defined() && !outward) out.push_back("the surface faces inward (repairable: orient)");
+  if (!self_intersection_checked) out.push_back("self-intersections not checked: the mesh is not a valid surface");
   return out;
+}
+
+// Keeps up to kMaxFaultExamples examples of each kind.
+static void note_fault(MeshHealth& h, FaultLocation f) {
+  const auto n = std::count_if(h.faults.begin(), h.faults.end(), [&](const FaultLocation& g) { return g.kind == f.kind; });
+  if (static_cast<std::size_t>(n) < kMaxFaultExamples) h.faults.push_back(std::move(f));
 }
 
 // The cheap part of the check: vertex duplicates, the edge topology and outwardness, without
@@ -95,6 +118,7 @@ static MeshHealth check_topology(const TriangleMesh& mesh) {
   // triangles, traversing it in opposite directions.
   struct EdgeUse {
     int count = 0, forward = 0, first_triangle = -1;
+    int from = -1, to = -1;  // the mesh's vertices at the ends, as the first triangle uses it
   };
   std::map<std::pair<int, int>, EdgeUse> edges;
   for (int t = 0; t < h.triangles; ++t) {
@@ -104,22 +128,29 @@ static MeshHealth check_topology(const TriangleMesh& mesh) {
       EdgeUse& e = edges[{std::min(a, b), std::max(a, b)}];
       ++e.count;
       e.forward += a < b ? 1 : 0;
-      if (e.first_triangle < 0) e.first_triangle = t;
+      if (e.first_triangle < 0) {
+        e.first_triangle = t;
+        e.from = tri[k];
+        e.to = tri[(k + 1) % 3];
+      }
     }
   }
-  auto note = [&](int t) {
-    if (h.faults.size() < kMaxFaultExamples) h.faults.push_back({t, centroid(mesh, t)});
+  // An edge fault is located by the edge itself: its two endpoints and its midpoint.
+  auto note = [&](FaultKind kind, const EdgeUse& e) {
+    const Eigen::Vector3d& a = mesh.vertices[e.from];
+    const Eigen::Vector3d& b = mesh.vertices[e.to];
+    note_fault(h, {kind, e.first_triangle, 0.5 * (a + b), std::array<Eigen::Vector3d, 2>{a, b}});
   };
   for (const auto& [key, e] : edges) {
     if (e.count == 1) {
       ++h.boundary_edges;
-      note(e.first_triangle);
+      note(FaultKind::kBoundaryEdge, e);
     } else if (e.count > 2) {
       ++h.nonmanifold_edges;
-      note(e.first_triangle);
+      note(FaultKind::kNonmanifoldEdge, e);
     } else if (e.forward != 1) {
       ++h.misoriented_edges;
-      note(e.first_triangle);
+      note(FaultKind::kMisorientedEdge, e);
     }
   }
   h.closed = h.boundary_edges == 0 && h.triangles > 0;
@@ -127,15 +158,12 @@ static MeshHealth check_topology(const TriangleMesh& mesh) {
   h.consistently_oriented = h.misoriented_edges == 0;
 
   // Outward: the enclosed signed volume of the mesh as given is positive.
-  if (h.closed && h.manifold && h.consistently_oriented) h.outward = polyhedron_unit_properties(mesh).mass_kg > 0.0;
+  if (h.outward_defined()) h.outward = polyhedron_unit_properties(mesh).mass_kg > 0.0;
   return h;
 }
 
 MeshHealth check_mesh(const TriangleMesh& mesh) {
   MeshHealth h = check_topology(mesh);
-  auto note = [&](int t) {
-    if (h.faults.size() < kMaxFaultExamples) h.faults.push_back({t, centroid(mesh, t)});
-  };
 
   // CGAL on a merged, oriented copy: degenerate faces and self-intersections.
   Soup soup = to_soup(mesh);
@@ -150,7 +178,10 @@ MeshHealth check_mesh(const TriangleMesh& mesh) {
     std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> crossings;
     PMP::self_intersections(sm, std::back_inserter(crossings));
     h.self_intersections = static_cast<int>(crossings.size());
-    for (const auto& c : crossings) note(static_cast<int>(c.first.idx()));
+    for (const auto& c : crossings) {
+      const int t = static_cast<int>(c.first.idx());
+      if (t < h.triangles) note_fault(h, {FaultKind::kSelfIntersection, t, centroid(mesh, t), std::nullopt});
+    }
     h.self_intersection_checked = true;
   }
   return h;
@@ -169,7 +200,7 @@ RepairResult repair_mesh(const TriangleMesh& mesh) {
   }
   r.mesh = from_soup(soup, mesh.name);
   const MeshHealth mid = check_topology(r.mesh);
-  if (mid.closed && mid.manifold && mid.consistently_oriented && !mid.outward) {
+  if (mid.outward_defined() && !mid.outward) {
     for (auto& t : r.mesh.triangles) std::swap(t[1], t[2]);
     r.actions.push_back("reversed every triangle so the surface faces outward");
   }

@@ -1,6 +1,8 @@
 #pragma once
 // Mesh health: is this triangle mesh the boundary of a solid? (CGAL behind a plain interface.)
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -8,10 +10,24 @@
 
 namespace stewie::geometry {
 
-/// Where a fault is: a triangle index and its centroid (m, in the mesh's frame).
+/// What kind of fault a FaultLocation is an example of.
+enum class FaultKind {
+  kBoundaryEdge,     ///< an edge with one triangle (a hole's rim)
+  kNonmanifoldEdge,  ///< an edge with more than two triangles
+  kMisorientedEdge,  ///< an edge whose two triangles run the same way
+  kSelfIntersection, ///< a triangle crossing another
+};
+/// "boundary_edge", "nonmanifold_edge", "misoriented_edge", "self_intersection".
+const char* fault_kind_name(FaultKind kind);
+
+/// Where a fault is (m, in the mesh's frame). Edge faults give the edge itself: `edge` holds
+/// its two endpoints and `point` its midpoint; a self-intersection gives its triangle's centroid.
+/// `triangle` is the index of a triangle on the fault (for an edge, the first one using it).
 struct FaultLocation {
+  FaultKind kind = FaultKind::kBoundaryEdge;
   int triangle = -1;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  std::optional<std::array<Eigen::Vector3d, 2>> edge;
 };
 
 struct MeshHealth {
@@ -26,16 +42,22 @@ struct MeshHealth {
   bool closed = false;           ///< no boundary edge (after merging duplicate vertices)
   bool manifold = false;         ///< every edge has at most two triangles
   bool consistently_oriented = false;
-  bool outward = false;          ///< closed, consistent and enclosing positive volume
+  bool outward = false;          ///< enclosing positive volume; only meaningful when outward_defined()
   bool self_intersection_checked = false;  ///< false when the mesh is too broken to test
-  std::vector<FaultLocation> faults;       ///< up to 20 examples, for the user to look at
+  std::vector<FaultLocation> faults;       ///< up to 20 examples of each kind, for the user to look at
+
+  /// Inward or outward is defined only for a surface that encloses a volume: closed, manifold
+  /// and consistently oriented. Otherwise `outward` is false and means nothing.
+  bool outward_defined() const { return closed && manifold && consistently_oriented; }
 
   /// True when the mesh bounds a solid whose volume and inertia are meaningful.
   bool is_solid() const {
     return closed && manifold && consistently_oriented && outward && degenerate_faces == 0 &&
            self_intersections == 0 && self_intersection_checked;
   }
-  /// One line per problem ("3 boundary edges (open mesh), e.g. near (x, y, z) mm"), or empty.
+  /// One line per problem, or empty. A line with an example location ends with it, in mm:
+  /// "(e.g. the edge from [x, y, z] to [x, y, z] mm, of triangle 7)" for edge faults,
+  /// "(e.g. triangle 7 near [x, y, z] mm)" for the others.
   std::vector<std::string> problems() const;
 };
 

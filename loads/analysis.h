@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "dynamics/plant.h"
@@ -32,6 +33,16 @@ struct Governing {
 };
 
 /// What one case produced. Each case type derives its own with its results.
+/// The sizing answers of a case whose loads are affine in its payload (quasi-static): what
+/// servo it needs, and how much it could carry.
+struct Sizing {
+  double servo_torque_needed_Nm = 0.0;  ///< the stall torque that brings the worst servo margin to 0
+  /// The largest point payload (at the plate point, at the case's load factor and pose) with
+  /// every margin >= 0; empty when the case fails with none.
+  std::optional<double> max_payload_kg;
+  std::string max_payload_limited_by;   ///< "servo leg2", "capacity", or why there is none
+};
+
 struct Outcome {
   virtual ~Outcome() = default;
   std::string name;
@@ -40,6 +51,7 @@ struct Outcome {
   std::string error;     ///< kError: why it could not be evaluated
   std::string headline;  ///< one line for the progress log
   Governing governing;
+  std::optional<Sizing> sizing;
   double elapsed_s = 0.0;
   bool ok() const { return verdict != Verdict::kError; }
   bool pass() const { return verdict == Verdict::kPass; }

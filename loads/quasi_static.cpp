@@ -16,6 +16,66 @@ constexpr double kSingularConditioning = 1e-8;
 constexpr double kMaxConstraintError_m = 1e-9;
 }  // namespace
 
+// Sizing (Outcome::sizing). At a fixed pose the statics are linear in the loads, so each servo
+// torque and the resultant on the plate are affine in a point payload m at the plate point:
+// tau_i(m) = a_i + b_i m, R(m) = u + m v. Two solves (m = 0 and 1 kg, the case's other loads
+// kept) give them; the largest m with every margin >= 0 is then solved, not searched:
+//   servo:     fos |a_i + b_i m| <= stall  ->  m <= (stall / fos - sign(b_i) a_i) / |b_i|
+//   capacity:  fos |u + m v| <= rated       ->  the larger root of a quadratic.
+namespace {
+Sizing size(const dynamics::Plant& plant, const QuasiStaticOutcome& out, const QuasiStaticCase& c,
+            const dynamics::StaticSolution& sol) {
+  const dynamics::Robot& robot = plant.robot();
+  const double fos = c.factor_of_safety;
+  Sizing s;
+  double worst = 0.0;
+  for (int i = 0; i < dynamics::kNumLegs; ++i) worst = std::max(worst, std::abs(sol.servo_torque_Nm[i]));
+  s.servo_torque_needed_Nm = fos * worst;
+
+  auto solve_with = [&](double m_kg, Eigen::Vector3d* tau, Eigen::Vector3d* resultant) {
+    dynamics::StaticLoad load;
+    load.gravity_B_mps2 = c.gravity_B_mps2;
+    load.plate_force_B_N = c.plate_force_B_N;
+    load.payload = dynamics::Payload::point(m_kg);
+    const dynamics::StaticSolution r = plant.simbody().solve_static(out.config, load);
+    *tau = r.servo_torque_Nm;
+    resultant->setZero();
+    for (const auto& j : r.joints)
+      if (dynamics::joint_type(j.id) == JointType::kBall) *resultant += j.force_B_N;
+  };
+  Eigen::Vector3d a, tau1, u, r1;
+  solve_with(0.0, &a, &u);
+  solve_with(1.0, &tau1, &r1);
+  const Eigen::Vector3d b = tau1 - a, v = r1 - u;
+
+  double m_max = std::numeric_limits<double>::infinity();
+  std::string by = "nothing (the payload does not load the servos or the plate)";
+  const double T = robot.servo.stall_torque_Nm / fos;
+  for (int i = 0; i < dynamics::kNumLegs; ++i) {
+    if (std::abs(a[i]) > T) {
+      s.max_payload_limited_by = "servo " + robot.legs[i].name + " fails with no payload";
+      return s;
+    }
+    if (std::abs(b[i]) < 1e-15) continue;
+    const double m = (T - (b[i] > 0 ? a[i] : -a[i])) / std::abs(b[i]);
+    if (m < m_max) m_max = m, by = "servo " + robot.legs[i].name;
+  }
+  const double K = robot.capacity_N / fos;
+  if (u.norm() > K) {
+    s.max_payload_limited_by = "capacity: fails with no payload";
+    return s;
+  }
+  const double vv = v.squaredNorm(), uv = u.dot(v);
+  if (vv > 1e-30) {
+    const double m = (-uv + std::sqrt(std::max(uv * uv - vv * (u.squaredNorm() - K * K), 0.0))) / vv;
+    if (m < m_max) m_max = m, by = "capacity";
+  }
+  if (std::isfinite(m_max)) s.max_payload_kg = m_max;
+  s.max_payload_limited_by = by;
+  return s;
+}
+}  // namespace
+
 dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const PoseSpec& pose) {
   if (pose.kind == PoseSpec::Kind::kServoAngles) return kin.forward(pose.servo_rad);
   return kin.inverse(pose.roll_rad, pose.pitch_rad, pose.heave_m);
@@ -32,6 +92,7 @@ const dynamics::JointReaction& QuasiStaticOutcome::most_loaded_joint() const {
 
 QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase& c) {
   QuasiStaticOutcome out;
+  out.robot = &plant.robot();
   out.name = c.name;
   out.type = "quasi_static";
   out.input = c;
@@ -122,6 +183,7 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
     out.governing.consider("servo", s.name, s.margin);
     out.servos.push_back(s);
   }
+  out.sizing = size(plant, out, c, sol);
   if (eq && eq->ok) out.checks.compliant_residual_Nm = (sol.servo_torque_Nm - eq->servo_torque_Nm).cwiseAbs().maxCoeff();
   out.capacity.allowable_N = robot.capacity_N;
   out.capacity.applied_N = on_plate.norm();

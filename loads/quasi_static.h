@@ -73,6 +73,7 @@ struct CompliantResult {
 
 struct QuasiStaticOutcome final : Outcome {
   QuasiStaticCase input;
+  const dynamics::Robot* robot = nullptr;  ///< the plant's, for drawings: valid while the plant lives
   dynamics::Configuration config;  ///< the pose the loads act in (the deflected one if compliant)
   Eigen::Vector3d plate_rpy_rad = Eigen::Vector3d::Zero();
   std::vector<dynamics::JointReaction> joints;  ///< empty when the case could not be evaluated

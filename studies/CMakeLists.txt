@@ -16,6 +16,10 @@ add_library(stewie_studies
   study_file.cpp
   report.cpp
   svg_plot.cpp
+  robot_svg.cpp
+  schema.cpp
+  robot_schema.cpp
+  starter_files.cpp
   run.cpp
   firmware_params.cpp
   geometry_commands.cpp)

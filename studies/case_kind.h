@@ -12,6 +12,7 @@
 
 #include "loads/analysis.h"
 #include "studies/config.h"
+#include "studies/schema.h"
 
 namespace stewie::studies {
 
@@ -37,6 +38,9 @@ class CaseKind {
  public:
   virtual ~CaseKind() = default;
   virtual const char* type() const = 0;
+  /// The case's mapping (first) and the mappings inside it (docs/reference.md). The study
+  /// reader checks the case against the first before read() is called.
+  virtual std::vector<const MapSpec*> schema() const = 0;
   /// Reads one case (its `name` and `type` already read). Throws InputError.
   virtual std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name,
                                                 const CaseDefaults& defaults) const = 0;

@@ -13,10 +13,56 @@
 namespace stewie::studies {
 using units::deg_to_rad;
 
+const MapSpec& pose_spec() {
+  static const MapSpec m{"pose",
+                         "A pose of the plate, {roll_deg, pitch_deg, heave_mm} or {servo_deg}; home when absent.",
+                         {number("roll_deg", "deg", -90.0, 90.0, 0.0, "plate roll about the base x axis"),
+                          number("pitch_deg", "deg", -90.0, 90.0, 0.0, "plate pitch about y"),
+                          number("heave_mm", "mm", -1000.0, 1000.0, 0.0, "plate height from home"),
+                          optional_key("servo_deg", "[a, b, c]", "deg", "", "the three crank angles instead (-180 to 180)")}};
+  return m;
+}
+
+const MapSpec& payload_spec() {
+  static const MapSpec m{"payload",
+                         "A payload body on the plate (instead of payload_kg, a point mass at the plate point).",
+                         {required_number("mass_kg", "kg", 0.0, 100.0, ""),
+                          optional_key("com_mm", "[x, y, z]", "mm", "[0, 0, 0]", "centre of mass from the plate point, plate frame"),
+                          optional_key("inertia_kgm2", "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]", "kg m^2", "a point mass",
+                                       "about the centre of mass")}};
+  return m;
+}
+
+std::vector<KeySpec> payload_keys() {
+  return {number("payload_kg", "kg", 0.0, 100.0, 0.0, "a point payload at the plate's reference point"),
+          optional_key("payload", "mapping", "", "", "a payload body instead: see `payload`")};
+}
+
+KeySpec pose_key(const std::string& meaning) { return optional_key("pose", "mapping", "", "home", meaning + ": see `pose`"); }
+
+KeySpec load_factor_key(bool required) {
+  const std::string meaning = "apparent gravity in the base frame, in g (pad: [0, 0, -1]; within +-100)";
+  return required ? required_key("load_factor_g", "[x, y, z]", "g", meaning)
+                  : optional_key("load_factor_g", "[x, y, z]", "g", "[0, 0, -1]", meaning);
+}
+
+KeySpec factor_of_safety_key() {
+  return number_computed("factor_of_safety", "", 1.0, 10.0, "the study's", "margins are allowable / (factor x applied) - 1");
+}
+
+MapSpec case_spec(const std::string& type, const std::string& intro, std::vector<KeySpec> keys) {
+  MapSpec m{"cases[] (type: " + type + ")", intro, {}};
+  m.keys.push_back(required_key("name", "string", "", "names the case and its files: letters, digits, '-', '_', '.'"));
+  m.keys.push_back(required_key("type", "string", "", type));
+  for (auto& k : keys) m.keys.push_back(std::move(k));
+  return m;
+}
+
 loads::PoseSpec read_pose(const ConfigNode& c, const std::string& key) {
   loads::PoseSpec pose;
   if (!c.has(key)) return c.optional_map(key), pose;  // home
   const ConfigNode p = c.map(key);
+  p.expect(pose_spec());
   if (p.has("servo_deg")) {
     if (p.has("roll_deg") || p.has("pitch_deg") || p.has("heave_mm")) {
       p.fail_message("", "give either servo_deg or {roll_deg, pitch_deg, heave_mm}, not both");
@@ -79,6 +125,7 @@ dynamics::Payload read_payload(const ConfigNode& c) {
   }
   c.number("payload_kg", 0.0);
   const ConfigNode p = c.map("payload");
+  p.expect(payload_spec());
   dynamics::Payload out;
   out.mass_kg = p.number_in("mass_kg", 0.0, 100.0);
   out.p_PQ_P = p.vec3("com_mm", Eigen::Vector3d::Zero()) * 1e-3;

@@ -7,8 +7,19 @@
 #include "loads/clearance_sweep.h"
 #include "loads/quasi_static.h"
 #include "studies/config.h"
+#include "studies/schema.h"
 
 namespace stewie::studies {
+
+// Schema pieces the case types share (studies/schema.h).
+const MapSpec& pose_spec();
+const MapSpec& payload_spec();
+std::vector<KeySpec> payload_keys();  ///< payload_kg and payload
+KeySpec pose_key(const std::string& meaning);
+KeySpec load_factor_key(bool required);
+KeySpec factor_of_safety_key();
+/// A case's mapping: name and type, then `keys`.
+MapSpec case_spec(const std::string& type, const std::string& intro, std::vector<KeySpec> keys);
 
 /// `pose: {roll_deg, pitch_deg, heave_mm}` or `pose: {servo_deg: [a, b, c]}` under `key`;
 /// home when absent.

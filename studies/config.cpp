@@ -3,9 +3,32 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <map>
+
+#include "studies/schema.h"
 
 namespace stewie::studies {
 namespace {
+// yaml-cpp keeps both entries of a key given twice and finds the first: a silent wrong answer.
+void reject_duplicates(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (n.IsMap()) {
+    std::map<std::string, YAML::Mark> seen;
+    for (const auto& kv : n) {
+      const std::string key = kv.first.Scalar();
+      const std::string here = path.empty() ? key : path + "." + key;
+      const auto [it, fresh] = seen.emplace(key, kv.first.Mark());
+      if (!fresh) {
+        throw InputError(fmt::format("{}:{}:{}: {}: the key '{}' is given twice (first on line {}, again on line {})", file,
+                                     kv.first.Mark().line + 1, kv.first.Mark().column + 1, path.empty() ? "(top level)" : path,
+                                     key, it->second.line + 1, kv.first.Mark().line + 1));
+      }
+      reject_duplicates(kv.second, file, here);
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) reject_duplicates(n[i], file, fmt::format("{}[{}]", path, i));
+  }
+}
+
 std::string joined(const std::vector<std::string>& items) {
   std::string out;
   for (const auto& i : items) out += (out.empty() ? "" : ", ") + i;
@@ -27,13 +50,66 @@ ConfigNode ConfigNode::load_file(const std::string& path) {
     throw InputError(fmt::format("{}: expected a YAML mapping at the top level, found {}", path,
                                  describe(root)));
   }
+  reject_duplicates(root, path, "");
   return ConfigNode(root, path, "");
 }
 
 ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
 
-bool ConfigNode::has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+bool ConfigNode::has(const std::string& key) const {
+  if (spec_ && !spec_->find(key)) {
+    throw std::logic_error(fmt::format("schema '{}': the reader asks for '{}', which the schema does not declare", spec_->name, key));
+  }
+  return static_cast<bool>(node_[key]);
+}
+
+void ConfigNode::touch(const std::string& key) const {
+  if (spec_ && !spec_->find(key)) {
+    throw std::logic_error(fmt::format("schema '{}': the reader reads '{}', which the schema does not declare", spec_->name, key));
+  }
+  read_.insert(key);
+}
+
+void ConfigNode::check_number(const std::string& key, double lo, double hi, const double* fallback) const {
+  if (!spec_) return;
+  const KeySpec* k = spec_->find(key);
+  auto differs = [](double a, double b) { return std::abs(a - b) > 1e-9 * std::max(1.0, std::abs(b)); };
+  if (!std::isnan(k->lo) && (differs(k->lo, lo) || differs(k->hi, hi))) {
+    throw std::logic_error(fmt::format("schema '{}': '{}' is read from {} to {}, the schema says {} to {}", spec_->name, key, lo, hi, k->lo, k->hi));
+  }
+  if (fallback && !std::isnan(k->def_value) && differs(k->def_value, *fallback)) {
+    throw std::logic_error(fmt::format("schema '{}': '{}' defaults to {}, the schema says {}", spec_->name, key, *fallback, k->def_value));
+  }
+}
+
+void ConfigNode::expect(const MapSpec& spec) const {
+  std::vector<std::string> known;
+  for (const KeySpec& k : spec.keys) known.push_back(k.key);
+  std::vector<std::string> problems;
+  std::map<std::string, std::string> misspelt;  // a required key -> the unknown key that is near it
+  for (const auto& kv : node_) {
+    const std::string key = kv.first.Scalar();
+    if (spec.find(key)) continue;
+    const std::string near = nearest_key(key, known);
+    if (!near.empty()) misspelt[near] = key;
+    problems.push_back(fmt::format("{}: {}: unknown key '{}' ({})", where(kv.first), key_path(""), key,
+                                   near.empty() ? "expected one of: " + joined(known) : "did you mean '" + near + "'?"));
+  }
+  for (const KeySpec& k : spec.keys) {
+    if (!k.required || node_[k.key]) continue;
+    const auto m = misspelt.find(k.key);
+    problems.push_back(fmt::format("{}: {}: missing required key '{}'{}", where(node_), key_path(""), k.key,
+                                   m == misspelt.end() ? "" : " ('" + m->second + "' is given: a misspelling?)"));
+  }
+  if (problems.size() == 1) throw InputError(problems.front());
+  if (!problems.empty()) {
+    std::string msg = fmt::format("{}: {}: {} problems:", where(node_), key_path(""), problems.size());
+    for (const auto& p : problems) msg += "\n  " + p;
+    throw InputError(msg);
+  }
+  spec_ = &spec;
+}
 bool ConfigNode::is_scalar(const std::string& key) const { return has(key) && node_[key].IsScalar(); }
 
 std::string ConfigNode::key_path(const std::string& key) const {
@@ -69,11 +145,16 @@ void ConfigNode::fail_message(const std::string& key, const std::string& message
 }
 
 YAML::Node ConfigNode::get(const std::string& key) const {
-  read_.insert(key);
+  touch(key);
   const YAML::Node n = node_[key];
   if (!n) {
-    throw InputError(
-        fmt::format("{}: {}: missing required key '{}'", where(node_), key_path(""), key));
+    // A key of this mapping that nothing has read, and that is near the one wanted, is probably it.
+    std::vector<std::string> unread;
+    for (const auto& kv : node_)
+      if (!read_.count(kv.first.Scalar())) unread.push_back(kv.first.Scalar());
+    const std::string near = nearest_key(key, unread);
+    throw InputError(fmt::format("{}: {}: missing required key '{}'{}", where(node_), key_path(""), key,
+                                 near.empty() ? "" : " ('" + near + "' is given: a misspelling?)"));
   }
   return n;
 }
@@ -97,17 +178,24 @@ double ConfigNode::number(const std::string& key) const {
 }
 
 double ConfigNode::number(const std::string& key, double fallback) const {
-  return has(key) ? number(key) : (read_.insert(key), fallback);
+  return has(key) ? number(key) : (touch(key), fallback);
 }
 
 double ConfigNode::number_in(const std::string& key, double lo, double hi) const {
   const double v = number(key);
+  check_number(key, lo, hi, nullptr);
   if (v < lo || v > hi) fail(key, fmt::format("a number from {} to {}", lo, hi));
   return v;
 }
 
 double ConfigNode::number_in(const std::string& key, double lo, double hi, double fallback) const {
-  return has(key) ? number_in(key, lo, hi) : (read_.insert(key), fallback);
+  if (has(key)) {
+    check_number(key, lo, hi, &fallback);
+    return number_in(key, lo, hi);
+  }
+  touch(key);
+  check_number(key, lo, hi, &fallback);
+  return fallback;
 }
 
 std::string ConfigNode::string(const std::string& key) const {
@@ -117,7 +205,7 @@ std::string ConfigNode::string(const std::string& key) const {
 }
 
 std::string ConfigNode::string(const std::string& key, const std::string& fallback) const {
-  return has(key) ? string(key) : (read_.insert(key), fallback);
+  return has(key) ? string(key) : (touch(key), fallback);
 }
 
 std::string ConfigNode::choice(const std::string& key, const std::vector<std::string>& choices) const {
@@ -129,7 +217,7 @@ std::string ConfigNode::choice(const std::string& key, const std::vector<std::st
 
 std::string ConfigNode::choice(const std::string& key, const std::vector<std::string>& choices,
                                const std::string& fallback) const {
-  return has(key) ? choice(key, choices) : (read_.insert(key), fallback);
+  return has(key) ? choice(key, choices) : (touch(key), fallback);
 }
 
 std::vector<double> ConfigNode::numbers(const std::string& key, std::size_t n) const {
@@ -173,11 +261,11 @@ Eigen::Vector3d ConfigNode::vec3(const std::string& key) const {
 }
 
 Eigen::Vector3d ConfigNode::vec3(const std::string& key, const Eigen::Vector3d& fallback) const {
-  return has(key) ? vec3(key) : (read_.insert(key), fallback);
+  return has(key) ? vec3(key) : (touch(key), fallback);
 }
 
 bool ConfigNode::boolean(const std::string& key, bool fallback) const {
-  if (!has(key)) return read_.insert(key), fallback;
+  if (!has(key)) return touch(key), fallback;
   const YAML::Node n = get(key);
   if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) return n.Scalar() == "true";
   fail(key, "true or false");
@@ -197,7 +285,7 @@ std::vector<std::string> ConfigNode::strings(const std::string& key) const {
 }
 
 std::optional<ConfigNode> ConfigNode::optional_map(const std::string& key) const {
-  if (!has(key)) return read_.insert(key), std::nullopt;
+  if (!has(key)) return touch(key), std::nullopt;
   return map(key);
 }
 
@@ -227,8 +315,12 @@ void ConfigNode::finish() const {
   for (const auto& kv : node_) {
     const std::string key = kv.first.Scalar();
     if (!read_.count(key)) {
-      throw InputError(fmt::format("{}: {}: unknown key '{}' (expected one of: {})",
-                                   where(kv.first), key_path(""), key, joined(known)));
+      if (spec_ && spec_->find(key)) {
+        throw std::logic_error(fmt::format("schema '{}': '{}' is declared but its reader never read it", spec_->name, key));
+      }
+      const std::string near = nearest_key(key, known);
+      throw InputError(fmt::format("{}: {}: unknown key '{}' ({})", where(kv.first), key_path(""), key,
+                                   near.empty() ? "expected one of: " + joined(known) : "did you mean '" + near + "'?"));
     }
   }
 }

@@ -14,6 +14,8 @@
 
 namespace stewie::studies {
 
+struct MapSpec;
+
 /// Bad user input (a config file, a command-line value). Its message is the whole story.
 class InputError : public std::runtime_error {
  public:
@@ -65,6 +67,12 @@ class ConfigNode {
   /// A required non-empty list of mappings.
   std::vector<ConfigNode> list(const std::string& key) const;
 
+  /// Checks this mapping against its schema before it is read: every missing required key and
+  /// every unknown key (with the nearest known one) in one InputError. Later reads are checked
+  /// against the schema too: a key it does not declare, or a number's range or default that
+  /// differs from the schema's, is a programming error (std::logic_error).
+  void expect(const MapSpec& spec) const;
+
   /// Throws InputError for any key of this mapping that was never read.
   void finish() const;
 
@@ -75,6 +83,8 @@ class ConfigNode {
 
  private:
   YAML::Node get(const std::string& key) const;  // marks the key as read; throws if missing
+  void touch(const std::string& key) const;      // marks the key as read, checked against the schema
+  void check_number(const std::string& key, double lo, double hi, const double* fallback) const;
   std::string where(const YAML::Node& n) const;
   std::string key_path(const std::string& key) const;
   static std::string describe(const YAML::Node& n);
@@ -83,6 +93,7 @@ class ConfigNode {
   std::string file_;
   std::string path_;
   mutable std::set<std::string> read_;
+  mutable const MapSpec* spec_ = nullptr;
 };
 
 }  // namespace stewie::studies

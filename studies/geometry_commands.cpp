@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "dynamics/kinematics.h"
 #include "geometry/mesh_export.h"
@@ -40,7 +41,8 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
               {"vertices", h.vertices},     {"instances", part.instances},
               {"closed", h.closed},         {"manifold", h.manifold},
               {"consistently_oriented", h.consistently_oriented},
-              {"outward", h.outward},       {"self_intersections", h.self_intersection_checked ? json(h.self_intersections) : json(nullptr)},
+              {"outward", h.outward_defined() ? json(h.outward) : json(nullptr)},  // null: no enclosed volume
+              {"self_intersections", h.self_intersection_checked ? json(h.self_intersections) : json(nullptr)},
               {"degenerate_faces", h.degenerate_faces}, {"duplicate_vertices", h.duplicate_vertices},
               {"boundary_edges", h.boundary_edges},     {"nonmanifold_edges", h.nonmanifold_edges},
               {"merged_on_read", part.merged_vertices},
@@ -49,14 +51,20 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
     for (const auto& pr : h.problems()) problems.push_back(pr);
     p["problems"] = problems;
     json faults = json::array();
-    for (const auto& f : h.faults) faults.push_back({{"triangle", f.triangle}, {"point_m", vec(f.point)}});
+    for (const auto& f : h.faults) {
+      json jf = {{"kind", geometry::fault_kind_name(f.kind)}, {"triangle", f.triangle}, {"point_m", vec(f.point)}};
+      if (f.edge) jf["edge_m"] = json::array({vec((*f.edge)[0]), vec((*f.edge)[1])});
+      faults.push_back(jf);
+    }
     p["fault_examples"] = faults;
     text += fmt::format("  {}: {} triangles, box [{:.3f}, {:.3f}, {:.3f}] .. [{:.3f}, {:.3f}, {:.3f}] mm\n", part.name,
                         h.triangles, box.min.x() * 1e3, box.min.y() * 1e3, box.min.z() * 1e3, box.max.x() * 1e3,
                         box.max.y() * 1e3, box.max.z() * 1e3);
     if (part.merged_vertices > 0) text += fmt::format("    {} coincident corners merged on reading\n", part.merged_vertices);
+    // Outward has no meaning for a surface that encloses no volume.
+    const std::string outward = h.outward_defined() ? fmt::format("{}", h.outward) : "not applicable";
     text += fmt::format("    closed {}, manifold {}, outward {}, self-intersections {}, degenerate {}\n", h.closed,
-                        h.manifold, h.outward, h.self_intersection_checked ? std::to_string(h.self_intersections) : "n/a",
+                        h.manifold, outward, h.self_intersection_checked ? std::to_string(h.self_intersections) : "n/a",
                         h.degenerate_faces);
     for (const auto& pr : h.problems()) text += "    problem: " + pr + "\n";
     if (h.is_solid()) {
@@ -91,6 +99,13 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
 }
 
 int repair_geometry(const std::string& in, const std::string& out, geometry::LengthUnit units_if_unstated) {
+  using Writer = void (*)(const geometry::TriangleMesh&, const std::string&, geometry::LengthUnit);
+  const std::string ext = fs::path(out).extension().string();
+  const Writer write = ext == ".stl" ? Writer(geometry::write_stl)
+                       : ext == ".obj" ? Writer(geometry::write_obj)
+                       : ext == ".ply" ? Writer(geometry::write_ply)
+                                       : nullptr;
+  if (!write) throw geometry::CadError(fmt::format("{}: write .stl, .obj or .ply", out));
   const geometry::CadFile file = geometry::read_mesh_file(in, units_if_unstated);
   if (file.parts.size() != 1) {
     throw geometry::CadError(fmt::format("{}: holds {} parts; repair takes a file with one", in, file.parts.size()));
@@ -101,14 +116,36 @@ int repair_geometry(const std::string& in, const std::string& out, geometry::Len
   for (const auto& a : r.actions) fmt::print("repaired: {}\n", a);
   if (r.actions.empty()) fmt::print("nothing to repair\n");
   const geometry::MeshHealth h = geometry::check_mesh(r.mesh);
-  for (const auto& p : h.problems()) fmt::print("still wrong: {}\n", p);
-  const std::string ext = fs::path(out).extension().string();
-  if (ext == ".stl") geometry::write_stl(r.mesh, out, file.units);
-  else if (ext == ".obj") geometry::write_obj(r.mesh, out, file.units);
-  else if (ext == ".ply") geometry::write_ply(r.mesh, out, file.units);
-  else throw geometry::CadError(fmt::format("{}: write .stl, .obj or .ply", out));
+  if (!h.is_solid()) {
+    // A mesh that still bounds no solid is not written: OUT (if it exists) is left as it was.
+    for (const auto& p : h.problems()) fmt::print("still wrong: {}\n", p);
+    fmt::print("nothing written to {}: the result is still not a closed solid (the safe repairs do not fill holes "
+               "or remove self-intersections)\n", out);
+    return 1;
+  }
+  // Atomically: a temporary file beside OUT, renamed over it only once it is complete.
+  const fs::path target(out);
+  const fs::path tmp = target.parent_path() / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
+  try {
+    write(r.mesh, tmp.string(), file.units);
+  } catch (const geometry::CadError& e) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw geometry::CadError(fmt::format("{}: cannot write the file, nothing written ({})", out, e.what()));
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw geometry::CadError(fmt::format("{}: cannot write the file, nothing written ({})", out, ec.message()));
+  }
   fmt::print("wrote {} ({} triangles, units {})\n", out, r.mesh.triangles.size(), geometry::unit_name(file.units));
-  return h.is_solid() ? 0 : 1;
+  return 0;
 }
 
 void make_reference_cad(const std::string& robot_path, const std::string& out_dir) {

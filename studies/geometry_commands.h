@@ -14,8 +14,9 @@ namespace stewie::studies {
 int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unstated, bool units_given, bool json);
 
 /// Applies the safe repairs (merge duplicate vertices, orient consistently, face outward) to a
-/// one-part mesh file and writes the result (.stl, .obj or .ply, in the file's units), listing
-/// each repair and anything still wrong. Returns 0 when the result bounds a solid, else 1.
+/// one-part mesh file, listing each repair and anything still wrong. When the result bounds a
+/// solid it is written (.stl, .obj or .ply, in the file's units; a temporary then a rename) and
+/// 0 returned; otherwise nothing is written and 1 returned.
 int repair_geometry(const std::string& in, const std::string& out, geometry::LengthUnit units_if_unstated);
 
 /// Builds STEWIE's parts as OpenCASCADE solids from a robot file's parametric description and

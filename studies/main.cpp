@@ -9,6 +9,9 @@
 #include "studies/geometry_commands.h"
 #include "studies/robot_file.h"
 #include "studies/run.h"
+#include "studies/schema.h"
+#include "studies/starter_files.h"
+#include "studies/study_file.h"
 
 #ifndef STEWIE_VERSION
 #define STEWIE_VERSION "unknown"
@@ -117,6 +120,28 @@ int export_firmware_params(const std::string& robot_arg, const std::string& out)
   fmt::print(stderr, "wrote {}\n", out);
   return kExitOk;
 }
+// Writes text to a file whole (a temporary beside it, then a rename), or to standard output.
+int write_text(const std::string& text, const std::string& out) {
+  if (out.empty()) {
+    fmt::print("{}", text);
+    return kExitOk;
+  }
+  const std::string tmp = out + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f || std::fputs(text.c_str(), f) < 0 || std::fclose(f) != 0 || std::rename(tmp.c_str(), out.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw studies::InputError(out + ": cannot write the file");
+  }
+  fmt::print(stderr, "wrote {}\n", out);
+  return kExitOk;
+}
+
+// `test`, `bench` and `firmware` are the wrapper's (./stewie builds first); called directly the
+// binary says so.
+int wrapper_only(const std::string& command) {
+  fmt::print(stderr, "error: '{}' runs through the wrapper, which builds first: ./stewie {}\n", command, command);
+  return kExitBadInput;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -128,7 +153,8 @@ int main(int argc, char** argv) {
   std::string out_dir = "out";
   bool strict = false;
   auto* run = app.add_subcommand("run", "Run load-case studies and write their reports");
-  run->add_option("studies", study_files, "Study files (YAML)")->required()->check(CLI::ExistingFile);
+  run->add_option("studies", study_files, "Study files (YAML); default: the reference study, studies/examples/altair-loads.yaml")
+      ->check(CLI::ExistingFile);
   run->add_option("--out", out_dir, "Output directory; each study writes DIR/<study>/")->capture_default_str();
   run->add_flag("--strict", strict, "Exit 1 when any case fails its margins or cannot be evaluated");
 
@@ -168,9 +194,46 @@ int main(int argc, char** argv) {
   params->add_option("--robot", params_robot, "Robot file, or 'stewie' for the reference")->capture_default_str();
   params->add_option("--out", params_out, "Output header (default: standard output)");
 
-  CLI11_PARSE(app, argc, argv);
+  std::string reference_out;
+  auto* reference = app.add_subcommand("reference", "Write the robot and study file reference (docs/reference.md) from the schema");
+  reference->add_option("--out", reference_out, "Output file (default: standard output)");
+
+  std::string init_kind, init_file;
+  auto* init = app.add_subcommand("init", "Write a commented starter robot or study file that runs as it is");
+  init->add_option("kind", init_kind, "robot or study")->required()->check(CLI::IsMember({"robot", "study"}));
+  init->add_option("file", init_file, "The file to write (not overwritten if it exists)")->required();
+  std::string init_robot = "stewie";
+  init->add_option("--robot", init_robot, "For a study: the robot it names (a robot file relative to the study, or 'stewie')")
+      ->capture_default_str();
+
+  auto* test_cmd = app.add_subcommand("test", "Build everything and run every test (through ./stewie)");
+  auto* bench_cmd = app.add_subcommand("bench", "Run the benchmarks (through ./stewie)");
+  auto* firmware_cmd = app.add_subcommand("firmware", "Firmware tools: ./stewie firmware cost (Cortex-M7 instructions per step)");
+  firmware_cmd->allow_extras();
+
+  // Every bad command line exits 2, as the README says; help and version exit 0.
   try {
-    if (*run) return run_command(study_files, out_dir, strict);
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "error: {}\nRun 'stewie --help' (or 'stewie COMMAND --help') for the commands and their options.\n", e.what());
+    return kExitBadInput;
+  }
+  try {
+    if (*test_cmd) return wrapper_only("test");
+    if (*bench_cmd) return wrapper_only("bench");
+    if (*firmware_cmd) return wrapper_only("firmware cost");
+    if (*reference) return write_text(studies::reference_markdown(), reference_out);
+    if (*init) return studies::write_starter_file(init_kind, init_file, init_robot);
+    if (*run) {
+      if (study_files.empty()) study_files.push_back(studies::reference_study_path());
+      return run_command(study_files, out_dir, strict);
+    }
     if (*describe) return describe_command(robot_arg);
     if (*params) return export_firmware_params(params_robot, params_out);
     if (*inspect) return studies::inspect_geometry(cad_file, *geometry::parse_unit(units), units_opt->count() > 0, as_json);

@@ -71,8 +71,7 @@ StudyReport::Counts StudyReport::counts() const {
 
 std::string StudyReport::verdict_line() const {
   const Counts c = counts();
-  if (c.fail == 0 && c.error == 0) return fmt::format("PASS ({} pass)", c.pass);
-  return fmt::format("FAIL ({} pass, {} fail, {} error)", c.pass, c.fail, c.error);
+  return fmt::format("{} ({} pass, {} fail, {} error)", c.fail == 0 && c.error == 0 ? "PASS" : "FAIL", c.pass, c.fail, c.error);
 }
 
 json report_json(const StudyReport& report) {
@@ -97,6 +96,12 @@ json report_json(const StudyReport& report) {
       c["governing"] = {{"check", o->governing.check}, {"name", o->governing.name}, {"margin", json_number(o->governing.margin)}};
     }
     c.update(kind_of(*o).to_json(*o));
+    if (o->sizing) {
+      const loads::Sizing& z = *o->sizing;
+      c["sizing"] = {{"servo_torque_needed_Nm", z.servo_torque_needed_Nm},
+                     {"max_payload_kg", z.max_payload_kg ? json(*z.max_payload_kg) : json(nullptr)},
+                     {"max_payload_limited_by", z.max_payload_limited_by}};
+    }
     c["pass"] = o->pass();
     c["elapsed_s"] = o->elapsed_s;
     cases.push_back(std::move(c));
@@ -105,7 +110,47 @@ json report_json(const StudyReport& report) {
   const StudyReport::Counts n = report.counts();
   j["summary"] = {{"cases", report.cases.size()}, {"passed", n.pass}, {"failed", n.fail},
                   {"errors", n.error},            {"pass", n.fail + n.error == 0}};
+  if (const auto w = study_sizing(report)) {
+    j["summary"]["sizing"] = {{"servo_torque_needed_Nm", w->servo_torque_needed_Nm},
+                              {"servo_case", w->servo_case},
+                              {"max_payload_kg", w->max_payload_kg ? json(*w->max_payload_kg) : json(nullptr)},
+                              {"payload_case", w->payload_case},
+                              {"max_payload_limited_by", w->limited_by}};
+  }
   return j;
+}
+
+std::optional<StudySizing> study_sizing(const StudyReport& report) {
+  std::optional<StudySizing> w;
+  for (const auto& o : report.cases) {
+    if (!o->ok() || !o->sizing) continue;
+    const loads::Sizing& z = *o->sizing;
+    if (!w) w = StudySizing{};
+    if (w->servo_case.empty() || z.servo_torque_needed_Nm > w->servo_torque_needed_Nm) {
+      w->servo_torque_needed_Nm = z.servo_torque_needed_Nm;
+      w->servo_case = o->name;
+    }
+    const double m = z.max_payload_kg.value_or(0.0);
+    if (w->payload_case.empty() || m < w->max_payload_kg.value_or(0.0) || (!z.max_payload_kg && w->max_payload_kg)) {
+      w->max_payload_kg = z.max_payload_kg;
+      w->payload_case = o->name;
+      w->limited_by = z.max_payload_limited_by;
+    }
+  }
+  return w;
+}
+
+std::string StudySizing::text(double stall_Nm) const {
+  std::string t = fmt::format("The worst case ({}) needs {:.3f} N m ({:.2f} kg-cm) of stall torque, with its factor of safety, "
+                              "against the servo's {:.3f} N m. ",
+                              servo_case, servo_torque_needed_Nm, units::Nm_to_kgcm(servo_torque_needed_Nm), stall_Nm);
+  if (max_payload_kg) {
+    t += fmt::format("The largest point payload every quasi-static case carries with every margin >= 0 is {:.3f} kg ({}, limited by {}).",
+                     *max_payload_kg, payload_case, limited_by);
+  } else {
+    t += fmt::format("Case {} fails with no payload at all ({}).", payload_case, limited_by);
+  }
+  return t;
 }
 
 std::string report_markdown(const StudyReport& report) {
@@ -116,6 +161,7 @@ std::string report_markdown(const StudyReport& report) {
       "Gruebler-Kutzbach gives {}).\n\n",
       report.robot_name, report.study.robot_path, units::kg_to_g(report.moving_mass_kg), report.topology.dof,
       report.topology.gruebler_dof);
+  if (const auto w = study_sizing(report)) md += "**Sizing.** " + w->text(report.stall_torque_Nm) + "\n\n";
   const auto groups = by_kind(report);
   for (const auto& [kind, cases] : groups) md += kind->markdown_summary(cases);
   for (const auto& o : report.cases) md += kind_of(*o).markdown_section(*o);
@@ -139,6 +185,7 @@ td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#eee}
                    "&ge; 0. A case that could not be evaluated is an <span class=err>ERROR</span>, not a failure.</p>",
                    escape_html(report.robot_name), escape_html(report.study.robot_path),
                    units::kg_to_g(report.moving_mass_kg), report.topology.dof, report.topology.gruebler_dof);
+  if (const auto w = study_sizing(report)) h += "<p><b>Sizing.</b> " + escape_html(w->text(report.stall_torque_Nm)) + "</p>";
   const auto groups = by_kind(report);
   for (const auto& [kind, cases] : groups) h += kind->html_summary(cases);
   for (const auto& o : report.cases) h += kind_of(*o).html_section(*o);

@@ -5,18 +5,25 @@
 // into a temporary directory that is renamed into place, so a reader never sees a partial
 // report.
 
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "dynamics/plant.h"
 #include "studies/study_file.h"
 
 namespace stewie::studies {
 
 struct StudyReport {
   Study study;
+  /// The plant the cases ran on: outcomes point into its robot (for drawings), so it lives as
+  /// long as the report.
+  std::shared_ptr<const dynamics::Plant> plant;
   std::string robot_name;
   double moving_mass_kg = 0.0;
+  double stall_torque_Nm = 0.0;
   dynamics::Topology topology;
   std::vector<std::unique_ptr<loads::Outcome>> cases;
   double elapsed_s = 0.0;
@@ -25,9 +32,20 @@ struct StudyReport {
     int pass = 0, fail = 0, error = 0;
   };
   Counts counts() const;
-  /// "PASS" or "FAIL (2 fail, 1 error of 12)".
+  /// "PASS (12 pass, 0 fail, 0 error)" or "FAIL (9 pass, 2 fail, 1 error)".
   std::string verdict_line() const;
 };
+
+/// The study's sizing answers: the worst over its cases (loads::Sizing).
+struct StudySizing {
+  double servo_torque_needed_Nm = 0.0;
+  std::string servo_case;
+  std::optional<double> max_payload_kg;  ///< empty: some case fails with no payload
+  std::string payload_case;
+  std::string limited_by;
+  std::string text(double stall_Nm) const;
+};
+std::optional<StudySizing> study_sizing(const StudyReport& report);
 
 /// The report.json document ("stewie-report/1"). All vectors in the base frame, SI units.
 nlohmann::json report_json(const StudyReport& report);

@@ -3,14 +3,18 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
+#include <Eigen/Geometry>
+#include <cmath>
 #include <memory>
 
 #include "dynamics/robot_builder.h"
 #include "geometry/cad_import.h"
 #include "geometry/materials.h"
 #include "geometry/mesh_health.h"
+#include "geometry/shapes.h"
 #include "geometry/units.h"
 #include "studies/config.h"
+#include "studies/robot_schema.h"
 
 #ifndef STEWIE_SOURCE_DIR
 #error "STEWIE_SOURCE_DIR must be defined by the build"
@@ -40,6 +44,7 @@ class ShapeReader {
 
   geometry::Shape read(const ConfigNode& part) {
     const ConfigNode s = part.map("shape");
+    s.expect(robot_schema::shape());
     const std::vector<std::string> kinds = {"box", "cylinder", "tube", "sphere", "step", "mesh"};
     int found = 0;
     for (const auto& k : kinds) found += s.has(k) ? 1 : 0;
@@ -47,17 +52,20 @@ class ShapeReader {
     geometry::Shape shape;
     if (s.has("box")) {
       const ConfigNode b = s.map("box");
+      b.expect(robot_schema::box());
       const Vector3d size = b.vec3("size_mm");
       if (size.minCoeff() <= 0.0) b.fail("size_mm", "three positive lengths");
       shape = geometry::Box{size * 1e-3};
       b.finish();
     } else if (s.has("cylinder")) {
       const ConfigNode c = s.map("cylinder");
+      c.expect(robot_schema::cylinder());
       shape = geometry::Cylinder{mm_to_m(c.number_in("radius_mm", 1e-6, 1e4)),
                                  mm_to_m(c.number_in("length_mm", 1e-6, 1e4)), read_axis(c)};
       c.finish();
     } else if (s.has("tube")) {
       const ConfigNode t = s.map("tube");
+      t.expect(robot_schema::tube());
       const double ro = t.number_in("outer_radius_mm", 1e-6, 1e4);
       const double ri = t.number_in("inner_radius_mm", 0.0, 1e4);
       if (ri >= ro) t.fail("inner_radius_mm", fmt::format("a radius below outer_radius_mm ({})", ro));
@@ -65,6 +73,7 @@ class ShapeReader {
       t.finish();
     } else if (s.has("sphere")) {
       const ConfigNode sp = s.map("sphere");
+      sp.expect(robot_schema::sphere());
       shape = geometry::Sphere{mm_to_m(sp.number_in("radius_mm", 1e-6, 1e4))};
       sp.finish();
     } else {
@@ -76,6 +85,7 @@ class ShapeReader {
 
  private:
   geometry::MeshShape read_cad_shape(const ConfigNode& c, bool step) {
+    c.expect(step ? robot_schema::step() : robot_schema::mesh());
     const std::string rel = c.string("file");
     const std::string path = (std::filesystem::path(dir_) / rel).lexically_normal().string();
     const std::string key = step ? "product" : "part";
@@ -157,20 +167,24 @@ geometry::Material material_or_fail(const ConfigNode& c, const std::string& key,
 std::optional<dynamics::LinkBeam> read_link_beam(const ConfigNode& b, const geometry::Body& body) {
   dynamics::LinkBeam beam;
   if (const auto sec = b.optional_map("section")) {
+    sec->expect(robot_schema::section());
     const std::vector<std::string> kinds = {"rectangle", "circle", "tube", "area_mm2"};
     int found = 0;
     for (const auto& k : kinds) found += sec->has(k) ? 1 : 0;
     if (found != 1) sec->fail("", "exactly one of: rectangle, circle, tube, or area_mm2 with Iy_mm4, Iz_mm4, J_mm4");
     if (sec->has("rectangle")) {
       const ConfigNode r = sec->map("rectangle");
+      r.expect(robot_schema::rectangle());
       beam.section = geometry::rectangle_section(mm_to_m(r.number_in("width_mm", 1e-3, 1e3)), mm_to_m(r.number_in("height_mm", 1e-3, 1e3)));
       r.finish();
     } else if (sec->has("circle")) {
       const ConfigNode r = sec->map("circle");
+      r.expect(robot_schema::circle());
       beam.section = geometry::circle_section(mm_to_m(r.number_in("diameter_mm", 1e-3, 1e3)));
       r.finish();
     } else if (sec->has("tube")) {
       const ConfigNode r = sec->map("tube");
+      r.expect(robot_schema::section_tube());
       const double d_out = r.number_in("outer_diameter_mm", 1e-3, 1e3);
       const double d_in = r.number_in("inner_diameter_mm", 0.0, 1e3);
       if (d_in >= d_out) r.fail("inner_diameter_mm", fmt::format("a diameter below outer_diameter_mm ({})", d_out));
@@ -213,9 +227,11 @@ std::optional<dynamics::LinkBeam> read_link_beam(const ConfigNode& b, const geom
 geometry::Body read_body(const ConfigNode& bodies, const std::string& name, ShapeReader& shapes,
                          std::optional<dynamics::LinkBeam>* beam = nullptr) {
   const ConfigNode b = bodies.map(name);
+  b.expect(robot_schema::body());
   geometry::Body body;
   body.name = name;
   for (const ConfigNode& p : b.list("parts")) {
+    p.expect(robot_schema::part());
     geometry::Part part;
     part.name = p.string("name");
     part.shape = shapes.read(p);
@@ -242,6 +258,7 @@ dynamics::JointStiffness read_joint_stiffness(const ConfigNode& st, const std::s
                                               double rotational, bool with_rotation) {
   dynamics::JointStiffness k{translational, rotational};
   if (const auto j = st.optional_map(key)) {
+    j->expect(robot_schema::joint(key.c_str()));
     k.translational_N_per_m = j->number_in("translational_N_per_m", 1.0, 1e12, translational);
     if (with_rotation) k.rotational_Nm_per_rad = j->number_in("rotational_Nm_per_rad", 1e-3, 1e9, rotational);
     j->finish();
@@ -252,6 +269,7 @@ dynamics::ImuSpec read_imu(const ConfigNode& imus, const std::string& key) {
   dynamics::ImuSpec s = dynamics::mpu6050_spec();
   const auto n = imus.optional_map(key);
   if (!n) return s;
+  n->expect(robot_schema::imu());
   if (n->has("position_mm")) {
     const std::vector<double> p = n->numbers("position_mm", 3);
     s.p_mount_m = Eigen::Vector3d(p[0], p[1], p[2]) * 1e-3;
@@ -267,7 +285,48 @@ dynamics::ImuSpec read_imu(const ConfigNode& imus, const std::string& key) {
   return s;
 }
 
+// A layout length in mm. Under 1 mm it is no real design: most likely metres in a _mm key.
+double layout_length(const ConfigNode& layout, const std::string& key, double hi_mm) {
+  const double v = layout.number(key);
+  if (v > 0.0 && v < 1.0) {
+    layout.fail_message(key, fmt::format("{:g} mm is not a real design: is it in metres? This key is in mm ({:g} m is written {:g})",
+                                         v, v, v * 1e3));
+  }
+  return layout.number_in(key, 1.0, hi_mm);
+}
+
+// The largest extent of a body's parts, in its own frame, m.
+double body_extent_m(const geometry::Body& body) {
+  Eigen::AlignedBox3d box;
+  for (const auto& part : body.parts) {
+    const geometry::TriangleMesh m = geometry::tessellate(part.shape);
+    for (const Vector3d& v : m.vertices) box.extend(part.X_BS * v);
+  }
+  return box.isEmpty() ? 0.0 : box.sizes().maxCoeff();
+}
+
+// A layout length and the parts that must span it differ by less than 5x either way in any
+// real design; beyond that one of them is in the wrong unit, and the message says which.
+void check_against_parts(const ConfigNode& layout, const std::string& key, double length_m, const geometry::Body& body,
+                         const std::string& where, const std::string& how) {
+  const double extent_m = body_extent_m(body);
+  if (!(extent_m > 0.0) || !(length_m > 0.0)) return;
+  const double ratio = extent_m / length_m;
+  if (ratio > 0.2 && ratio < 5.0) return;
+  std::string unit;
+  for (const auto& [factor, name] : {std::pair{1000.0, "the layout in metres"}, std::pair{25.4, "the layout in inches"},
+                                     std::pair{1e-3, "the parts in metres read as mm (a mesh's units:)"},
+                                     std::pair{1.0 / 25.4, "the parts in inches read as mm"}}) {
+    if (std::abs(std::log(ratio / factor)) < std::log(2.0)) unit = name;
+  }
+  layout.fail_message(key, fmt::format("{:g} mm, but {}'s parts are {:.4g} mm {}: the two cannot belong together{}",
+                                       length_m * 1e3 * (key == "ball_radius_mm" ? 0.5 : 1.0), where, extent_m * 1e3, how,
+                                       unit.empty() ? "" : " (" + unit + "?)"));
+}
+
 }  // namespace
+
+std::vector<const MapSpec*> robot_file_schema() { return robot_schema::all(); }
 
 std::string reference_robot_path() { return std::string(STEWIE_SOURCE_DIR) + "/studies/robots/stewie.yaml"; }
 std::string reference_solids_robot_path() { return std::string(STEWIE_SOURCE_DIR) + "/studies/robots/stewie-solids.yaml"; }
@@ -281,24 +340,27 @@ std::string resolve_robot(const std::string& name_or_path, const std::string& re
 
 dynamics::Robot load_robot(const std::string& path) {
   const ConfigNode root = ConfigNode::load_file(path);
+  root.expect(robot_schema::root());
   dynamics::RobotBuilder builder(root.string("name"));
   builder.source_file(path);
   builder.capacity_N(units::kgf_to_N(root.number_in("capacity_kgf", 1e-6, 1e6)));
   builder.ground_to_base_m(mm_to_m(root.number_in("ground_to_servo_axis_mm", -1e4, 1e4, 0.0)));
 
   const ConfigNode layout = root.map("layout");
+  layout.expect(robot_schema::layout());
   dynamics::RadialLayout l;
   const std::vector<double> azimuth_deg = layout.numbers("leg_azimuth_deg", dynamics::kNumLegs);
   for (int i = 0; i < dynamics::kNumLegs; ++i) l.leg_azimuth_rad[i] = deg_to_rad(azimuth_deg[i]);
   l.servo_axis_radius_m = mm_to_m(layout.number_in("servo_axis_radius_mm", 0.0, 1e4));
   l.ball_radius_m = mm_to_m(layout.number_in("ball_radius_mm", 0.0, 1e4));
   l.ball_below_plate_m = mm_to_m(layout.number_in("ball_below_plate_mm", -1e4, 1e4));
-  l.crank_length_m = mm_to_m(layout.number_in("crank_length_mm", 1e-3, 1e4));
-  l.rod_length_m = mm_to_m(layout.number_in("rod_length_mm", 1e-3, 1e4));
+  l.crank_length_m = mm_to_m(layout_length(layout, "crank_length_mm", 2000.0));
+  l.rod_length_m = mm_to_m(layout_length(layout, "rod_length_mm", 5000.0));
   layout.finish();
   builder.layout(l);
 
   const ConfigNode servo = root.map("servo");
+  servo.expect(robot_schema::servo());
   dynamics::ServoSpec s;
   s.model = servo.string("model");
   s.stall_torque_Nm = units::kgcm_to_Nm(servo.number_in("stall_torque_kgcm", 1e-6, 1e4));
@@ -311,6 +373,7 @@ dynamics::Robot load_robot(const std::string& path) {
   s.min_angle_rad = deg_to_rad(travel[0]);
   s.max_angle_rad = deg_to_rad(travel[1]);
   const ConfigNode pwm = servo.map("pwm_us");
+  pwm.expect(robot_schema::pwm());
   s.pwm_min_us = pwm.number_in("min", 100.0, 5000.0);
   s.pwm_neutral_us = pwm.number_in("neutral", 100.0, 5000.0);
   s.pwm_max_us = pwm.number_in("max", 100.0, 5000.0);
@@ -345,6 +408,7 @@ dynamics::Robot load_robot(const std::string& path) {
 
   geometry::Tessellation tol;
   if (const auto t = root.optional_map("tessellation")) {
+    t->expect(robot_schema::tessellation());
     tol.chordal_m = mm_to_m(t->number_in("chordal_mm", 1e-5, 1.0, units::m_to_mm(tol.chordal_m)));
     tol.angular_rad = deg_to_rad(t->number_in("angular_deg", 0.1, 45.0, units::rad_to_deg(tol.angular_rad)));
     t->finish();
@@ -353,15 +417,25 @@ dynamics::Robot load_robot(const std::string& path) {
   std::vector<std::string> notes;
   ShapeReader shapes(dir.empty() ? "." : dir, tol, &notes);
   const ConfigNode bodies = root.map("bodies");
+  bodies.expect(robot_schema::bodies());
   dynamics::Structure structure;
-  builder.body(dynamics::BodyKind::kBase, read_body(bodies, "base", shapes));
-  builder.body(dynamics::BodyKind::kCrank, read_body(bodies, "crank", shapes, &structure.crank));
-  builder.body(dynamics::BodyKind::kRod, read_body(bodies, "rod", shapes, &structure.rod));
-  builder.body(dynamics::BodyKind::kPlate, read_body(bodies, "plate", shapes));
+  geometry::Body base = read_body(bodies, "base", shapes);
+  geometry::Body crank = read_body(bodies, "crank", shapes, &structure.crank);
+  geometry::Body rod = read_body(bodies, "rod", shapes, &structure.rod);
+  geometry::Body plate = read_body(bodies, "plate", shapes);
   bodies.finish();
+  // The layout against its own parts: a length typed in the wrong unit is far from them.
+  check_against_parts(layout, "crank_length_mm", l.crank_length_m, crank, "bodies.crank", "long");
+  check_against_parts(layout, "rod_length_mm", l.rod_length_m, rod, "bodies.rod", "long");
+  check_against_parts(layout, "ball_radius_mm", 2.0 * l.ball_radius_m, plate, "bodies.plate", "wide, against twice the ball radius");
+  builder.body(dynamics::BodyKind::kBase, std::move(base));
+  builder.body(dynamics::BodyKind::kCrank, std::move(crank));
+  builder.body(dynamics::BodyKind::kRod, std::move(rod));
+  builder.body(dynamics::BodyKind::kPlate, std::move(plate));
 
   // Compliance of links and joints (docs/vibration.md); rigid without a `structure:` section.
   if (const auto st = root.optional_map("structure")) {
+    st->expect(robot_schema::structure());
     structure.links = st->boolean("links", false);
     structure.joints = st->boolean("joints", false);
     structure.damping_ratio = st->number_in("damping_ratio", 0.0, 0.5, structure.damping_ratio);
@@ -385,6 +459,7 @@ dynamics::Robot load_robot(const std::string& path) {
 
   // The two MPU6050s: where they sit and their noise (defaults: the datasheet, dynamics/imu_model.h).
   if (const auto imus = root.optional_map("imus")) {
+    imus->expect(robot_schema::imus());
     const dynamics::ImuSpec plate = read_imu(*imus, "plate"), base = read_imu(*imus, "base");
     imus->finish();
     builder.imus(plate, base);
@@ -393,6 +468,7 @@ dynamics::Robot load_robot(const std::string& path) {
   // Pairs allowed to touch. By default the joined pairs; a robot file lists them explicitly
   // (usually narrowing one to a part, e.g. the ball joint's own socket).
   if (const auto cl = root.optional_map("clearance")) {
+    cl->expect(robot_schema::clearance());
     std::vector<std::string> pairs;
     for (const std::string& pair : cl->strings("ignore")) {
       if (pair.find('/') == std::string::npos) cl->fail("ignore", "pairs written as 'a/b', e.g. 'rod.ball_joint/plate'");

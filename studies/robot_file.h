@@ -2,6 +2,7 @@
 // Reads a robot file (YAML, edge units: mm, deg, g, kgf, kg-cm) into a dynamics::Robot (SI).
 
 #include <string>
+#include <vector>
 
 #include "dynamics/robot.h"
 
@@ -15,6 +16,10 @@ std::string reference_solids_robot_path();
 /// "stewie" names the shipped reference; anything else is a path, taken relative to
 /// `relative_to_dir` when not absolute.
 std::string resolve_robot(const std::string& name_or_path, const std::string& relative_to_dir);
+
+struct MapSpec;
+/// The robot file's schema, every mapping (docs/reference.md).
+std::vector<const MapSpec*> robot_file_schema();
 
 /// Parses and checks a robot file. Throws InputError naming the file, key and line.
 dynamics::Robot load_robot(const std::string& path);

@@ -52,14 +52,16 @@ StudyReport run_study(const std::string& study_path, std::FILE* progress) {
   StudyReport report;
   report.study = load_study(study_path);
   const dynamics::Robot robot = load_robot(report.study.robot_path);
-  std::unique_ptr<dynamics::Plant> plant;
+  std::shared_ptr<const dynamics::Plant> plant;
   try {
-    plant = std::make_unique<dynamics::Plant>(robot);
+    plant = std::make_shared<const dynamics::Plant>(robot);
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
+  report.plant = plant;
   report.robot_name = robot.name;
   report.moving_mass_kg = dynamics::moving_mass_kg(robot);
+  report.stall_torque_Nm = robot.servo.stall_torque_Nm;
   report.topology = plant->simbody().topology();
 
   const std::size_t n = report.study.cases.size();

@@ -8,11 +8,27 @@
 #include "studies/case_kind.h"
 #include "studies/config.h"
 #include "studies/robot_file.h"
+#include "studies/schema.h"
 
 namespace stewie::studies {
 
+std::string reference_study_path() { return std::string(STEWIE_SOURCE_DIR) + "/studies/examples/altair-loads.yaml"; }
+
+std::vector<const MapSpec*> study_file_schema() {
+  static const MapSpec root{
+      "(study file)",
+      "The top level of a study file (studies/examples/altair-loads.yaml is the reference).",
+      {optional_key("study", "string", "", "the file's name", "names the output folder out/<study>/"),
+       optional_key("description", "string", "", "", "shown in the report"),
+       required_key("robot", "string", "", "`stewie` (the shipped reference) or a robot file, relative to this file"),
+       number("factor_of_safety", "", 1.0, 10.0, kDefaultFactorOfSafety, "the default of every case"),
+       required_key("cases", "list of mappings", "", "the load cases, each with a `type`: see the sections below")}};
+  return {&root};
+}
+
 Study load_study(const std::string& path) {
   const ConfigNode root = ConfigNode::load_file(path);
+  root.expect(*study_file_schema().front());
   Study study;
   study.file = path;
   study.name = root.string("study", std::filesystem::path(path).stem().string());
@@ -25,14 +41,16 @@ Study load_study(const std::string& path) {
 
   std::set<std::string> names;
   for (const ConfigNode& c : root.list("cases")) {
+    const std::string type = c.choice("type", case_type_names());
+    const CaseKind* kind = find_case_kind(type);
+    c.expect(*kind->schema().front());
     const std::string name = c.string("name");
     const bool safe = !name.empty() && std::isalnum(static_cast<unsigned char>(name[0])) &&
                       name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.") ==
                           std::string::npos;
     if (!safe) c.fail("name", "a case name of letters, digits, '-', '_' and '.', starting with a letter or digit (it names files)");
     if (!names.insert(name).second) c.fail("name", "a case name not used before in this study");
-    const std::string type = c.choice("type", case_type_names());
-    study.cases.push_back(find_case_kind(type)->read(c, name, defaults));
+    study.cases.push_back(kind->read(c, name, defaults));
     c.finish();
   }
   root.finish();

@@ -22,6 +22,13 @@ struct Study {
 /// paper uses.
 inline constexpr double kDefaultFactorOfSafety = 1.5;
 
+struct MapSpec;
+/// The study file's top-level schema (each case type's is its CaseKind's).
+std::vector<const MapSpec*> study_file_schema();
+
+/// The reference study, studies/examples/altair-loads.yaml.
+std::string reference_study_path();
+
 /// Parses and checks a study file. Throws InputError naming the file, key path and line.
 Study load_study(const std::string& path);
 

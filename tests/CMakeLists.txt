@@ -15,9 +15,11 @@ stewie_test(dynamics_test dynamics/kinematics_test.cpp dynamics/plant_test.cpp d
 stewie_test(loads_test loads/quasi_static_test.cpp loads/transient_test.cpp loads/vibration_test.cpp
             loads/flight_test.cpp)
 target_link_libraries(loads_test PRIVATE PkgConfig::FFTW3)
+add_dependencies(geometry_test stewie)  # its CLI tests run the binary
 stewie_test(studies_test studies/config_errors_test.cpp studies/report_test.cpp studies/cad_robot_test.cpp
             studies/golden_test.cpp studies/firmware_params_test.cpp studies/transient_study_test.cpp
-            studies/vibration_study_test.cpp studies/flight_study_test.cpp)
+            studies/vibration_study_test.cpp studies/flight_study_test.cpp
+            studies/robot_svg_test.cpp studies/schema_test.cpp)
 target_link_libraries(studies_test PRIVATE stewie_firmware_app)
 add_dependencies(studies_test stewie)
 

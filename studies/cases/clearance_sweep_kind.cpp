@@ -19,6 +19,16 @@ class ClearanceSweepKind final : public CaseKind {
  public:
   const char* type() const override { return "clearance_sweep"; }
 
+  std::vector<const MapSpec*> schema() const override {
+    static const MapSpec m = case_spec(
+        "clearance_sweep", "The smallest distance between parts that should not touch, over a grid of poses.",
+        {optional_key("roll_deg", "[min, max, steps]", "deg", "[0, 0, 1]", "-90 <= min <= max <= 90, 1 to 200 steps"),
+         optional_key("pitch_deg", "[min, max, steps]", "deg", "[0, 0, 1]", "as roll_deg"),
+         optional_key("heave_mm", "[min, max, steps]", "mm", "[0, 0, 1]", "-1000 to 1000"),
+         number("min_clearance_mm", "mm", 0.0, 1000.0, 0.0, "the case fails below it")});
+    return {&m};
+  }
+
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults&) const override {
     loads::ClearanceSweepCase cs;
     cs.name = name;

@@ -42,12 +42,15 @@ std::shared_ptr<const loads::FlightProfile> read_profile(const ConfigNode& c, co
     return altair(kDefaultPad_s);
   }
   const ConfigNode p = c.map("profile");
+  p.expect(*flight_kind().schema()[1]);
   const int given = p.has("altair") + p.has("openrocket_csv") + p.has("csv");
   if (given != 1) p.fail_message("", "one of altair, openrocket_csv: FILE or csv: FILE (t_s, ax, ay, az, wx, wy, wz)");
   const double pad = p.number_in("pad_s", 0.0, 3600.0, kDefaultPad_s);
   std::shared_ptr<const loads::FlightProfile> out;
   if (p.has("altair")) {
-    p.map("altair").finish();
+    const ConfigNode a = p.map("altair");
+    a.expect(*flight_kind().schema()[2]);
+    a.finish();
     *what = fmt::format("altair ({:g} s on the pad)", pad);
     out = altair(pad);
   } else {
@@ -75,6 +78,7 @@ std::vector<loads::FaultSpec> read_faults(const ConfigNode& c, double duration_s
   std::vector<loads::FaultSpec> out;
   if (!c.has("faults")) return out;
   for (const ConfigNode& f : c.list("faults")) {
+    f.expect(*flight_kind().schema()[3]);
     loads::FaultSpec s;
     const std::string kind = f.string("kind");
     if (!loads::parse_fault_kind(kind, &s.kind, &s.target)) {
@@ -105,6 +109,50 @@ class FlightKind final : public CaseKind {
  public:
   const char* type() const override { return "flight"; }
 
+  std::vector<const MapSpec*> schema() const override {
+    static const MapSpec m = case_spec(
+        "flight", "A whole flight with the flight firmware in the loop (docs/flight.md).",
+        [] {
+          std::vector<KeySpec> k = {
+              required_key("profile", "altair | mapping", "", "the flight: the built-in `altair`, or see `profile`"),
+              optional_key("controller", "sitl | off", "", "sitl", "the firmware in the loop, or the servos holding home")};
+          for (auto& p : payload_keys()) k.push_back(p);
+          k.push_back(optional_key("plant", "fast | simbody", "", "fast", "which plant flies it"));
+          k.push_back(number("seed", "", 0.0, 4294967295.0, 1.0, "sensor noise and biases"));
+          k.push_back(optional_key("error_mode", "signed | paper", "", "signed", "the PID error: signed, or the paper's |E|"));
+          k.push_back(optional_key("reference", "gravity | rocket", "", "gravity", "level to the local vertical, or square to the rocket"));
+          k.push_back(optional_key("duration_s", "number", "s", "the whole profile", "fly only this much (from 0.001 s)"));
+          k.push_back(optional_key("faults", "list of mappings", "", "none", "faults to inject: see `faults[]`"));
+          k.push_back(optional_key("limits", "mapping", "", "none", "the case fails beyond them: see `limits`"));
+          k.push_back(number("output_hz", "Hz", 1.0, 1000.0, 100.0, "rows of the samples CSV per second"));
+          k.push_back(factor_of_safety_key());
+          return k;
+        }());
+    static const MapSpec profile{
+        "profile",
+        "One of altair, openrocket_csv or csv, with the time on the pad before it.",
+        {optional_key("altair", "mapping", "", "", "the built-in Altair flight (an empty mapping: {})"),
+         optional_key("openrocket_csv", "string", "", "", "an OpenRocket CSV export, relative to the study"),
+         optional_key("csv", "string", "", "", "a plain base motion: t_s, ax, ay, az, wx, wy, wz (base frame, SI)"),
+         number("pad_s", "s", 0.0, 3600.0, 60.0, "at rest on the pad before the flight starts")}};
+    static const MapSpec fault{
+        "faults[]",
+        "One injected fault.",
+        {required_key("kind", "string", "",
+                      "imu_plate_nan, imu_base_nan, imu_plate_stuck, imu_base_stuck, imu_plate_dropout, imu_base_dropout, "
+                      "imu_plate_bus_errors, imu_base_bus_errors, servo_stall, servo_jam or brownout"),
+         required_key("at_s", "number", "s", "when it starts, within the flight"),
+         optional_key("duration_s", "number", "s", "to the end", "how long it lasts (from 0.001 s)"),
+         optional_key("leg", "1 | 2 | 3", "", "", "the servo (servo_stall and servo_jam only; required for them)")}};
+    static const MapSpec limits{"limits",
+                                "",
+                                {number_computed("tilt_deg", "deg", 0.0, 90.0, "none", "the largest plate tilt allowed"),
+                                 optional_key("phases", "list of strings", "", "every phase",
+                                              "where the limit applies: startup, pad, boost, coast, drogue, main, landed, flight")}};
+    static const MapSpec altair{"profile.altair", "No keys (the time on the pad is profile.pad_s).", {}};
+    return {&m, &profile, &altair, &fault, &limits, &payload_spec()};
+  }
+
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::FlightCase f;
     f.name = name;
@@ -121,6 +169,7 @@ class FlightKind final : public CaseKind {
     if (c.has("duration_s")) f.duration_s = c.number_in("duration_s", 1e-3, span);
     f.faults = read_faults(c, f.duration_s.value_or(span));
     if (const auto lim = c.optional_map("limits")) {
+      lim->expect(*schema()[4]);
       if (lim->has("tilt_deg")) f.tilt_limit_rad = units::deg_to_rad(lim->number_in("tilt_deg", 0.0, 90.0));
       if (lim->has("phases")) {
         std::vector<std::string> known;

@@ -64,6 +64,20 @@ class ModalKind final : public CaseKind {
  public:
   const char* type() const override { return "modal"; }
 
+  std::vector<const MapSpec*> schema() const override {
+    static const MapSpec m = case_spec(
+        "modal", "Modes of the robot linearised about its loaded equilibrium (docs/vibration.md).",
+        [] {
+          std::vector<KeySpec> k = {load_factor_key(false)};
+          for (auto& p : payload_keys()) k.push_back(p);
+          k.push_back(pose_key("the pose"));
+          k.push_back(number("count", "", 1, 500, 12, "modes reported"));
+          k.push_back(optional_key("avoid_band_Hz", "[low, high]", "Hz", "", "a mode inside fails the case"));
+          return k;
+        }());
+    return {&m, &pose_spec(), &payload_spec()};
+  }
+
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults&) const override {
     loads::ModalCase m;
     m.name = name;

@@ -6,6 +6,7 @@
 #include "studies/case_reading.h"
 #include "studies/cases/kinds.h"
 #include "studies/report_format.h"
+#include "studies/robot_svg.h"
 #include "studies/svg_plot.h"
 
 namespace stewie::studies {
@@ -54,6 +55,23 @@ std::string compliant_text(const QuasiStaticOutcome& c) {
 class QuasiStaticKind final : public CaseKind {
  public:
   const char* type() const override { return "quasi_static"; }
+
+  std::vector<const MapSpec*> schema() const override {
+    static const MapSpec m = case_spec(
+        "quasi_static",
+        "A steady load: joint reactions, servo torques and margins, the capacity check; with compliant: true, also the sag "
+        "on the servos.",
+        [] {
+          std::vector<KeySpec> k = {load_factor_key(true)};
+          for (auto& p : payload_keys()) k.push_back(p);
+          k.push_back(optional_key("plate_force_N", "[x, y, z]", "N", "[0, 0, 0]", "an extra force at the plate point, base frame"));
+          k.push_back(pose_key("the commanded pose"));
+          k.push_back(factor_of_safety_key());
+          k.push_back(optional_key("compliant", "true | false", "", "false", "solve the equilibrium on the servos' stiffness too"));
+          return k;
+        }());
+    return {&m, &pose_spec(), &payload_spec()};
+  }
 
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::QuasiStaticCase qs;
@@ -213,7 +231,13 @@ class QuasiStaticKind final : public CaseKind {
     if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
     h += "<p>" + escape_html(pose_text(c)) + ".";
     if (c.compliant) h += " " + escape_html(compliant_text(c));
-    h += "</p><table><tr><th>servo</th><th>torque (N m)</th><th>torque (kg-cm)</th><th>stall (kg-cm)</th><th>margin</th>";
+    h += "</p>";
+    if (c.robot) {
+      // The robot at the case's pose, the most loaded joint marked.
+      const dynamics::JointReaction& j = c.most_loaded_joint();
+      h += robot_svg(*c.robot, c.config, {j.p_BJ_B, fmt::format("{} {:.1f} N", j.name(), j.force_B_N.norm())});
+    }
+    h += "<table><tr><th>servo</th><th>torque (N m)</th><th>torque (kg-cm)</th><th>stall (kg-cm)</th><th>margin</th>";
     h += c.compliant && c.compliant->equilibrium ? "<th>deflection (deg)</th></tr>" : "</tr>";
     for (const auto& s : c.servos) {
       h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{:.2f}</td><td>{}</td>", s.name, s.torque_Nm,

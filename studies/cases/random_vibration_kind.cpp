@@ -31,6 +31,23 @@ class RandomVibrationKind final : public CaseKind {
  public:
   const char* type() const override { return "random_vibration"; }
 
+  std::vector<const MapSpec*> schema() const override {
+    static const MapSpec m = case_spec(
+        "random_vibration", "Response PSDs, RMS and 3-sigma loads under a random base acceleration.",
+        [] {
+          std::vector<KeySpec> k = {load_factor_key(false)};
+          for (auto& p : payload_keys()) k.push_back(p);
+          k.push_back(pose_key("the pose"));
+          k.push_back(factor_of_safety_key());
+          k.push_back(required_key("direction", "[x, y, z]", "", "base excitation direction, base frame"));
+          k.push_back(required_key("psd", "gevs_qualification | gevs_acceptance | gevs_workmanship | [[Hz, g^2/Hz], ...]", "",
+                                   "the input spectrum (GSFC-STD-7000 levels built in)"));
+          k.push_back(number("points_per_decade", "", 20, 5000, 200, "frequency resolution"));
+          return k;
+        }());
+    return {&m, &pose_spec(), &payload_spec()};
+  }
+
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::RandomVibrationCase r;
     r.name = name;

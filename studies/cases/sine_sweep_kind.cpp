@@ -20,6 +20,23 @@ class SineSweepKind final : public CaseKind {
  public:
   const char* type() const override { return "sine_sweep"; }
 
+  std::vector<const MapSpec*> schema() const override {
+    static const MapSpec m = case_spec(
+        "sine_sweep", "Frequency responses to a sinusoidal base acceleration, from the linear model.",
+        [] {
+          std::vector<KeySpec> k = {load_factor_key(false)};
+          for (auto& p : payload_keys()) k.push_back(p);
+          k.push_back(pose_key("the pose"));
+          k.push_back(factor_of_safety_key());
+          k.push_back(required_key("direction", "[x, y, z]", "", "base excitation direction, base frame"));
+          k.push_back(required_key("amplitude_g", "[[Hz, g], ...]", "Hz, g", "base acceleration amplitude, log-log between points"));
+          k.push_back(required_key("range_Hz", "[low, high]", "Hz", "the sweep (0 < low < high <= 100000)"));
+          k.push_back(number("points_per_decade", "", 10, 2000, 100, "frequency resolution"));
+          return k;
+        }());
+    return {&m, &pose_spec(), &payload_spec()};
+  }
+
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::SineSweepCase s;
     s.name = name;

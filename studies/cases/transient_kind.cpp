@@ -2,6 +2,8 @@
 #include <filesystem>
 #include <fmt/format.h>
 
+#include <limits>
+
 #include "geometry/units.h"
 #include "loads/transient.h"
 #include "studies/case_reading.h"
@@ -31,6 +33,29 @@ class TransientKind final : public CaseKind {
  public:
   const char* type() const override { return "transient"; }
 
+  std::vector<const MapSpec*> schema() const override {
+    static const MapSpec m = case_spec(
+        "transient", "The plant in time: a constant load or a base motion, with an optional servo step.",
+        [] {
+          std::vector<KeySpec> k = {required_number("duration_s", "s", 1e-3, 3600.0, "simulated time"),
+                                    optional_key("load_factor_g", "[x, y, z]", "g", "", "a constant load (or base_motion)"),
+                                    optional_key("base_motion", "string", "", "",
+                                                 "a CSV of t_s, ax, ay, az, wx, wy, wz (base frame, SI), relative to the study")};
+          for (auto& p : payload_keys()) k.push_back(p);
+          k.push_back(pose_key("the commanded and initial pose, at rest"));
+          k.push_back(optional_key("servo_step", "mapping", "", "", "a new commanded pose at a time: see `servo_step`"));
+          k.push_back(optional_key("plant", "simbody | fast", "", "simbody", "which plant integrates it (docs/dynamics.md)"));
+          k.push_back(number("output_hz", "Hz", 1.0, 1e5, 1000.0, "rows of the samples CSV per second"));
+          k.push_back(factor_of_safety_key());
+          return k;
+        }());
+    static const MapSpec step{"servo_step",
+                              "A step of the commanded pose.",
+                              {required_number("at_s", "s", 0.0, std::numeric_limits<double>::quiet_NaN(), "when (up to duration_s)"),
+                               pose_key("the new commanded pose")}};
+    return {&m, &step, &pose_spec(), &payload_spec()};
+  }
+
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::TransientCase t;
     t.name = name;
@@ -54,6 +79,7 @@ class TransientKind final : public CaseKind {
     t.payload = read_payload(c);
     t.pose = read_pose(c);
     if (const auto step = c.optional_map("servo_step")) {
+      step->expect(*schema()[1]);
       loads::ServoStep s;
       s.at_s = step->number_in("at_s", 0.0, t.duration_s);
       s.pose = read_pose(*step);

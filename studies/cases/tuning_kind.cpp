@@ -46,6 +46,23 @@ class TuningKind final : public CaseKind {
  public:
   const char* type() const override { return "tuning"; }
 
+  std::vector<const MapSpec*> schema() const override {
+    static const MapSpec m = case_spec(
+        "tuning", "The paper's PID tuning methods repeated on the simulated plant (docs/flight.md).",
+        [] {
+          std::vector<KeySpec> k = {optional_key("methods", "list of strings", "", "[ziegler_nichols, cohen_coon, custom]",
+                                                 "which methods to run")};
+          for (auto& p : payload_keys()) k.push_back(p);
+          k.push_back(optional_key("plant", "fast | simbody", "", "fast", "which plant"));
+          k.push_back(number("seed", "", 0.0, 4294967295.0, 1.0, "sensor noise and biases"));
+          k.push_back(number("step_deg", "deg", 0.1, 10.0, 2.0, "the closed-loop check: the base tilts by this"));
+          k.push_back(number("settle_band", "", 0.01, 0.5, 0.05, "settled within this fraction of the step"));
+          k.push_back(factor_of_safety_key());
+          return k;
+        }());
+    return {&m, &payload_spec()};
+  }
+
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::TuningCase t;
     t.name = name;

@@ -2,11 +2,18 @@
 // closed forms and against each other.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "geometry/cad_import.h"
 #include "geometry/clearance.h"
@@ -329,6 +336,195 @@ TEST(MeshHealth, SafeRepairsAreReportedAndNothingElseChanges) {
   EXPECT_NE(rd.actions.front().find("merged 1 duplicate"), std::string::npos);
   // A good mesh needs no repair.
   EXPECT_TRUE(repair_mesh(good).actions.empty());
+}
+
+// A 10 mm cube centred on the origin with its +z face (two triangles) missing: an open box
+// whose hole is the top square, so its 4 boundary edges are the square's sides at z = +5 mm.
+TriangleMesh open_box() {
+  TriangleMesh m = tessellate(Box{Vector3d(0.01, 0.01, 0.01)});
+  std::vector<std::array<int, 3>> kept;
+  for (const auto& t : m.triangles) {
+    bool top = true;
+    for (int k = 0; k < 3; ++k) top = top && m.vertices[t[k]].z() > 0.0;
+    if (!top) kept.push_back(t);
+  }
+  m.triangles = kept;
+  return m;
+}
+
+// ASCII STL in mm, every facet with its own three corners (as STL stores them).
+void write_ascii_stl(const TriangleMesh& m, const fs::path& path) {
+  std::ofstream f(path);
+  f << "solid t\n";
+  for (const auto& t : m.triangles) {
+    f << "facet normal 0 0 0\n outer loop\n";
+    for (int k = 0; k < 3; ++k) {
+      const Vector3d v = m.vertices[t[k]] * 1e3;
+      f << "  vertex " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    }
+    f << " endloop\nendfacet\n";
+  }
+  f << "endsolid t\n";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs `stewie ARGS`, returns its exit status and its stdout + stderr in *out.
+int run_stewie(const std::string& args, const fs::path& dir, std::string* out) {
+  const fs::path log = dir / "log.txt";
+  const int st = std::system((std::string(STEWIE_BINARY) + " " + args + " > " + log.string() + " 2>&1").c_str());
+  *out = slurp(log);
+  fs::remove(log);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+// Files in dir, by name.
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+TEST(MeshHealth, BoundaryEdgeExamplesAreTheEdgesEndpoints) {
+  const MeshHealth h = check_mesh(open_box());
+  ASSERT_EQ(h.boundary_edges, 4);
+  // Every boundary example is one side of the missing top square: two of its corners, 10 mm
+  // apart along x or y, at z = +5 mm, with the midpoint as its point; all four sides appear.
+  std::set<std::pair<std::array<long, 3>, std::array<long, 3>>> sides;
+  auto key = [](const Vector3d& p) { return std::array<long, 3>{std::lround(p.x() * 1e4), std::lround(p.y() * 1e4), std::lround(p.z() * 1e4)}; };
+  int examples = 0;
+  for (const auto& f : h.faults) {
+    if (f.kind != FaultKind::kBoundaryEdge) continue;
+    ++examples;
+    ASSERT_TRUE(f.edge.has_value());
+    const auto& [a, b] = *f.edge;
+    for (const Vector3d& p : {a, b}) {
+      EXPECT_NEAR(std::abs(p.x()), 0.005, 1e-15);
+      EXPECT_NEAR(std::abs(p.y()), 0.005, 1e-15);
+      EXPECT_NEAR(p.z(), 0.005, 1e-15);
+    }
+    EXPECT_NEAR((a - b).norm(), 0.01, 1e-15);
+    EXPECT_NEAR((a - b).cwiseAbs().minCoeff(), 0.0, 1e-15);  // a side, not the diagonal
+    EXPECT_LT((f.point - 0.5 * (a + b)).norm(), 1e-15);
+    const auto ka = key(a), kb = key(b);
+    sides.insert(ka < kb ? std::make_pair(ka, kb) : std::make_pair(kb, ka));
+  }
+  EXPECT_EQ(examples, 4);
+  EXPECT_EQ(sides.size(), 4u);
+  // The message keeps its text and names the first example's two endpoints in mm.
+  const std::vector<std::string> problems = h.problems();
+  ASSERT_EQ(problems.size(), 1u);
+  const std::string& line = problems.front();
+  EXPECT_EQ(line.rfind("4 boundary edges: the mesh is open (has holes), so it encloses no volume", 0), 0u) << line;
+  const FaultLocation& first = *std::find_if(h.faults.begin(), h.faults.end(), [](const FaultLocation& f) { return f.kind == FaultKind::kBoundaryEdge; });
+  for (const Vector3d& p : {(*first.edge)[0], (*first.edge)[1]}) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "[%.3f, %.3f, %.3f]", p.x() * 1e3, p.y() * 1e3, p.z() * 1e3);
+    EXPECT_NE(line.find(buf), std::string::npos) << buf << " in: " << line;
+  }
+  EXPECT_NE(line.find(" mm, of triangle "), std::string::npos) << line;
+  EXPECT_EQ(line.find("near"), std::string::npos) << line;  // not a triangle's centroid
+}
+
+TEST(MeshHealth, OutwardIsUndefinedUnlessTheMeshEnclosesAVolume) {
+  const MeshHealth open = check_mesh(open_box());
+  EXPECT_FALSE(open.outward_defined());
+  const MeshHealth closed = check_mesh(tessellate(Box{Vector3d(0.01, 0.01, 0.01)}));
+  EXPECT_TRUE(closed.outward_defined());
+  EXPECT_TRUE(closed.outward);
+}
+
+TEST(GeometryCli, RepairOfAnOpenBoxWritesNothingAndExits1) {
+  const fs::path dir = temp_dir("cli-repair-open");
+  write_ascii_stl(open_box(), dir / "open.stl");
+  std::string out;
+  // OUT does not exist: it is not created.
+  EXPECT_EQ(run_stewie("geometry repair " + (dir / "open.stl").string() + " " + (dir / "out.stl").string(), dir, &out), 1) << out;
+  EXPECT_FALSE(fs::exists(dir / "out.stl")) << out;
+  EXPECT_NE(out.find("still wrong: 4 boundary edges: the mesh is open"), std::string::npos) << out;
+  EXPECT_NE(out.find("nothing written"), std::string::npos) << out;
+  EXPECT_EQ(out.find("wrote "), std::string::npos) << out;
+  EXPECT_EQ(listing(dir), (std::set<std::string>{"open.stl"}));  // no temporary left either
+  // OUT exists: it is left exactly as it was.
+  const std::string before = "an earlier, good file\n";
+  std::ofstream(dir / "out.stl") << before;
+  EXPECT_EQ(run_stewie("geometry repair " + (dir / "open.stl").string() + " " + (dir / "out.stl").string(), dir, &out), 1) << out;
+  EXPECT_EQ(slurp(dir / "out.stl"), before);
+  EXPECT_EQ(listing(dir), (std::set<std::string>{"open.stl", "out.stl"}));
+  fs::remove_all(dir);
+}
+
+TEST(GeometryCli, RepairWritesAGoodResultThroughATemporaryFile) {
+  const fs::path dir = temp_dir("cli-repair-good");
+  TriangleMesh inward = tessellate(Box{Vector3d(0.01, 0.02, 0.03)});
+  for (auto& t : inward.triangles) std::swap(t[1], t[2]);
+  write_ascii_stl(inward, dir / "inward.stl");
+  std::ofstream(dir / "fixed.stl") << "old\n";
+  std::string out;
+  // Success: OUT is replaced by the repaired solid and no temporary file is left beside it.
+  EXPECT_EQ(run_stewie("geometry repair " + (dir / "inward.stl").string() + " " + (dir / "fixed.stl").string(), dir, &out), 0) << out;
+  EXPECT_NE(out.find("wrote "), std::string::npos) << out;
+  EXPECT_EQ(listing(dir), (std::set<std::string>{"inward.stl", "fixed.stl"}));
+  const CadFile back = read_mesh_file((dir / "fixed.stl").string(), LengthUnit::kMillimetre);
+  ASSERT_EQ(back.parts.size(), 1u);
+  EXPECT_TRUE(check_mesh(back.parts[0].mesh).is_solid());
+  EXPECT_NEAR(polyhedron_unit_properties(back.parts[0].mesh).mass_kg, 6e-6, 1e-12);
+  // A failed write (OUT is a directory, so the final rename fails) is an error (exit 2) that
+  // leaves the directory as it was and no temporary file.
+  fs::create_directories(dir / "taken.stl" / "inside");
+  EXPECT_EQ(run_stewie("geometry repair " + (dir / "inward.stl").string() + " " + (dir / "taken.stl").string(), dir, &out), 2) << out;
+  EXPECT_TRUE(fs::is_directory(dir / "taken.stl" / "inside"));
+  EXPECT_EQ(listing(dir), (std::set<std::string>{"inward.stl", "fixed.stl", "taken.stl"}));
+  fs::remove_all(dir);
+}
+
+TEST(GeometryCli, InspectSaysOutwardIsNotApplicableToAnOpenMesh) {
+  const fs::path dir = temp_dir("cli-inspect-open");
+  write_ascii_stl(open_box(), dir / "open.stl");
+  write_ascii_stl(tessellate(Box{Vector3d(0.01, 0.01, 0.01)}), dir / "box.stl");
+  std::string out;
+  EXPECT_EQ(run_stewie("geometry inspect " + (dir / "open.stl").string(), dir, &out), 1) << out;
+  EXPECT_NE(out.find("outward not applicable"), std::string::npos) << out;
+  EXPECT_EQ(out.find("outward false"), std::string::npos) << out;
+  EXPECT_NE(out.find("problem: 4 boundary edges: the mesh is open (has holes), so it encloses no volume (e.g. the edge from ["),
+            std::string::npos) << out;
+  EXPECT_EQ(run_stewie("geometry inspect " + (dir / "open.stl").string() + " --json", dir, &out), 1) << out;
+  const nlohmann::json p = nlohmann::json::parse(out).at("parts").at(0);
+  EXPECT_TRUE(p.at("outward").is_null()) << p.dump();
+  const nlohmann::json& f = p.at("fault_examples").at(0);
+  EXPECT_EQ(f.at("kind"), "boundary_edge");
+  ASSERT_EQ(f.at("edge_m").size(), 2u);
+  EXPECT_NEAR(f.at("edge_m").at(0).at(2).get<double>(), 0.005, 1e-9);
+  EXPECT_NEAR(f.at("edge_m").at(1).at(2).get<double>(), 0.005, 1e-9);
+  // A closed box still says true, as a boolean.
+  EXPECT_EQ(run_stewie("geometry inspect " + (dir / "box.stl").string(), dir, &out), 0) << out;
+  EXPECT_NE(out.find("outward true"), std::string::npos) << out;
+  EXPECT_EQ(run_stewie("geometry inspect " + (dir / "box.stl").string() + " --json", dir, &out), 0) << out;
+  EXPECT_TRUE(nlohmann::json::parse(out).at("parts").at(0).at("outward").get<bool>());
+  fs::remove_all(dir);
+}
+
+TEST(GltfExport, RootNodeTurnsTheRobotsZUpIntoGltfsYUp) {
+  const TriangleMesh box = tessellate(Box{Vector3d(0.01, 0.01, 0.01)});
+  const nlohmann::json doc = nlohmann::json::parse(gltf_document({{"box", &box, Eigen::Isometry3d::Identity()}}));
+  // The scene's one root node holds every part.
+  const auto& roots = doc.at("scenes").at(doc.at("scene").get<int>()).at("nodes");
+  ASSERT_EQ(roots.size(), 1u);
+  const auto& root = doc.at("nodes").at(roots.at(0).get<int>());
+  ASSERT_EQ(root.at("children").size(), 1u);
+  const auto& r = root.at("rotation");  // glTF order: x, y, z, w
+  ASSERT_EQ(r.size(), 4u);
+  const Eigen::Quaterniond q(r[3].get<double>(), r[0].get<double>(), r[1].get<double>(), r[2].get<double>());
+  EXPECT_NEAR(q.norm(), 1.0, 1e-12);
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  EXPECT_LT((R * Vector3d::UnitZ() - Vector3d::UnitY()).norm(), 1e-12);  // robot up is glTF up
+  EXPECT_LT((R * Vector3d::UnitX() - Vector3d::UnitX()).norm(), 1e-12);  // x stays x
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-12);                               // not mirrored
 }
 
 TEST(Clearance, KnownDistancesAndInterference) {

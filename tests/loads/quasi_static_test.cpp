@@ -213,3 +213,42 @@ TEST(QuasiStatic, ServoAnglePoseUsesForwardKinematics) {
 
 }  // namespace
 }  // namespace stewie::loads
+
+namespace stewie::loads {
+namespace {
+
+// Sizing answers, checked by flying them: the payload the case says it can carry, put back
+// into the case, brings its governing margin to 0; a servo of the stall torque it says it
+// needs has a worst margin of 0. Both through the full evaluate() path (a fresh Simbody solve
+// at each payload), not through the affine extrapolation the sizing used.
+TEST(Sizing, TheMaxPayloadAndTheServoNeededAreExactlyAtZeroMargin) {
+  for (const auto& [n_g, pose] : {std::pair{Vector3d(0, 0, -1), PoseSpec{}}, std::pair{Vector3d(5, 0, -1), tilt(5, 0, 0)},
+                                  std::pair{Vector3d(0, 3, -2), tilt(0, -4, 2)}}) {
+    QuasiStaticCase c = make_case(n_g, 0.612, Vector3d::Zero(), pose);
+    const QuasiStaticOutcome o = evaluate(reference_plant(), c);
+    ASSERT_TRUE(o.ok() && o.sizing) << o.error;
+    ASSERT_TRUE(o.sizing->max_payload_kg) << o.sizing->max_payload_limited_by;
+    const double m = *o.sizing->max_payload_kg;
+    c.payload = dynamics::Payload::point(m);
+    const QuasiStaticOutcome at = evaluate(reference_plant(), c);
+    EXPECT_NEAR(at.governing.margin, 0.0, 1e-9) << n_g.transpose() << " limited by " << o.sizing->max_payload_limited_by;
+    c.payload = dynamics::Payload::point(m * 0.999);
+    EXPECT_EQ(evaluate(reference_plant(), c).verdict, Verdict::kPass);
+    c.payload = dynamics::Payload::point(m * 1.001 + 1e-6);
+    EXPECT_EQ(evaluate(reference_plant(), c).verdict, Verdict::kFail);
+    // The servo the 0.612 kg case needs.
+    dynamics::ServoSpec s = reference_robot().servo;
+    s.stall_torque_Nm = o.sizing->servo_torque_needed_Nm;
+    const dynamics::Plant sized(dynamics::RobotBuilder(reference_robot()).servo(s).build());
+    c.payload = dynamics::Payload::point(0.612);
+    EXPECT_NEAR(evaluate(sized, c).weakest_servo().margin, 0.0, 1e-12);
+  }
+  // At 12 g the robot's own plate and links alone stay within the SG-90's stall, so there is a
+  // (small) payload it carries, and a servo limits it before the rated capacity does.
+  const QuasiStaticOutcome boost = evaluate(reference_plant(), make_case(Vector3d(0, 0, -12), 0.612, Vector3d::Zero()));
+  ASSERT_TRUE(boost.sizing && boost.sizing->max_payload_kg);
+  EXPECT_EQ(boost.sizing->max_payload_limited_by.rfind("servo", 0), 0u) << boost.sizing->max_payload_limited_by;
+}
+
+}  // namespace
+}  // namespace stewie::loads

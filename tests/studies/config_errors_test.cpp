@@ -61,8 +61,11 @@ TEST_F(ConfigErrors, WrongType) {
 TEST_F(ConfigErrors, UnknownKeyListsTheKnownOnes) {
   const std::string f = study("    load_factor_g: [0, 0, -1]\n    payload_g: 5\n");
   const std::string e = error_of([&] { load_study(f); });
-  EXPECT_NE(e.find(f + ":7:5: cases[0]: unknown key 'payload_g' (expected one of:"), std::string::npos) << e;
-  EXPECT_NE(e.find("payload_kg"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ":7:5: cases[0]: unknown key 'payload_g' (did you mean 'payload_kg'?)"), std::string::npos) << e;
+  // Nothing near: the known keys are listed instead.
+  const std::string f2 = study("    load_factor_g: [0, 0, -1]\n    colour: red\n");
+  const std::string e2 = error_of([&] { load_study(f2); });
+  EXPECT_NE(e2.find(":7:5: cases[0]: unknown key 'colour' (expected one of: name, type, load_factor_g, payload_kg"), std::string::npos) << e2;
 }
 
 TEST_F(ConfigErrors, OutOfRange) {
@@ -119,7 +122,7 @@ TEST_F(ConfigErrors, RobotPathIsRelativeToTheStudyAndItsErrorsNameTheRobotFile) 
   const std::string bad_crank = std::regex_replace(text, std::regex("crank_length_mm: 15"), "crank_length_mm: -15");
   write("robots/r.yaml", bad_crank);
   const std::string e2 = error_of([&] { load_robot(robot); });
-  EXPECT_NE(e2.find("layout.crank_length_mm: expected a number from 0.001 to 10000, found '-15'"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("layout.crank_length_mm: expected a number from 1 to 2000, found '-15'"), std::string::npos) << e2;
 
   const std::string no_servo = std::regex_replace(text, std::regex("stall_torque_kgcm: 2.5"), "stall_torque: 2.5");
   write("robots/r.yaml", no_servo);

@@ -1,0 +1,280 @@
+#include "studies/robot_schema.h"
+
+#include <cstring>
+#include <stdexcept>
+
+namespace stewie::studies::robot_schema {
+
+const MapSpec& root() {
+  static const MapSpec m{
+      "(robot file)",
+      "The top level of a robot file (studies/robots/stewie.yaml is the reference). Lengths are in mm, angles in "
+      "deg, masses in g, torque in kg-cm, as the key names say.",
+      {required_key("name", "string", "", "the robot's name, shown in reports"),
+       required_number("capacity_kgf", "kgf", 1e-6, 1e6,
+                       "the rated load of the whole robot, as its designers state it. For STEWIE the paper's 10.91 kgf, which "
+                       "already includes its factor of safety; for another robot, the load its team rates it for. Cases "
+                       "compare the resultant plate load against it"),
+       number("ground_to_servo_axis_mm", "mm", -1e4, 1e4, 0.0, "height of the servo axes above the ground (for heights in reports)"),
+       required_key("layout", "mapping", "", "where the legs are: see `layout`"),
+       required_key("servo", "mapping", "", "the servo (all three are the same): see `servo`"),
+       optional_key("tessellation", "mapping", "", "", "how finely STEP parts are meshed: see `tessellation`"),
+       required_key("bodies", "mapping", "", "the parts of each body: see `bodies`"),
+       optional_key("structure", "mapping", "", "rigid", "compliance of links and joints (vibration cases): see `structure`"),
+       optional_key("imus", "mapping", "", "the MPU6050 datasheet", "the two IMUs (flight cases): see `imus`"),
+       optional_key("clearance", "mapping", "", "the joined pairs", "pairs of parts allowed to touch: see `clearance`")}};
+  return m;
+}
+
+const MapSpec& layout() {
+  static const MapSpec m{
+      "layout",
+      "The radial 3-RRS layout, in the base frame: z up through the plate's centre, servo axes in the z = 0 plane. "
+      "A length that cannot be a real design (under 1 mm, or far from its parts' own size) is an error that names the "
+      "likely unit.",
+      {required_key("leg_azimuth_deg", "[a, b, c]", "deg", "azimuth of each leg from +x, counter-clockwise"),
+       required_number("servo_axis_radius_mm", "mm", 0.0, 1e4, "distance of each servo axis from the centre"),
+       required_number("ball_radius_mm", "mm", 0.0, 1e4, "distance of each ball centre from the plate's centre"),
+       required_number("ball_below_plate_mm", "mm", -1e4, 1e4, "ball centres below the plate's reference point"),
+       required_number("crank_length_mm", "mm", 1.0, 2000.0, "servo axis to elbow (link 1)"),
+       required_number("rod_length_mm", "mm", 1.0, 5000.0, "elbow to ball centre (link 2)")}};
+  return m;
+}
+
+const MapSpec& servo() {
+  static const MapSpec m{
+      "servo",
+      "The servo and its position loop. Loop defaults scale with the servo's own stall torque and speed "
+      "(dynamics/robot_builder.h).",
+      {required_key("model", "string", "", "its name, e.g. SG-90"),
+       required_number("stall_torque_kgcm", "kg-cm", 1e-6, 1e4, "stall torque: the allowable of every servo margin"),
+       required_number("speed_s_per_60deg", "s per 60 deg", 1e-4, 100.0, "no-load speed; the torque falls linearly to 0 at it"),
+       required_key("travel_deg", "[min, max]", "deg", "the crank's allowed travel (-180 <= min < max <= 180)"),
+       required_key("pwm_us", "mapping", "", "pulse calibration: see `servo.pwm_us`"),
+       number("mass_g", "g", 0.0, 1e6, 0.0, "servo mass (carried by the base)"),
+       number_computed("position_gain_Nm_per_rad", "N m/rad", 1e-6, 1e6, "stall torque / 5 deg",
+                       "stiffness of the position loop below saturation"),
+       number("damping_Nms_per_rad", "N m s/rad", 0.0, 1e4, 0.0, "loop damping, beyond the motor's back-EMF"),
+       number("deadband_us", "us", 0.0, 1000.0, 10.0, "dead band of the pulse (SG-90 datasheet: 10 us)"),
+       number_computed("rotor_inertia_kgm2", "kg m^2", 0.0, 100.0, "from stall torque and speed",
+                       "motor and gear-train inertia at the output shaft"),
+       number("frame_hz", "Hz", 1.0, 10000.0, 50.0, "the command is sampled and held once per PWM frame"),
+       number("backlash_deg", "deg", 0.0, 90.0, 0.0, "gear backlash"),
+       number("friction_Nm", "N m", 0.0, 1e4, 0.0, "Coulomb friction at the output"),
+       number_computed("hard_stop_deg", "deg", 1.0, 360.0, "half the pulse range + 5",
+                       "the gear train's end stop, either side of neutral")}};
+  return m;
+}
+
+const MapSpec& pwm() {
+  static const MapSpec m{
+      "servo.pwm_us",
+      "Pulse widths and their angles (min < neutral < max).",
+      {required_number("min", "us", 100.0, 5000.0, "shortest pulse"),
+       required_number("neutral", "us", 100.0, 5000.0, "pulse at crank angle 0"),
+       required_number("max", "us", 100.0, 5000.0, "longest pulse"),
+       number("range_deg", "deg", 1.0, 360.0, 180.0, "output rotation from min to max"),
+       optional_key("direction", "[1 or -1, x3]", "", "[1, 1, 1]", "per leg: 1 when a longer pulse raises the crank tip")}};
+  return m;
+}
+
+const MapSpec& tessellation() {
+  static const MapSpec m{"tessellation",
+                         "How STEP parts are meshed for mass properties and clearance.",
+                         {number("chordal_mm", "mm", 1e-5, 1.0, 0.001, "largest distance of the mesh from the true surface"),
+                          number_computed("angular_deg", "deg", 0.1, 45.0, "2.86", "largest angle between neighbouring facets")}};
+  return m;
+}
+
+const MapSpec& bodies() {
+  static const MapSpec m{"bodies",
+                         "The four rigid bodies. The legs' bodies are described once and placed three times.",
+                         {required_key("base", "mapping", "", "the fixed base (servos, plates): see `bodies.<body>`"),
+                          required_key("crank", "mapping", "", "link 1, in its frame: x from the servo axis to the elbow"),
+                          required_key("rod", "mapping", "", "link 2, in its frame: x from the elbow to the ball"),
+                          required_key("plate", "mapping", "", "the top plate, in the plate frame")}};
+  return m;
+}
+
+const MapSpec& body() {
+  static const MapSpec m{"bodies.<body>",
+                         "A body: its parts, and for a link the beam section (vibration).",
+                         {required_key("parts", "list of mappings", "", "see `bodies.<body>.parts[]`"),
+                          optional_key("section", "mapping", "", "from a part that is a prism along x",
+                                       "the link's beam section (crank and rod only): see `section`")}};
+  return m;
+}
+
+const MapSpec& part() {
+  static const MapSpec m{
+      "bodies.<body>.parts[]",
+      "One part: a shape, where it sits in the body, and its material.",
+      {required_key("name", "string", "", "the part's name (clearance pairs, reports)"),
+       required_key("shape", "mapping", "", "exactly one shape: see `shape`"),
+       optional_key("position_mm", "[x, y, z]", "mm", "[0, 0, 0]", "the shape's origin in the body frame"),
+       optional_key("rotation_deg", "[roll, pitch, yaw]", "deg", "[0, 0, 0]", "the shape's orientation (z-y-x)"),
+       required_key("material", "string", "", "a material of the table (geometry/materials.cpp): its density"),
+       optional_key("mass_g", "number", "g", "from the shape's volume", "a measured mass: scales the density, keeps the shape's inertia")}};
+  return m;
+}
+
+const MapSpec& shape() {
+  static const MapSpec m{"shape",
+                         "Exactly one of these.",
+                         {optional_key("box", "mapping", "", "", "a box centred on the origin"),
+                          optional_key("cylinder", "mapping", "", "", "a cylinder centred on the origin"),
+                          optional_key("tube", "mapping", "", "", "a hollow cylinder"),
+                          optional_key("sphere", "mapping", "", "", "a sphere at the origin"),
+                          optional_key("step", "mapping", "", "", "a product of a STEP file (units from the file)"),
+                          optional_key("mesh", "mapping", "", "", "an STL, OBJ, PLY, OFF, glTF or 3MF file")}};
+  return m;
+}
+
+const MapSpec& box() {
+  static const MapSpec m{"shape.box", "", {required_key("size_mm", "[x, y, z]", "mm", "edge lengths")}};
+  return m;
+}
+
+const MapSpec& cylinder() {
+  static const MapSpec m{"shape.cylinder",
+                         "",
+                         {required_number("radius_mm", "mm", 1e-6, 1e4, ""), required_number("length_mm", "mm", 1e-6, 1e4, ""),
+                          optional_key("axis", "x | y | z", "", "z", "the cylinder's axis")}};
+  return m;
+}
+
+const MapSpec& tube() {
+  static const MapSpec m{"shape.tube",
+                         "",
+                         {required_number("outer_radius_mm", "mm", 1e-6, 1e4, ""),
+                          required_number("inner_radius_mm", "mm", 0.0, 1e4, "below the outer radius"),
+                          required_number("length_mm", "mm", 1e-6, 1e4, ""), optional_key("axis", "x | y | z", "", "z", "")}};
+  return m;
+}
+
+const MapSpec& sphere() {
+  static const MapSpec m{"shape.sphere", "", {required_number("radius_mm", "mm", 1e-6, 1e4, "")}};
+  return m;
+}
+
+const MapSpec& step() {
+  static const MapSpec m{"shape.step",
+                         "",
+                         {required_key("file", "string", "", "relative to the robot file"),
+                          optional_key("product", "string", "", "the file's only product", "the product's name in the assembly"),
+                          optional_key("repair", "true | false", "", "false", "apply the safe repairs to its mesh")}};
+  return m;
+}
+
+const MapSpec& mesh() {
+  static const MapSpec m{"shape.mesh",
+                         "",
+                         {required_key("file", "string", "", "relative to the robot file"),
+                          optional_key("part", "string", "", "the file's only part", "the part's name in a multi-part file"),
+                          optional_key("units", "mm | m | in", "", "mm", "the file's length unit where it does not say (glTF: m, 3MF: mm)"),
+                          optional_key("repair", "true | false", "", "false", "apply the safe repairs (orientation, duplicate vertices)")}};
+  return m;
+}
+
+const MapSpec& section() {
+  static const MapSpec m{
+      "bodies.<crank|rod>.section",
+      "A link's beam section: one of rectangle, circle, tube, or area_mm2 with its inertias.",
+      {optional_key("rectangle", "mapping", "", "", "{width_mm, height_mm}"), optional_key("circle", "mapping", "", "", "{diameter_mm}"),
+       optional_key("tube", "mapping", "", "", "{outer_diameter_mm, inner_diameter_mm}"),
+       optional_key("area_mm2", "number", "mm^2", "", "a declared section, with Iy_mm4, Iz_mm4, J_mm4, cy_mm and cz_mm"),
+       optional_key("Iy_mm4", "number", "mm^4", "", "second moment about y (with area_mm2)"),
+       optional_key("Iz_mm4", "number", "mm^4", "", "second moment about z"), optional_key("J_mm4", "number", "mm^4", "", "torsion constant"),
+       optional_key("cy_mm", "number", "mm", "", "extreme fibre distance along y"),
+       optional_key("cz_mm", "number", "mm", "", "extreme fibre distance along z"),
+       optional_key("material", "string", "", "the body's first part's", "the beam's material (E, G, strengths)")}};
+  return m;
+}
+
+const MapSpec& rectangle() {
+  static const MapSpec m{"section.rectangle",
+                         "",
+                         {required_number("width_mm", "mm", 1e-3, 1e3, "along y"), required_number("height_mm", "mm", 1e-3, 1e3, "along z")}};
+  return m;
+}
+
+const MapSpec& circle() {
+  static const MapSpec m{"section.circle", "", {required_number("diameter_mm", "mm", 1e-3, 1e3, "")}};
+  return m;
+}
+
+const MapSpec& section_tube() {
+  static const MapSpec m{"section.tube",
+                         "",
+                         {required_number("outer_diameter_mm", "mm", 1e-3, 1e3, ""),
+                          required_number("inner_diameter_mm", "mm", 0.0, 1e3, "below the outer diameter")}};
+  return m;
+}
+
+const MapSpec& structure() {
+  static const MapSpec m{"structure",
+                         "Structural compliance for the vibration cases (docs/vibration.md). Without it the structure is rigid.",
+                         {optional_key("links", "true | false", "", "false", "cranks and rods bend, twist and stretch as beams"),
+                          optional_key("joints", "true | false", "", "false", "the servo shaft, elbow and ball are stiff bushings"),
+                          number("damping_ratio", "", 0.0, 0.5, 0.02, "structural damping of the compliant members"),
+                          optional_key("servo_shaft", "mapping", "", "1e6 N/m, 15 N m/rad", "the servo's output shaft"),
+                          optional_key("elbow", "mapping", "", "2e7 N/m, 50 N m/rad", "the elbow bolt"),
+                          optional_key("ball", "mapping", "", "1e6 N/m", "the ball in its socket (no rotational stiffness)")}};
+  return m;
+}
+
+const MapSpec& joint(const char* which) {
+  static const MapSpec shaft{"structure.servo_shaft",
+                             "ASSUMPTION defaults: the SG-90's nylon output shaft.",
+                             {number("translational_N_per_m", "N/m", 1.0, 1e12, 1.0e6, ""),
+                              number("rotational_Nm_per_rad", "N m/rad", 1e-3, 1e9, 15.0, "about the axes across the shaft")}};
+  static const MapSpec elbow{"structure.elbow",
+                             "ASSUMPTION defaults: an M3 bolt through 3 + 3 mm of aluminium.",
+                             {number("translational_N_per_m", "N/m", 1.0, 1e12, 2.0e7, ""),
+                              number("rotational_Nm_per_rad", "N m/rad", 1e-3, 1e9, 50.0, "about the axes across the bolt")}};
+  static const MapSpec ball{"structure.ball",
+                            "ASSUMPTION default: a 6 mm POM ball in an ABS socket, Hertz contact at about 20 N.",
+                            {number("translational_N_per_m", "N/m", 1.0, 1e12, 1.0e6, "")}};
+  if (std::strcmp(which, "servo_shaft") == 0) return shaft;
+  if (std::strcmp(which, "elbow") == 0) return elbow;
+  if (std::strcmp(which, "ball") == 0) return ball;
+  throw std::logic_error(std::string("no joint schema for ") + which);
+}
+
+const MapSpec& imus() {
+  static const MapSpec m{"imus",
+                         "The two MPU6050s of the flight cases (docs/flight.md).",
+                         {optional_key("plate", "mapping", "", "at the plate's origin", "the plate IMU: see `imus.<imu>`"),
+                          optional_key("base", "mapping", "", "at the base's origin", "the base IMU")}};
+  return m;
+}
+
+const MapSpec& imu() {
+  static const MapSpec m{
+      "imus.<imu>",
+      "Where one IMU sits and how it reads. The defaults are the MPU6050 datasheet's (rev 3.4); the biases are ASSUMPTIONs.",
+      {optional_key("position_mm", "[x, y, z]", "mm", "[0, 0, 0]", "in its body's frame"),
+       number_computed("gyro_noise_dps_per_rthz", "deg/s/sqrt(Hz)", 0.0, 10.0, "0.005", "rate noise density"),
+       number_computed("accel_noise_ug_per_rthz", "ug/sqrt(Hz)", 0.0, 1e5, "400", "acceleration noise density"),
+       number_computed("gyro_bias_dps", "deg/s", 0.0, 100.0, "2", "bias bound per axis (drawn per run)"),
+       number_computed("accel_bias_mg", "mg", 0.0, 1000.0, "10", "bias bound per axis"),
+       number("sample_hz", "Hz", 10.0, 10000.0, 1000.0, "sample rate"),
+       optional_key("dlpf_hz", "number", "Hz", "44", "the low-pass filter's corner, below half the sample rate (0: none)")}};
+  return m;
+}
+
+const MapSpec& clearance() {
+  static const MapSpec m{"clearance",
+                         "Pairs of parts allowed to touch in clearance sweeps.",
+                         {required_key("ignore", "list of strings", "", "pairs written 'a/b': a body or body.part each, e.g. 'rod.ball_joint/plate'")}};
+  return m;
+}
+
+std::vector<const MapSpec*> all() {
+  return {&root(),    &layout(),       &servo(),        &pwm(),      &tessellation(),       &bodies(),        &body(),
+          &part(),    &shape(),        &box(),          &cylinder(), &tube(),               &sphere(),        &step(),
+          &mesh(),    &section(),      &rectangle(),    &circle(),   &section_tube(),       &structure(),     &joint("servo_shaft"),
+          &joint("elbow"), &joint("ball"), &imus(),     &imu(),      &clearance()};
+}
+
+}  // namespace stewie::studies::robot_schema
