@@ -39,9 +39,35 @@ struct Leg {
 
 /// A hobby position servo: its limits, its PWM calibration and the dynamics of its position
 /// loop. The torque law is dynamics/servo_model.h.
+/// The servo's output shaft where it leaves its bearing: what carries the crank's bending and
+/// the servo's torque into the gearbox (ASSUMPTION values in the robot file, docs/loads.md).
+struct ServoShaft {
+  double diameter_m = 0.0;
+  double bearing_to_horn_m = 0.0;  ///< lever of the crank's force about the bearing
+  std::string material;
+  double yield_Pa = 0.0, ultimate_Pa = 0.0;
+};
+
+/// Declared strengths of the joints (robot file `allowables:`; 0: not checked).
+struct JointAllowables {
+  double ball_pullout_N = 0.0;   ///< the ball pulled out of its socket, along the plate normal
+  double ball_bearing_N = 0.0;   ///< the ball pressed into its socket, any direction
+  double elbow_shear_N = 0.0;    ///< the elbow bolt in shear
+  double elbow_bearing_N = 0.0;  ///< the bolt bearing on the crank or rod
+};
+
 struct ServoSpec {
   std::string model;
-  double stall_torque_Nm = 0.0;
+  double stall_torque_Nm = 0.0;  ///< the torque the model saturates at (physics)
+  /// What margins are taken against: holding_fraction x (the datasheet's stall when chosen,
+  /// else stall_torque_Nm). A servo holds less than it stalls at, and hobby datasheets and
+  /// papers disagree (the SG-90: 1.8 kg-cm datasheet, 2.5 in the paper).
+  double holding_fraction = 1.0;
+  double datasheet_stall_torque_Nm = 0.0;  ///< 0: not given
+  bool allowable_from_datasheet = false;
+  double allowable_torque_Nm() const {
+    return holding_fraction * (allowable_from_datasheet ? datasheet_stall_torque_Nm : stall_torque_Nm);
+  }
   double no_load_speed_radps = 0.0;  ///< infinite: no torque-speed limit (tests only)
   double min_angle_rad = 0.0;  ///< travel limits, measured from the crank's zero direction
   double max_angle_rad = 0.0;
@@ -135,7 +161,13 @@ struct Robot {
   std::array<Leg, kNumLegs> legs;
   ServoSpec servo;
   Structure structure;
-  double capacity_N = 0.0;  ///< rated load of the whole robot
+  std::optional<ServoShaft> servo_shaft;  ///< absent: the shaft is not checked
+  JointAllowables allowables;
+  double capacity_N = 0.0;  ///< the rated load (robot file `capacity:`)
+  enum class CapacityBasis { kWholeRobot, kPerLeg } capacity_basis = CapacityBasis::kWholeRobot;
+  /// The rating already includes a factor of safety (the paper's 10.91 kgf does: its 1.5 and 85 %
+  /// motor efficiency), so no second factor is applied to it.
+  bool capacity_includes_factor_of_safety = false;
   ImuSpec imu_plate;        ///< the top-plate MPU6050: p_mount_m in the plate frame P
   ImuSpec imu_base;         ///< the base-plate MPU6050: p_mount_m in the base frame B
 

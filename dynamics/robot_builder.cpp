@@ -81,6 +81,11 @@ RobotBuilder& RobotBuilder::pwm_direction(const std::array<double, kNumLegs>& di
   direction_ = direction;
   return *this;
 }
+RobotBuilder& RobotBuilder::capacity_basis(Robot::CapacityBasis basis, bool includes_factor_of_safety) {
+  robot_.capacity_basis = basis;
+  robot_.capacity_includes_factor_of_safety = includes_factor_of_safety;
+  return *this;
+}
 RobotBuilder& RobotBuilder::capacity_N(double capacity) {
   robot_.capacity_N = capacity;
   return *this;
@@ -93,6 +98,14 @@ RobotBuilder& RobotBuilder::imus(const ImuSpec& plate, const ImuSpec& base) {
 
 RobotBuilder& RobotBuilder::structure(const Structure& structure) {
   robot_.structure = structure;
+  return *this;
+}
+RobotBuilder& RobotBuilder::servo_shaft(const std::optional<ServoShaft>& shaft) {
+  robot_.servo_shaft = shaft;
+  return *this;
+}
+RobotBuilder& RobotBuilder::allowables(const JointAllowables& allowables) {
+  robot_.allowables = allowables;
   return *this;
 }
 RobotBuilder& RobotBuilder::ground_to_base_m(double height) {

@@ -44,8 +44,11 @@ class RobotBuilder {
   /// Per leg: +1 when a longer pulse raises the crank tip (default +1 for every leg).
   RobotBuilder& pwm_direction(const std::array<double, kNumLegs>& direction);
   RobotBuilder& capacity_N(double capacity);
+  RobotBuilder& capacity_basis(Robot::CapacityBasis basis, bool includes_factor_of_safety);
   /// Compliance of links and joints (default: rigid).
   RobotBuilder& structure(const Structure& structure);
+  RobotBuilder& servo_shaft(const std::optional<ServoShaft>& shaft);
+  RobotBuilder& allowables(const JointAllowables& allowables);
   /// The two MPU6050s (default: mpu6050_spec() at the plate and base origins).
   RobotBuilder& imus(const ImuSpec& plate, const ImuSpec& base);
   RobotBuilder& ground_to_base_m(double height);

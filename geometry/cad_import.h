@@ -48,8 +48,14 @@ struct CadPart {
 struct CadFile {
   std::string file;
   std::string format;      ///< "STEP", "STL", "OBJ", "PLY", "OFF", "glTF", "3MF", ...
+  /// The file's length unit: the one it declares (STEP's SI_UNIT or conversion-based unit, glTF
+  /// metres, 3MF millimetres), else the caller's. A declared unit other than these three (cm, ft,
+  /// ...) is kMillimetre here, and named in `file_unit`. The parts' meshes are in metres whatever it is.
   LengthUnit units = LengthUnit::kMillimetre;
   bool units_from_file = false;  ///< true when the file itself declares its units
+  /// The length unit as the file declares it ("m", "mm", "cm", "in", "ft", ...; several joined by
+  /// ", " when its parts differ); empty when the file declares none.
+  std::string file_unit;
   std::vector<CadPart> parts;
 };
 

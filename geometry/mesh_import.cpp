@@ -5,9 +5,14 @@
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cctype>
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
+#include <limits>
 #include <map>
+#include <sstream>
 
 #include "geometry/cad_import.h"
 
@@ -37,6 +42,498 @@ int merge_exact_positions(TriangleMesh* m) {
   const int merged = static_cast<int>(m->vertices.size() - unique.size());
   m->vertices = std::move(unique);
   return merged;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checks before assimp sees a file. assimp trusts a header's counts and allocates for them before
+// it reads a single vertex: a 300-byte OFF declaring millions of vertices takes gigabytes and a
+// minute. Each format's counts are checked against the fewest bytes an element can take: an
+// ASCII number and its separator are at least 2 bytes, a binary element the sum of its
+// properties' sizes. The same pass refuses the malformed structures that crash, hang or abort
+// assimp 5.2.5 (found by fuzzing, docs/fuzzing.md; the inputs are in tests/fuzz/findings/).
+
+using Count = std::uint64_t;
+constexpr Count kHuge = std::numeric_limits<Count>::max();
+
+Count saturating_mul(Count a, Count b) { return (b != 0 && a > kHuge / b) ? kHuge : a * b; }
+Count saturating_add(Count a, Count b) { return a > kHuge - b ? kHuge : a + b; }
+
+// A reader over the file that knows its offset: a header is read a byte at a time, the data
+// after it (when it must be checked too) at once.
+class ByteReader {
+ public:
+  explicit ByteReader(const std::string& path) : in_(path, std::ios::binary) {}
+  bool ok() const { return static_cast<bool>(in_); }
+  int get() {
+    const int c = in_.get();
+    if (c != std::char_traits<char>::eof()) ++offset_;
+    return c;
+  }
+  Count offset() const { return offset_; }
+  std::string rest() {
+    std::string s((std::istreambuf_iterator<char>(in_)), std::istreambuf_iterator<char>());
+    offset_ += s.size();
+    return s;
+  }
+
+ private:
+  std::ifstream in_;
+  Count offset_ = 0;
+};
+
+// A header's text for a message: at most `n` characters, anything unprintable as '?'.
+std::string printable(const std::string& s, std::size_t n) {
+  std::string out = s.substr(0, n);
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  }
+  return s.size() > n ? out + "..." : out;
+}
+
+bool is_space(int c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+
+// The leading digits of a word, saturated; nullopt when it does not start with one.
+std::optional<Count> leading_count(const std::string& t) {
+  if (t.empty() || !std::isdigit(static_cast<unsigned char>(t[0]))) return std::nullopt;
+  Count n = 0;
+  for (const char c : t) {
+    if (!std::isdigit(static_cast<unsigned char>(c))) break;
+    n = saturating_add(saturating_mul(n, 10), static_cast<Count>(c - '0'));
+  }
+  return n;
+}
+
+// OFF: "[ST][C][N][4][n]OFF [dim] nv nf ne", or the counts alone, with '#' comment lines, read
+// exactly as assimp's OFF reader reads them (so the counts checked are the counts it would use).
+struct OffHeader {
+  Count vertices = 0, faces = 0;
+  Count data_offset = 0;        // first byte after the counts
+  Count min_vertex_bytes = 6;   // three coordinates and their separators (plus optional fields)
+};
+
+// Returns false when the header is not one assimp reads (it then reports the file itself).
+bool parse_off_header(const std::string& buf, OffHeader* h) {
+  const char* const begin = buf.c_str();  // NUL-terminated, as assimp's buffer is
+  const char* const end = begin + buf.size();
+  const char* car = begin;
+  auto skip_space_and_line_end = [&] {
+    while (*car == ' ' || *car == '\t' || *car == '\r' || *car == '\n') ++car;
+  };
+  auto skip_line = [&] {
+    while (*car != '\r' && *car != '\n' && *car != '\0') ++car;
+    while (*car == '\r' || *car == '\n') ++car;
+  };
+  auto next_token = [&] {
+    skip_space_and_line_end();
+    while (car < end && (*car == '#' || *car == '\n' || *car == '\r')) {
+      skip_line();
+      skip_space_and_line_end();
+    }
+  };
+  auto number = [&] {  // leading digits, saturated (assimp's strtoul10 wraps at 2^32)
+    Count n = 0;
+    while (*car >= '0' && *car <= '9') n = saturating_add(saturating_mul(n, 10), static_cast<Count>(*car++ - '0'));
+    return n;
+  };
+  next_token();
+  Count extra = 0;
+  auto left = [&] { return end - car; };  // assimp's "car < end - k" is "left() > k"
+  if (left() > 2 && car[0] == 'S' && car[1] == 'T') car += 2, extra += 4;  // texture coordinates
+  if (left() > 1 && car[0] == 'C') ++car, extra += 2;                       // a colour (1 to 4 numbers)
+  if (left() > 1 && car[0] == 'N') ++car, extra += 6;                       // a normal
+  bool homogeneous = false, has_dimension = false;
+  if (left() > 1 && car[0] == '4') ++car, homogeneous = true;
+  if (left() > 1 && car[0] == 'n') ++car, has_dimension = true;
+  Count dims = 3;
+  if (left() > 3 && car[0] == 'O' && car[1] == 'F' && car[2] == 'F') {
+    car += 3;
+    next_token();
+  } else {
+    homogeneous = false;
+    next_token();
+    if (left() <= 1 || *car < '0' || *car > '9') return false;
+  }
+  if (has_dimension) {
+    dims = number();
+    next_token();
+  }
+  if (dims > 3) return false;
+  next_token();
+  h->vertices = number();
+  next_token();
+  h->faces = number();
+  next_token();
+  number();  // the edge count
+  next_token();
+  if (h->vertices == 0 || h->faces == 0) return false;
+  h->data_offset = static_cast<Count>(car - begin);
+  h->min_vertex_bytes = 2 * std::max<Count>(dims, 1) + (homogeneous ? 2 : 0) + extra;
+  return true;
+}
+
+// The lines assimp's OFF reader takes after the header, checked as it will read them: it skips a
+// face line whose corner count is 0 or above 9, and a file whose faces are all skipped crashes
+// it (assimp 5.2.5); a line over 4095 characters overflows its line buffer.
+void check_off_body(const std::string& path, const std::string& buf, const OffHeader& h) {
+  const char* p = buf.c_str() + h.data_offset;
+  auto line_end = [](char c) { return c == '\r' || c == '\n' || c == '\0' || c == '\f'; };
+  Count number = 0;
+  auto next_line = [&](const char** begin, std::size_t* length) {
+    if (*p == '\0') return false;
+    *begin = p;
+    while (!line_end(*p)) ++p;
+    *length = static_cast<std::size_t>(p - *begin);
+    while (*p != '\0' && line_end(*p)) ++p;
+    ++number;
+    if (*length > 4095) {
+      throw CadError(fmt::format("{}: line {} after the OFF header has {} characters: expected at most 4095", path,
+                                 number, *length));
+    }
+    return true;
+  };
+  const char* line = nullptr;
+  std::size_t length = 0;
+  for (Count i = 0; i < h.vertices; ++i) {
+    if (!next_line(&line, &length)) return;  // fewer vertices than declared: assimp reads what is there
+  }
+  for (Count i = 0; i < h.faces; ++i) {
+    if (!next_line(&line, &length)) return;  // fewer faces than declared: assimp reports it
+    const char* q = line;
+    while (*q == ' ' || *q == '\t') ++q;
+    Count corners = 0;
+    while (*q >= '0' && *q <= '9') corners = saturating_add(saturating_mul(corners, 10), static_cast<Count>(*q++ - '0'));
+    if (corners == 0 || corners > 9) {
+      throw CadError(fmt::format("{}: face {} of the OFF file (line {} after the header) has {} corners: expected 1 to 9 "
+                                 "(found '{}')", path, i + 1, number, corners, printable(std::string(line, length), 40)));
+    }
+  }
+}
+
+void check_off_counts(const std::string& path, Count size) {
+  // The whole file, as assimp reads it (its reader takes the file into memory too).
+  std::ifstream in(path, std::ios::binary);
+  const std::string buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  OffHeader h;
+  if (!parse_off_header(buf, &h)) return;
+  const Count available = size - std::min(size, h.data_offset);
+  // Each vertex line holds its coordinates, each face line at least its corner count; every
+  // line but the last ends in a line break.
+  const Count min_face_bytes = 2;
+  const Count budget = saturating_add(available, 1);
+  const Count face_bytes = saturating_mul(h.faces, min_face_bytes);
+  const Count need = saturating_add(saturating_mul(h.vertices, h.min_vertex_bytes), face_bytes);
+  if (need <= budget) {
+    check_off_body(path, buf, h);
+    return;
+  }
+  const Count room_vertices = face_bytes >= budget ? 0 : (budget - face_bytes) / h.min_vertex_bytes;
+  if (h.vertices > room_vertices) {
+    throw CadError(fmt::format(
+        "{}: the OFF header declares {} vertices (and {} faces), but the file's {} bytes after the header can hold at "
+        "most {} vertices (an ASCII vertex takes at least {} bytes): its counts are wrong or the file is truncated",
+        path, h.vertices, h.faces, available, room_vertices, h.min_vertex_bytes));
+  }
+  const Count vertex_bytes = saturating_mul(h.vertices, h.min_vertex_bytes);
+  throw CadError(fmt::format(
+      "{}: the OFF header declares {} faces (and {} vertices), but the file's {} bytes after the header can hold at "
+      "most {} faces after its vertices (a face line takes at least {} bytes): its counts are wrong or the file is "
+      "truncated",
+      path, h.faces, h.vertices, available, (budget - std::min(budget, vertex_bytes)) / min_face_bytes, min_face_bytes));
+}
+
+// PLY: the header's "element NAME N" lines and their properties, up to "end_header".
+struct PlyProperty {
+  bool list = false;
+  Count size = 0;       // a scalar's size, or a list's items' (binary)
+  Count count_size = 0;  // a list's length's size (binary)
+};
+
+struct PlyElement {
+  std::string name;
+  Count count = 0;
+  Count min_bytes = 0;  // the fewest bytes one element can take in the file's encoding
+  std::vector<PlyProperty> properties;
+};
+
+Count ply_type_size(const std::string& type) {
+  if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+  if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+  if (type == "int" || type == "uint" || type == "int32" || type == "uint32" || type == "float" || type == "float32") return 4;
+  if (type == "double" || type == "float64" || type == "double64") return 8;
+  return 0;
+}
+
+std::string element_noun(const PlyElement& e, Count n) {
+  if (e.name == "vertex") return n == 1 ? "vertex" : "vertices";
+  if (e.name == "face") return n == 1 ? "face" : "faces";
+  return fmt::format("'{}' element{}", e.name, n == 1 ? "" : "s");
+}
+
+// The data after a PLY header, element by element: every list's length must fit in what is left
+// of the file (assimp reserves room for a list's declared length before reading its items, so a
+// face claiming billions of corners takes gigabytes and minutes).
+void check_ply_lists(const std::string& path, ByteReader& r, const std::vector<PlyElement>& elements, bool binary,
+                     bool big_endian) {
+  bool has_list = false;
+  for (const auto& e : elements)
+    for (const auto& p : e.properties) has_list = has_list || p.list;
+  if (!has_list) return;  // the counts alone bound the data, checked already
+  const std::string data = r.rest();
+  std::size_t at = 0;
+  auto fail = [&](const PlyElement& e, Count i, Count length, Count left) {
+    throw CadError(fmt::format("{}: PLY element {} {} (of {}) has a list of {} items, but {} only {} {}", path, e.name,
+                               i, e.count, length, binary ? "the file has" : "its line has", left,
+                               binary ? "bytes left" : "numbers after the length"));
+  };
+  if (binary) {
+    auto read_count = [&](Count size) {
+      Count v = 0;
+      for (Count k = 0; k < size; ++k) {
+        const Count byte = static_cast<unsigned char>(data[at + (big_endian ? k : size - 1 - k)]);
+        v = v << 8 | byte;
+      }
+      at += size;
+      return v;
+    };
+    for (const auto& e : elements) {
+      for (Count i = 0; i < e.count; ++i) {
+        for (const auto& p : e.properties) {
+          const Count left = data.size() - at;
+          if (!p.list) {
+            if (p.size > left) return;  // short data: assimp reports it
+            at += p.size;
+            continue;
+          }
+          if (p.count_size > left) return;
+          const Count length = read_count(p.count_size);
+          if (saturating_mul(length, p.size) > data.size() - at) fail(e, i, length, data.size() - at);
+          at += length * p.size;
+        }
+      }
+    }
+    return;
+  }
+  // ASCII: one element per line (as assimp reads it, a line at a time), each line exactly its
+  // properties' numbers, a list's length first.
+  std::size_t line_number = 0;
+  auto next_line = [&](std::string* line) {
+    while (at < data.size() && (data[at] == '\r' || data[at] == '\n')) {
+      if (data[at] == '\n') ++line_number;
+      ++at;
+    }
+    if (at >= data.size()) return false;
+    const std::size_t end = data.find_first_of("\r\n", at);
+    *line = data.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    at = end == std::string::npos ? data.size() : end;
+    return true;
+  };
+  auto is_number = [](const std::string& t) {
+    char* end = nullptr;
+    std::strtod(t.c_str(), &end);
+    return !t.empty() && end == t.c_str() + t.size();
+  };
+  std::string line, token;
+  for (const auto& e : elements) {
+    for (Count i = 0; i < e.count; ++i) {
+      if (!next_line(&line)) return;  // short data: assimp reports it
+      std::istringstream words(line);
+      std::vector<std::string> numbers;
+      while (words >> token) numbers.push_back(token);
+      auto wrong = [&](const std::string& what) {
+        throw CadError(fmt::format("{}: line {} of the PLY data (element {} {} of {}): {}, found '{}'", path,
+                                   line_number + 1, e.name, i, e.count, what, printable(line, 60)));
+      };
+      std::size_t k = 0;
+      for (const auto& p : e.properties) {
+        if (k >= numbers.size()) wrong(fmt::format("expected a number for each of its {} properties", e.properties.size()));
+        if (!is_number(numbers[k])) wrong(fmt::format("expected a number, not '{}'", printable(numbers[k], 20)));
+        if (!p.list) {
+          ++k;
+          continue;
+        }
+        const auto length = leading_count(numbers[k]);
+        const std::size_t items_left = numbers.size() - k - 1;
+        if (!length || numbers[k].find_first_not_of("0123456789") != std::string::npos) {
+          wrong(fmt::format("expected a list length (a whole number), not '{}'", printable(numbers[k], 20)));
+        }
+        if (*length > items_left) fail(e, i, *length, items_left);
+        for (std::size_t m = k + 1; m <= k + *length; ++m) {
+          if (!is_number(numbers[m])) wrong(fmt::format("expected a number, not '{}'", printable(numbers[m], 20)));
+        }
+        k += 1 + static_cast<std::size_t>(*length);
+      }
+      if (k != numbers.size()) {
+        wrong(fmt::format("expected {} numbers (one per property, a list's length before its items), not {}", k,
+                          numbers.size()));
+      }
+    }
+  }
+}
+
+void check_ply_counts(const std::string& path, Count size) {
+  ByteReader r(path);
+  if (!r.ok()) return;
+  auto line = [&](std::string* l) {
+    l->clear();
+    int c;
+    while ((c = r.get()) != std::char_traits<char>::eof() && c != '\n') {
+      if (l->size() < 4096) l->push_back(static_cast<char>(c));
+    }
+    while (!l->empty() && (l->back() == ' ' || l->back() == '\t' || l->back() == '\r')) l->pop_back();
+    return c != std::char_traits<char>::eof() || !l->empty();
+  };
+  std::string l;
+  if (!line(&l) || l != "ply") {
+    throw CadError(fmt::format("{}: not a PLY file: expected its first line to be 'ply', found '{}'", path,
+                               printable(l, 40)));
+  }
+  // The header is checked whole before assimp reads it (assimp 5.2 reads past the end of a
+  // header that never ends): only the lines the PLY format defines, each complete.
+  auto bad = [&](int n, const std::string& expected) {
+    throw CadError(fmt::format("{}: line {} of the PLY header: expected {}, found '{}'", path, n, expected,
+                               printable(l, 80)));
+  };
+  bool binary = false, big_endian = false, ended = false, has_format = false;
+  std::vector<PlyElement> elements;
+  for (int n = 2; line(&l); ++n) {
+    for (const char ch : l) {
+      const unsigned char c = static_cast<unsigned char>(ch);
+      if ((c < 0x20 && c != '\t') || c == 0x7f) bad(n, "a line of text (no control characters)");
+    }
+    std::istringstream words(l);
+    std::string keyword, extra;
+    words >> keyword;
+    if (keyword == "end_header") {
+      if (!has_format) bad(n, "a 'format' line before 'end_header'");
+      ended = true;
+      break;
+    }
+    if (keyword == "comment" || keyword == "obj_info") continue;
+    if (keyword == "format") {
+      std::string f, version;
+      words >> f >> version;
+      if ((f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian") || version.empty() || (words >> extra)) {
+        bad(n, "'format ascii|binary_little_endian|binary_big_endian VERSION'");
+      }
+      binary = f != "ascii";
+      big_endian = f == "binary_big_endian";
+      has_format = true;
+    } else if (keyword == "element") {
+      PlyElement e;
+      std::string count;
+      words >> e.name >> count;
+      const auto c = leading_count(count);
+      if (e.name.empty() || !c || count.find_first_not_of("0123456789") != std::string::npos || (words >> extra)) {
+        bad(n, "'element NAME COUNT'");
+      }
+      e.count = *c;
+      elements.push_back(e);
+    } else if (keyword == "property") {
+      if (elements.empty()) bad(n, "an 'element' line before its properties");
+      std::string type, item, name;
+      words >> type;
+      const bool list = type == "list";
+      if (list) words >> type >> item;  // the list's length, then its items: an empty list has no items
+      words >> name;
+      if (ply_type_size(type) == 0 || (list && ply_type_size(item) == 0) || name.empty() || (words >> extra)) {
+        bad(n, "'property TYPE NAME' or 'property list COUNT_TYPE ITEM_TYPE NAME' (types char, uchar, short, ushort, "
+               "int, uint, float, double, or int8 ... float64)");
+      }
+      // ASCII: a number and its separator; binary: the type's size.
+      elements.back().min_bytes += binary ? ply_type_size(type) : 2;
+      elements.back().properties.push_back(list ? PlyProperty{true, ply_type_size(item), ply_type_size(type)}
+                                                 : PlyProperty{false, ply_type_size(type), 0});
+    } else {
+      bad(n, "'format', 'element', 'property', 'comment', 'obj_info' or 'end_header'");
+    }
+  }
+  if (!ended) {
+    throw CadError(fmt::format("{}: the PLY header never ends: expected an 'end_header' line, found the end of the file", path));
+  }
+  const Count available = size - std::min(size, r.offset());
+  Count need = 0;
+  for (auto& e : elements) {
+    e.min_bytes = std::max<Count>(e.min_bytes, binary ? 1 : 2);  // an element takes some room, even without properties
+    need = saturating_add(need, saturating_mul(e.count, e.min_bytes));
+  }
+  // An ASCII file's last line may lack its line break.
+  if (need <= saturating_add(available, binary ? 0 : 1)) {
+    check_ply_lists(path, r, elements, binary, big_endian);
+    return;
+  }
+  // Name the element whose count is the most beyond what the file can hold.
+  const PlyElement* worst = nullptr;
+  Count worst_need = 0;
+  for (const auto& e : elements) {
+    const Count n = saturating_mul(e.count, e.min_bytes);
+    if (!worst || n > worst_need) worst = &e, worst_need = n;
+  }
+  const Count others = need - worst_need;
+  const Count budget = saturating_add(available, binary ? 0 : 1);
+  const Count room = worst->min_bytes == 0 || others >= budget ? 0 : (budget - others) / worst->min_bytes;
+  throw CadError(fmt::format(
+      "{}: the PLY header declares {} {} (element {} {}), but the {} bytes after the header can hold at most {} "
+      "({} {} takes at least {} bytes): the header's counts are wrong or the file is truncated",
+      path, worst->count, element_noun(*worst, worst->count), worst->name, worst->count, available, room,
+      binary ? "a binary" : "an ASCII", element_noun(*worst, 1), worst->min_bytes));
+}
+
+// STL: binary is an 80-byte header, a 32-bit triangle count n and n records of 50 bytes, so its
+// size is exactly 84 + 50 n. ASCII starts with "solid" and is text. A binary header may itself
+// start with "solid": a file with binary bytes near its start is judged as binary.
+void check_stl_counts(const std::string& path, Count size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(static_cast<std::size_t>(std::min<Count>(size, 1024)), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  std::size_t first = 0;
+  while (first < head.size() && is_space(static_cast<unsigned char>(head[first]))) ++first;
+  const bool says_solid = head.compare(first, 5, "solid") == 0;
+  bool binary_bytes = false;
+  for (const char ch : head) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c == 0 || (c < 0x20 && !is_space(c)) || c == 0x7f) binary_bytes = true;
+  }
+  if (says_solid && !binary_bytes) return;  // ASCII: no count to trust
+  if (size < 84) {
+    throw CadError(fmt::format("{}: a binary STL needs at least its 84-byte header (80 bytes, then the triangle count), "
+                               "but the file has {} bytes (and it is not an ASCII STL, which starts with 'solid')",
+                               path, size));
+  }
+  const unsigned char* c = reinterpret_cast<const unsigned char*>(head.data()) + 80;
+  const Count n = Count(c[0]) | Count(c[1]) << 8 | Count(c[2]) << 16 | Count(c[3]) << 24;  // little-endian
+  const Count expected = 84 + 50 * n;
+  if (expected == size) return;
+  throw CadError(fmt::format(
+      "{}: the binary STL header declares {} triangles, which take 84 + 50 x {} = {} bytes, but the file has {} bytes: "
+      "room for {} whole triangles (the file is truncated or its count is wrong)",
+      path, n, n, expected, size, (size - 84) / 50));
+}
+
+void check_declared_counts(const std::string& path, const std::string& format, Count size) {
+  if (format == "OFF") check_off_counts(path, size);
+  if (format == "PLY") check_ply_counts(path, size);
+  if (format == "STL") check_stl_counts(path, size);
+}
+
+// Every face has corners, and every corner is one of its mesh's vertices.
+void check_faces(const aiScene* scene, const std::string& path) {
+  for (unsigned k = 0; k < scene->mNumMeshes; ++k) {
+    const aiMesh* m = scene->mMeshes[k];
+    if (!m) throw CadError(fmt::format("{}: mesh {} is missing", path, k));
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      if (face.mNumIndices == 0 || !face.mIndices) {
+        throw CadError(fmt::format("{}: face {} of mesh {} has no corners", path, f, k));
+      }
+      for (unsigned i = 0; i < face.mNumIndices; ++i) {
+        if (face.mIndices[i] >= m->mNumVertices) {
+          throw CadError(fmt::format("{}: face {} of mesh {} names vertex {}, but the mesh has {} vertices", path, f, k,
+                                     face.mIndices[i], m->mNumVertices));
+        }
+      }
+    }
+  }
 }
 
 void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, double scale,
@@ -99,17 +596,28 @@ CadFile read_mesh_file(const std::string& path, LengthUnit units_if_unstated) {
   if (out.format == "glTF") {
     out.units = LengthUnit::kMetre;
     out.units_from_file = true;
+    out.file_unit = "m";
   } else if (out.format == "3MF") {
     out.units = LengthUnit::kMillimetre;
     out.units_from_file = true;
+    out.file_unit = "mm";
   } else {
     out.units = units_if_unstated;
   }
+  check_declared_counts(path, out.format, std::filesystem::file_size(path));
   Assimp::Importer importer;
   const unsigned flags = aiProcess_Triangulate | aiProcess_ValidateDataStructure;
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(path, flags);
+  // Read first, check the faces, then post-process: assimp 5.2's triangulation aborts the
+  // process (an assertion) on a face without corners and reads out of bounds on a corner index
+  // beyond the vertices, both of which a malformed file can hold.
+  const aiScene* scene = importer.ReadFile(path, 0);
   if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
+    throw CadError(fmt::format("{}: cannot read the mesh: {}", path, importer.GetErrorString()));
+  }
+  check_faces(scene, path);
+  scene = importer.ApplyPostProcessing(flags);
+  if (!scene || !scene->mRootNode) {
     throw CadError(fmt::format("{}: cannot read the mesh: {}", path, importer.GetErrorString()));
   }
   collect(scene, scene->mRootNode, aiMatrix4x4(), metres_per(out.units), &out.parts);

@@ -5,6 +5,8 @@
 #include <GProp_GProps.hxx>
 #include <Poly_Triangulation.hxx>
 #include <STEPCAFControl_Reader.hxx>
+#include <STEPControl_Reader.hxx>
+#include <TColStd_SequenceOfAsciiString.hxx>
 #include <TDF_ChildIterator.hxx>
 #include <TDF_LabelSequence.hxx>
 #include <TDataStd_Name.hxx>
@@ -16,6 +18,8 @@
 #include <XCAFDoc_DocumentTool.hxx>
 #include <XCAFDoc_ShapeTool.hxx>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
@@ -70,6 +74,32 @@ TriangleMesh mesh_of(const TopoDS_Shape& shape, const Tessellation& tol) {
   return m;
 }
 
+// The short name of a STEP length unit as OpenCASCADE names it (FileUnits gives an SI unit as
+// "metre", "millimetre", ..., a conversion-based one by its own name: "INCH", "FOOT").
+std::string short_unit_name(std::string name) {
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+  static const std::map<std::string, std::string> kShort = {
+      {"metre", "m"},        {"meter", "m"},        {"millimetre", "mm"}, {"millimeter", "mm"}, {"centimetre", "cm"},
+      {"centimeter", "cm"},  {"decimetre", "dm"},   {"decimeter", "dm"},  {"micrometre", "um"}, {"micrometer", "um"},
+      {"micron", "um"},      {"kilometre", "km"},   {"kilometer", "km"},  {"nanometre", "nm"},  {"nanometer", "nm"},
+      {"inch", "in"},        {"foot", "ft"},        {"feet", "ft"},       {"mile", "mi"},       {"yard", "yd"},
+      {"mil", "mil"},        {"thou", "mil"}};
+  const auto it = kShort.find(name);
+  return it == kShort.end() ? name : it->second;
+}
+
+// The file's declared length unit(s), in order of appearance, each once.
+std::vector<std::string> declared_length_units(STEPControl_Reader& reader) {
+  TColStd_SequenceOfAsciiString lengths, angles, solid_angles;
+  reader.FileUnits(lengths, angles, solid_angles);
+  std::vector<std::string> units;
+  for (int i = 1; i <= lengths.Length(); ++i) {
+    const std::string u = short_unit_name(lengths.Value(i).ToCString());
+    if (!u.empty() && std::find(units.begin(), units.end(), u) == units.end()) units.push_back(u);
+  }
+  return units;
+}
+
 MassProperties exact_properties(const TopoDS_Shape& shape) {
   GProp_GProps props;
   BRepGProp::VolumeProperties(shape, props);
@@ -102,8 +132,15 @@ CadFile read_step(const std::string& path, const Tessellation& tol) {
   CadFile out;
   out.file = path;
   out.format = "STEP";
-  out.units = LengthUnit::kMillimetre;  // as converted by OpenCASCADE from the file's own units
-  out.units_from_file = true;
+  // OpenCASCADE converts the file's own length unit to millimetres on reading (the figures);
+  // the unit the file is written in is its representation context's.
+  const std::vector<std::string> declared = declared_length_units(reader.ChangeReader());
+  for (const auto& u : declared) out.file_unit += (out.file_unit.empty() ? "" : ", ") + u;
+  out.units_from_file = !declared.empty();
+  out.units = LengthUnit::kMillimetre;
+  if (declared.size() == 1) {
+    if (const auto u = parse_unit(declared.front())) out.units = *u;
+  }
   // Every simple shape (a part, not an assembly), in its own coordinates, counted per instance.
   std::map<std::string, int> instances;
   TDF_LabelSequence shapes;

@@ -1,6 +1,10 @@
 # loads: case types evaluated on the plant (one Analysis each): reactions, torques, margins.
 add_library(stewie_loads analysis.cpp quasi_static.cpp clearance_sweep.cpp transient.cpp psd.cpp vibration.cpp modal.cpp sine_sweep.cpp random_vibration.cpp
   flight_profile.cpp altair_profile.cpp openrocket_csv.cpp
-  controller_config.cpp sitl.cpp flight.cpp tuning.cpp)
+  controller_config.cpp sitl.cpp flight.cpp tuning.cpp
+  link_loads.cpp envelope.cpp)
 target_include_directories(stewie_loads PUBLIC ${STEWIE_ROOT})
 target_link_libraries(stewie_loads PUBLIC stewie_dynamics stewie_control fmt::fmt PRIVATE stewie_firmware_app PkgConfig::FFTW3)
+find_package(TBB REQUIRED)   # the envelope's sweep across cores (loads/envelope.cpp)
+find_package(ZLIB REQUIRED)  # the envelope's gzip results stream
+target_link_libraries(stewie_loads PRIVATE TBB::tbb ZLIB::ZLIB)

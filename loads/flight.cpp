@@ -40,7 +40,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   out.type = "flight";
   out.input = c;
   const dynamics::Robot& robot = plant.robot();
-  out.stall_torque_Nm = robot.servo.stall_torque_Nm;
+  out.stall_torque_Nm = robot.servo.allowable_torque_Nm();
   auto error = [&](const std::string& why) {
     out.verdict = Verdict::kError;
     out.error = fmt::format("case '{}': {}", c.name, why);
@@ -176,7 +176,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   // Verdict: servo margins, the tilt limit where it applies, and no bad pulse ever.
   bool pass = true;
   for (FlightServoPeak& p : out.servos) {
-    p.margin = margin_of_safety(robot.servo.stall_torque_Nm, c.factor_of_safety, std::abs(p.peak_torque_Nm));
+    p.margin = margin_of_safety(robot.servo.allowable_torque_Nm(), c.factor_of_safety, std::abs(p.peak_torque_Nm));
     out.governing.consider("servo", p.name, p.margin);
     pass = pass && p.margin >= 0.0;
   }

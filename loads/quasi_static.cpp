@@ -16,12 +16,15 @@ constexpr double kSingularConditioning = 1e-8;
 constexpr double kMaxConstraintError_m = 1e-9;
 }  // namespace
 
-// Sizing (Outcome::sizing). At a fixed pose the statics are linear in the loads, so each servo
-// torque and the resultant on the plate are affine in a point payload m at the plate point:
-// tau_i(m) = a_i + b_i m, R(m) = u + m v. Two solves (m = 0 and 1 kg, the case's other loads
-// kept) give them; the largest m with every margin >= 0 is then solved, not searched:
-//   servo:     fos |a_i + b_i m| <= stall  ->  m <= (stall / fos - sign(b_i) a_i) / |b_i|
-//   capacity:  fos |u + m v| <= rated       ->  the larger root of a quadratic.
+// Sizing (Outcome::sizing). At a fixed pose the statics are linear in the loads, so every
+// joint reaction is affine in a point payload m at the plate point: J(m) = J0 + m (J1 - J0),
+// from two solves (m = 0 and 1 kg, the case's other loads kept). Every margin then follows
+// from J(m). The servo torques are affine in m, and so is the rated capacity's applied load
+// along the plate normal: their limits are solved in closed form,
+//   fos |a + b m| <= allowable  ->  m <= (allowable / fos - sign(b) a) / |b|.
+// A link's, shaft's or joint's utilisation (factor x applied / allowable) is a norm of affine
+// loads, so convex in m: if it is below 1 at m = 0 it crosses 1 once, and that crossing is
+// solved by bisection to 1e-12 kg.
 namespace {
 Sizing size(const dynamics::Plant& plant, const QuasiStaticOutcome& out, const QuasiStaticCase& c,
             const dynamics::StaticSolution& sol) {
@@ -32,43 +35,101 @@ Sizing size(const dynamics::Plant& plant, const QuasiStaticOutcome& out, const Q
   for (int i = 0; i < dynamics::kNumLegs; ++i) worst = std::max(worst, std::abs(sol.servo_torque_Nm[i]));
   s.servo_torque_needed_Nm = fos * worst;
 
-  auto solve_with = [&](double m_kg, Eigen::Vector3d* tau, Eigen::Vector3d* resultant) {
+  auto solve_with = [&](double m_kg) {
     dynamics::StaticLoad load;
     load.gravity_B_mps2 = c.gravity_B_mps2;
     load.plate_force_B_N = c.plate_force_B_N;
     load.payload = dynamics::Payload::point(m_kg);
-    const dynamics::StaticSolution r = plant.simbody().solve_static(out.config, load);
-    *tau = r.servo_torque_Nm;
-    resultant->setZero();
-    for (const auto& j : r.joints)
-      if (dynamics::joint_type(j.id) == JointType::kBall) *resultant += j.force_B_N;
+    return plant.simbody().solve_static(out.config, load);
   };
-  Eigen::Vector3d a, tau1, u, r1;
-  solve_with(0.0, &a, &u);
-  solve_with(1.0, &tau1, &r1);
-  const Eigen::Vector3d b = tau1 - a, v = r1 - u;
+  const dynamics::StaticSolution s0 = solve_with(0.0), s1 = solve_with(1.0);
+  const Eigen::Vector3d a = s0.servo_torque_Nm, b = s1.servo_torque_Nm - s0.servo_torque_Nm;
+  auto joints_at = [&](double m) {
+    std::vector<dynamics::JointReaction> j(s0.joints.begin(), s0.joints.end());
+    for (std::size_t k = 0; k < j.size(); ++k) {
+      j[k].force_B_N += m * (s1.joints[k].force_B_N - s0.joints[k].force_B_N);
+      j[k].moment_B_Nm += m * (s1.joints[k].moment_B_Nm - s0.joints[k].moment_B_Nm);
+    }
+    return j;
+  };
+  const Eigen::Vector3d n = out.config.plate.R_BP.col(2);
+  auto on_plate_normal = [&](const std::vector<dynamics::JointReaction>& j) {
+    double f = 0.0;
+    for (const auto& r : j)
+      if (dynamics::joint_type(r.id) == JointType::kBall) f += r.force_B_N.dot(n);
+    return f;
+  };
+  const double cap_factor = robot.capacity_includes_factor_of_safety ? 1.0 : fos;
+  const bool per_leg = robot.capacity_basis == dynamics::Robot::CapacityBasis::kPerLeg;
+  // The largest utilisation of the elements that are not affine in m, and which it is.
+  auto other_utilisation = [&](double m, std::string* which) {
+    const auto j = joints_at(m);
+    double u = 0.0;
+    auto take = [&](double x, const std::string& w) {
+      if (x > u) u = x, *which = w;
+    };
+    for (const LinkResult& L : link_loads(robot, out.config, j, c.gravity_B_mps2, c.strength, 2)) {
+      if (per_leg && L.name.find(".rod") != std::string::npos) {
+        double axial = 0.0;
+        for (const auto& sec : L.sections) axial = std::max(axial, std::abs(sec.axial_N));
+        take(cap_factor * axial / robot.capacity_N, "capacity (" + L.name + " axial)");
+      }
+      if (!L.has_section) continue;
+      take(std::max(c.strength.yield * L.max_von_mises_Pa / L.yield_Pa, c.strength.ultimate * L.max_von_mises_Pa / L.ultimate_Pa),
+           L.name);
+      if (L.buckling) take(c.strength.ultimate * L.buckling->compression_N / L.buckling->critical_N, L.name + " buckling");
+    }
+    if (robot.servo_shaft) {
+      for (const ShaftResult& sh : servo_shafts(robot, j, c.strength)) {
+        take(std::max(c.strength.yield * sh.von_mises_Pa / robot.servo_shaft->yield_Pa,
+                      c.strength.ultimate * sh.von_mises_Pa / robot.servo_shaft->ultimate_Pa),
+             sh.name);
+      }
+    }
+    for (const JointCheck& jc : joint_checks(robot, j, n, c.strength))
+      take(c.strength.ultimate * jc.applied_N / jc.allowable_N, jc.name + " " + jc.check);
+    return u;
+  };
 
   double m_max = std::numeric_limits<double>::infinity();
-  std::string by = "nothing (the payload does not load the servos or the plate)";
-  const double T = robot.servo.stall_torque_Nm / fos;
+  std::string by = "nothing (the payload loads no element)";
+  auto affine_limit = [&](double a0, double b0, double allowable, const std::string& what) {
+    if (std::abs(a0) > allowable) return false;
+    if (std::abs(b0) > 1e-15) {
+      const double m = (allowable - (b0 > 0 ? a0 : -a0)) / std::abs(b0);
+      if (m < m_max) m_max = m, by = what;
+    }
+    return true;
+  };
   for (int i = 0; i < dynamics::kNumLegs; ++i) {
-    if (std::abs(a[i]) > T) {
+    if (!affine_limit(a[i], b[i], robot.servo.allowable_torque_Nm() / fos, "servo " + robot.legs[i].name)) {
       s.max_payload_limited_by = "servo " + robot.legs[i].name + " fails with no payload";
       return s;
     }
-    if (std::abs(b[i]) < 1e-15) continue;
-    const double m = (T - (b[i] > 0 ? a[i] : -a[i])) / std::abs(b[i]);
-    if (m < m_max) m_max = m, by = "servo " + robot.legs[i].name;
   }
-  const double K = robot.capacity_N / fos;
-  if (u.norm() > K) {
-    s.max_payload_limited_by = "capacity: fails with no payload";
+  if (!per_leg) {
+    const double f0 = on_plate_normal(joints_at(0.0)), f1 = on_plate_normal(joints_at(1.0));
+    if (!affine_limit(f0, f1 - f0, robot.capacity_N / cap_factor, "capacity")) {
+      s.max_payload_limited_by = "capacity fails with no payload";
+      return s;
+    }
+  }
+  std::string which;
+  if (other_utilisation(0.0, &which) > 1.0) {
+    s.max_payload_limited_by = which + " fails with no payload";
     return s;
   }
-  const double vv = v.squaredNorm(), uv = u.dot(v);
-  if (vv > 1e-30) {
-    const double m = (-uv + std::sqrt(std::max(uv * uv - vv * (u.squaredNorm() - K * K), 0.0))) / vv;
-    if (m < m_max) m_max = m, by = "capacity";
+  // The other elements: if one crosses before m_max, bisect for its crossing (convex: unique).
+  double hi = std::isfinite(m_max) ? m_max : 1e3;
+  if (other_utilisation(hi, &which) > 1.0) {
+    double lo = 0.0;
+    while (hi - lo > 1e-12 * std::max(1.0, hi)) {
+      const double mid = 0.5 * (lo + hi);
+      (other_utilisation(mid, &which) > 1.0 ? hi : lo) = mid;
+    }
+    other_utilisation(hi, &which);
+    m_max = lo;
+    by = which;
   }
   if (std::isfinite(m_max)) s.max_payload_kg = m_max;
   s.max_payload_limited_by = by;
@@ -176,7 +237,7 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
     ServoMargin s;
     s.name = robot.legs[i].name;
     s.torque_Nm = sol.servo_torque_Nm[i];
-    s.stall_torque_Nm = robot.servo.stall_torque_Nm;
+    s.stall_torque_Nm = robot.servo.allowable_torque_Nm();
     s.margin = margin_of_safety(s.stall_torque_Nm, c.factor_of_safety, std::abs(s.torque_Nm));
     if (eq && eq->ok) s.deflection_rad = out.config.servo_rad[i] - pose.config.servo_rad[i];
     pass = pass && s.margin >= 0.0;
@@ -184,17 +245,77 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
     out.servos.push_back(s);
   }
   out.sizing = size(plant, out, c, sol);
+  // The links' internal loads and stresses (loads/link_loads.h); a link without a beam section
+  // in the robot file has loads but no stresses, and no margin.
+  out.links = link_loads(robot, out.config, out.joints, c.gravity_B_mps2, c.strength);
+  for (const LinkResult& L : out.links) {
+    if (!L.has_section) continue;
+    out.governing.consider("link_yield", L.name, L.margin_yield);
+    out.governing.consider("link_ultimate", L.name, L.margin_ultimate);
+    pass = pass && L.margin_yield >= 0.0 && L.margin_ultimate >= 0.0;
+    if (L.buckling) {
+      out.governing.consider("buckling", L.name, L.buckling->margin);
+      pass = pass && L.buckling->margin >= 0.0;
+    }
+  }
+  out.servo_shafts = servo_shafts(robot, out.joints, c.strength);
+  for (const ShaftResult& sh : out.servo_shafts) {
+    out.governing.consider("servo_shaft", sh.name, std::min(sh.margin_yield, sh.margin_ultimate));
+    pass = pass && sh.margin_yield >= 0.0 && sh.margin_ultimate >= 0.0;
+  }
+  out.joint_checks = joint_checks(robot, out.joints, out.config.plate.R_BP.col(2), c.strength);
+  for (const JointCheck& jc : out.joint_checks) {
+    out.governing.consider("joint_" + jc.check, jc.name, jc.margin);
+    pass = pass && jc.margin >= 0.0;
+  }
   if (eq && eq->ok) out.checks.compliant_residual_Nm = (sol.servo_torque_Nm - eq->servo_torque_Nm).cwiseAbs().maxCoeff();
-  out.capacity.allowable_N = robot.capacity_N;
-  out.capacity.applied_N = on_plate.norm();
-  out.capacity.margin = margin_of_safety(robot.capacity_N, c.factor_of_safety, out.capacity.applied_N);
-  out.governing.consider("capacity", "plate", out.capacity.margin);
-  pass = pass && out.capacity.margin >= 0.0;
+  // The rated capacity, on its declared basis, with no second factor when it has one already.
+  Capacity& cap = out.capacity;
+  cap.allowable_N = robot.capacity_N;
+  cap.includes_factor_of_safety = robot.capacity_includes_factor_of_safety;
+  const double cap_factor = cap.includes_factor_of_safety ? 1.0 : c.factor_of_safety;
+  if (robot.capacity_basis == dynamics::Robot::CapacityBasis::kPerLeg) {
+    cap.basis = "per_leg";
+    for (const LinkResult& L : out.links) {
+      if (L.name.find(".rod") == std::string::npos) continue;
+      double axial = 0.0;
+      for (const auto& sec : L.sections) axial = std::max(axial, std::abs(sec.axial_N));
+      if (axial > cap.applied_N) cap.applied_N = axial, cap.applied_where = L.name + " axial";
+    }
+  } else {
+    cap.basis = "whole_robot";
+    const Eigen::Vector3d n = out.config.plate.R_BP.col(2);
+    cap.applied_N = std::abs(on_plate.dot(n));
+    cap.lateral_N = (on_plate - on_plate.dot(n) * n).norm();
+    cap.applied_where = "plate, along its normal";
+  }
+  cap.margin = margin_of_safety(cap.allowable_N, cap_factor, cap.applied_N);
+  out.governing.consider("capacity", cap.basis == "per_leg" ? cap.applied_where : "plate", cap.margin);
+  pass = pass && cap.margin >= 0.0;
+  // What the model itself supports: every element's load is proportional to the case's loads
+  // at a fixed pose, so the plate load at which the first reaches its allowable is the plate
+  // load times the smallest allowable / applied.
+  double lambda = std::numeric_limits<double>::infinity();
+  auto limit = [&](double allowable, double applied, const std::string& what) {
+    if (applied > 0.0 && allowable / applied < lambda) lambda = allowable / applied, cap.limiting = what;
+  };
+  for (const ServoMargin& sm : out.servos) limit(sm.stall_torque_Nm, std::abs(sm.torque_Nm), "servo " + sm.name + " (stall)");
+  for (const LinkResult& L : out.links) {
+    if (!L.has_section) continue;
+    limit(L.yield_Pa, L.max_von_mises_Pa, L.name + " (yield)");
+    if (L.buckling) limit(L.buckling->critical_N, L.buckling->compression_N, L.name + " (buckling)");
+  }
+  if (robot.servo_shaft)
+    for (const ShaftResult& sh : out.servo_shafts) limit(robot.servo_shaft->yield_Pa, sh.von_mises_Pa, sh.name + " (yield)");
+  for (const JointCheck& jc : out.joint_checks) limit(jc.allowable_N, jc.applied_N, jc.name + " (" + jc.check + ")");
+  cap.model_limited_N = std::isfinite(lambda) ? lambda * on_plate.norm() : std::numeric_limits<double>::infinity();
   out.verdict = pass ? Verdict::kPass : Verdict::kFail;
   if (eq && !eq->ok) out.governing = {"compliant_equilibrium", "plate", out.governing.margin};
   const ServoMargin& w = out.weakest_servo();
-  out.headline = fmt::format("worst servo {} {:.4f} N m (margin {:+.2f}), plate load {:.2f} N (margin {:+.2f}){}", w.name,
+  const bool other = out.governing.check != "servo" && out.governing.check != "capacity";
+  out.headline = fmt::format("worst servo {} {:.4f} N m (margin {:+.2f}), plate load {:.2f} N (margin {:+.2f}){}{}", w.name,
                              w.torque_Nm, w.margin, out.capacity.applied_N, out.capacity.margin,
+                             other ? fmt::format(", governing {} {} {:+.2f}", out.governing.check, out.governing.name, out.governing.margin) : "",
                              eq ? (eq->ok ? fmt::format(", sag {:.3f} mm", out.compliant->sag_m * 1e3)
                                           : ", no compliant equilibrium: " + eq->why)
                                 : "");

@@ -11,6 +11,7 @@
 
 #include "dynamics/equilibrium.h"
 #include "loads/analysis.h"
+#include "loads/link_loads.h"
 
 namespace stewie::loads {
 
@@ -31,6 +32,7 @@ struct QuasiStaticCase {
   Eigen::Vector3d plate_force_B_N = Eigen::Vector3d::Zero();  ///< at the plate point
   PoseSpec pose;
   double factor_of_safety = 1.5;
+  StrengthFactors strength;  ///< yield and ultimate factors for the link, shaft and joint checks
   bool compliant = false;  ///< solve the servos' compliant equilibrium (KINSOL)
 };
 
@@ -44,9 +46,19 @@ struct ServoMargin {
 };
 
 struct Capacity {
+  std::string basis;        ///< "whole_robot" or "per_leg"
+  bool includes_factor_of_safety = false;
   double allowable_N = 0.0;
-  double applied_N = 0.0;  ///< magnitude of the resultant force the legs exert on the plate
+  /// whole_robot: the legs' resultant on the plate along the plate's normal (the direction the
+  /// rating is made in); per_leg: the largest rod axial force.
+  double applied_N = 0.0;
+  double lateral_N = 0.0;   ///< whole_robot: the resultant across the plate (not covered by the rating)
+  std::string applied_where;
   double margin = 0.0;
+  /// The plate load at which the first servo, link, shaft or joint reaches its allowable (no
+  /// factor), all of the case's loads scaled together; and that element.
+  double model_limited_N = 0.0;
+  std::string limiting;
 };
 
 /// Independent checks computed for every case (not inputs to the verdict).
@@ -79,6 +91,9 @@ struct QuasiStaticOutcome final : Outcome {
   std::vector<dynamics::JointReaction> joints;  ///< empty when the case could not be evaluated
   std::vector<ServoMargin> servos;
   Capacity capacity;
+  std::vector<LinkResult> links;  ///< cranks and rods: sections, stresses, margins, buckling
+  std::vector<ShaftResult> servo_shafts;
+  std::vector<JointCheck> joint_checks;
   CaseChecks checks;
   std::optional<CompliantResult> compliant;
 

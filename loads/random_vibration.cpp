@@ -64,7 +64,7 @@ RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const Rand
     s.torque_static_Nm = model.y0[lo::kServoTorque + i];
     s.torque_rms_Nm = std::sqrt(variance[lo::kServoTorque + i]);
     s.torque_3sigma_Nm = 3.0 * s.torque_rms_Nm;
-    s.stall_torque_Nm = robot.servo.stall_torque_Nm;
+    s.stall_torque_Nm = robot.servo.allowable_torque_Nm();
     s.margin = margin_of_safety(s.stall_torque_Nm, c.base.factor_of_safety, std::abs(s.torque_static_Nm) + s.torque_3sigma_Nm);
     out.governing.consider("servo", s.name, s.margin);
     pass = pass && s.margin >= 0.0;

@@ -76,7 +76,7 @@ SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c
     ServoMargin s;
     s.name = robot.legs[i].name;
     s.torque_Nm = worst_servo[i];
-    s.stall_torque_Nm = robot.servo.stall_torque_Nm;
+    s.stall_torque_Nm = robot.servo.allowable_torque_Nm();
     s.margin = margin_of_safety(s.stall_torque_Nm, c.base.factor_of_safety, s.torque_Nm);
     out.governing.consider("servo", s.name, s.margin);
     pass = pass && s.margin >= 0.0;

@@ -58,7 +58,7 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
   out.name = c.name;
   out.type = "transient";
   out.input = c;
-  out.stall_torque_Nm = plant.robot().servo.stall_torque_Nm;
+  out.stall_torque_Nm = plant.robot().servo.allowable_torque_Nm();
   auto error = [&](const std::string& why) {
     out.verdict = Verdict::kError;
     out.error = fmt::format("case '{}': {}", c.name, why);
@@ -143,7 +143,7 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
   bool pass = true;
   std::string beyond;
   for (auto& p : out.servo_peaks) {
-    p.margin = margin_of_safety(robot.servo.stall_torque_Nm, c.factor_of_safety, std::abs(p.torque_Nm));
+    p.margin = margin_of_safety(robot.servo.allowable_torque_Nm(), c.factor_of_safety, std::abs(p.torque_Nm));
     out.governing.consider("servo", p.name, p.margin);
     p.beyond_travel = p.min_angle_rad < robot.servo.min_angle_rad - 1e-9 || p.max_angle_rad > robot.servo.max_angle_rad + 1e-9;
     if (p.beyond_travel) {

@@ -13,6 +13,7 @@ add_library(stewie_studies
   cases/random_vibration_kind.cpp
   cases/flight_kind.cpp
   cases/tuning_kind.cpp
+  cases/envelope_kind.cpp
   study_file.cpp
   report.cpp
   svg_plot.cpp

@@ -8,7 +8,7 @@ const std::vector<const CaseKind*>& case_kinds() {
   // The one list of case types: reports show them in this order.
   static const std::vector<const CaseKind*> kinds = {&quasi_static_kind(), &clearance_sweep_kind(), &transient_kind(),
                                                       &modal_kind(),        &sine_sweep_kind(),      &random_vibration_kind(),
-                                                      &flight_kind(),         &tuning_kind()};
+                                                      &flight_kind(),         &tuning_kind(),          &envelope_kind()};
   return kinds;
 }
 

@@ -19,6 +19,8 @@ namespace stewie::studies {
 /// What a case inherits from its study.
 struct CaseDefaults {
   double factor_of_safety = 1.5;
+  double yield_factor = 1.25;     ///< NASA-STD-5001B, metallic flight structure verified by test
+  double ultimate_factor = 1.4;
   std::string study_dir;  ///< files a case names (a base-motion CSV) are relative to it
 };
 

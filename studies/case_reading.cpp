@@ -42,8 +42,33 @@ KeySpec pose_key(const std::string& meaning) { return optional_key("pose", "mapp
 
 KeySpec load_factor_key(bool required) {
   const std::string meaning = "apparent gravity in the base frame, in g (pad: [0, 0, -1]; within +-100)";
-  return required ? required_key("load_factor_g", "[x, y, z]", "g", meaning)
+  return required ? optional_key("load_factor_g", "[x, y, z]", "g", "", meaning + "; this or rocket_accel_g is required")
                   : optional_key("load_factor_g", "[x, y, z]", "g", "[0, 0, -1]", meaning);
+}
+
+KeySpec rocket_accel_key() {
+  return optional_key("rocket_accel_g", "number", "g", "",
+                      "instead of load_factor_g: the rocket's acceleration along its axis (base +z), so the apparent load "
+                      "is that plus 1 g: rocket_accel_g: 11 is load_factor_g: [0, 0, -12] (-100 to 100)");
+}
+
+Eigen::Vector3d read_apparent_gravity(const ConfigNode& c, bool required) {
+  if (c.has("load_factor_g") && c.has("rocket_accel_g")) {
+    c.fail_message("rocket_accel_g", "give either load_factor_g or rocket_accel_g, not both");
+  }
+  if (c.has("rocket_accel_g")) {
+    const double a = c.number_in("rocket_accel_g", -100.0, 100.0);
+    c.vec3("load_factor_g", Eigen::Vector3d::Zero());
+    // The rocket accelerates at a g along +z; the apparent gravity is -(a + 1) g along z.
+    return Eigen::Vector3d(0.0, 0.0, -(a + 1.0) * units::kStandardGravity_mps2);
+  }
+  c.number("rocket_accel_g", 0.0);
+  if (!c.has("load_factor_g")) {
+    if (required) c.fail_message("", "missing the load: give load_factor_g: [x, y, z] (in g) or rocket_accel_g: a");
+    c.vec3("load_factor_g", Eigen::Vector3d::Zero());
+    return Eigen::Vector3d(0.0, 0.0, -units::kStandardGravity_mps2);
+  }
+  return read_load_factor(c);
 }
 
 KeySpec factor_of_safety_key() {

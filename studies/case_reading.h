@@ -17,6 +17,7 @@ const MapSpec& payload_spec();
 std::vector<KeySpec> payload_keys();  ///< payload_kg and payload
 KeySpec pose_key(const std::string& meaning);
 KeySpec load_factor_key(bool required);
+KeySpec rocket_accel_key();
 KeySpec factor_of_safety_key();
 /// A case's mapping: name and type, then `keys`.
 MapSpec case_spec(const std::string& type, const std::string& intro, std::vector<KeySpec> keys);
@@ -30,6 +31,11 @@ loads::Range read_range(const ConfigNode& c, const std::string& key, double lo, 
 
 /// `load_factor_g: [x, y, z]`: the apparent gravity in the base frame, m/s^2.
 Eigen::Vector3d read_load_factor(const ConfigNode& c, const std::string& key = "load_factor_g");
+
+/// The case's apparent gravity, m/s^2, base frame: from `load_factor_g: [x, y, z]` (g) or
+/// `rocket_accel_g: a` (the rocket's acceleration along its axis, so -(a + 1) g along z).
+/// Neither: an error when `required`, else the pad's 1 g.
+Eigen::Vector3d read_apparent_gravity(const ConfigNode& c, bool required);
 
 /// A direction in the base frame (`[x, y, z]`, not zero), normalised.
 Eigen::Vector3d read_direction(const ConfigNode& c, const std::string& key);

@@ -28,12 +28,20 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
   json j;
   j["file"] = path;
   j["format"] = file.format;
-  j["units"] = geometry::unit_name(file.units);
+  // Two different units: the file's own (what it is written in, when it says), and the figures'
+  // (this text prints millimetres, the JSON metres, whatever the file's unit).
+  const std::string read_in = file.units_from_file && !file.file_unit.empty() ? file.file_unit : geometry::unit_name(file.units);
+  j["units"] = read_in;  // the unit the file's numbers are read in
   j["units_source"] = file.units_from_file ? "file" : (units_given ? "--units" : "default (mm)");
+  j["file_units"] = file.units_from_file && !file.file_unit.empty() ? json(file.file_unit) : json(nullptr);
+  j["figures_units"] = "m";  // every length below is in metres (_m, _m3, _m5)
   json parts = json::array();
   bool all_solid = true;
-  std::string text = fmt::format("{}: {} file, {} part(s), units {} ({})\n", path, file.format, file.parts.size(),
-                                 geometry::unit_name(file.units), j["units_source"].get<std::string>());
+  const std::string file_units =
+      file.units_from_file ? read_in
+                           : fmt::format("none (read as {}, {})", read_in, units_given ? "--units" : "the default");
+  std::string text = fmt::format("{}: {} file, {} part(s), file units {}; figures in mm\n", path, file.format,
+                                 file.parts.size(), file_units);
   for (const auto& part : file.parts) {
     const geometry::MeshHealth h = geometry::check_mesh(part.mesh);
     const geometry::Box3 box = geometry::bounding_box(part.mesh);

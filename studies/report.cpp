@@ -1,10 +1,18 @@
 #include "studies/report.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
-#include <unistd.h>
 
 #include "geometry/units.h"
 #include "studies/case_kind.h"
@@ -192,25 +200,109 @@ td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#eee}
   return h + "<p style=\"color:#666\">Base frame, SI units. Frames and signs: docs/conventions.md.</p></body></html>\n";
 }
 
+namespace {
+// An exclusive flock on DIR/.<study>.lock, held while a finished report is swapped into place so
+// that two runs writing the same folder take turns. The holder unlinks the file before letting
+// go (no lock file is left behind); a waiter that then gets the lock on the unlinked file sees
+// that the path no longer names it, and locks the path anew.
+class SwapLock {
+ public:
+  explicit SwapLock(const fs::path& path) : path_(path) {
+    for (;;) {
+      fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+      if (fd_ < 0) {
+        throw std::runtime_error(fmt::format("{}: cannot create the lock file: {}", path_.string(), std::strerror(errno)));
+      }
+      int rc;
+      while ((rc = ::flock(fd_, LOCK_EX)) != 0 && errno == EINTR) {
+      }
+      if (rc != 0) {
+        const int err = errno;
+        ::close(fd_);
+        throw std::runtime_error(fmt::format("{}: cannot lock: {}", path_.string(), std::strerror(err)));
+      }
+      struct stat held {}, named {};
+      if (::fstat(fd_, &held) == 0 && ::stat(path_.c_str(), &named) == 0 && held.st_dev == named.st_dev &&
+          held.st_ino == named.st_ino) {
+        return;  // the lock of the file the path names: ours
+      }
+      ::close(fd_);  // the previous holder removed it: try again on the path's new file
+    }
+  }
+  ~SwapLock() {
+    ::unlink(path_.c_str());
+    ::close(fd_);
+  }
+  SwapLock(const SwapLock&) = delete;
+  SwapLock& operator=(const SwapLock&) = delete;
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
+
+// A name no other writer uses, in this process (threads) or another.
+std::string unique_tag() {
+  static std::atomic<unsigned long> serial{0};
+  return fmt::format("{}-{}", ::getpid(), serial.fetch_add(1));
+}
+}  // namespace
+
 std::string write_report(const StudyReport& report, const std::string& out_dir) {
-  const fs::path final_dir = fs::path(out_dir) / report.study.name;
-  const fs::path tmp_dir = fs::path(out_dir) / fmt::format(".{}.tmp-{}", report.study.name, getpid());
+  const fs::path root(out_dir);
+  const std::string& name = report.study.name;
+  const fs::path final_dir = root / name;
+  const std::string tag = unique_tag();
+  const fs::path tmp_dir = root / fmt::format(".{}.tmp-{}", name, tag);
   std::error_code ec;
-  fs::remove_all(tmp_dir, ec);
   fs::create_directories(tmp_dir, ec);
   if (ec) throw std::runtime_error(fmt::format("{}: cannot create the directory: {}", tmp_dir.string(), ec.message()));
 
-  write_file(tmp_dir / "report.json", report_json(report).dump(2) + "\n");
-  write_file(tmp_dir / "report.md", report_markdown(report));
-  write_file(tmp_dir / "report.html", report_html(report));
-  ReportFiles files;
-  for (const auto& o : report.cases) kind_of(*o).files(*o, files);
-  for (const auto& [name, text] : files.files()) write_file(tmp_dir / name, text);
+  try {
+    write_file(tmp_dir / "report.json", report_json(report).dump(2) + "\n");
+    write_file(tmp_dir / "report.md", report_markdown(report));
+    write_file(tmp_dir / "report.html", report_html(report));
+    ReportFiles files;
+    for (const auto& o : report.cases) kind_of(*o).files(*o, files);
+    for (const auto& [file, text] : files.files()) write_file(tmp_dir / file, text);
+  } catch (...) {
+    fs::remove_all(tmp_dir, ec);
+    throw;
+  }
 
-  // Swap the finished directory into place.
-  fs::remove_all(final_dir, ec);
-  fs::rename(tmp_dir, final_dir, ec);
-  if (ec) throw std::runtime_error(fmt::format("{}: cannot move the report into place: {}", final_dir.string(), ec.message()));
+  // Swap the finished directory into place, one writer at a time. A reader of DIR/<study> sees
+  // the old report or the new one, whole: the two directories trade names in one rename
+  // (RENAME_EXCHANGE); where the file system cannot, the old one is renamed away and the new
+  // one in (a reader then finds no directory for that instant, never a partial one).
+  fs::path old_dir;
+  {
+    const SwapLock lock(root / fmt::format(".{}.lock", name));
+    const bool had_old = fs::exists(fs::symlink_status(final_dir, ec));
+    bool swapped = false;
+    if (had_old && ::renameat2(AT_FDCWD, tmp_dir.c_str(), AT_FDCWD, final_dir.c_str(), RENAME_EXCHANGE) == 0) {
+      old_dir = tmp_dir;  // now holds the previous report
+      swapped = true;
+    }
+    if (!swapped) {
+      if (had_old) {
+        old_dir = root / fmt::format(".{}.old-{}", name, tag);
+        fs::rename(final_dir, old_dir, ec);
+        if (ec) {
+          std::error_code ignored;
+          fs::remove_all(tmp_dir, ignored);
+          throw std::runtime_error(fmt::format("{}: cannot move the previous report aside: {}", final_dir.string(), ec.message()));
+        }
+      }
+      fs::rename(tmp_dir, final_dir, ec);
+      if (ec) {
+        std::error_code ignored;
+        if (had_old) fs::rename(old_dir, final_dir, ignored);  // put the previous report back
+        fs::remove_all(tmp_dir, ignored);
+        throw std::runtime_error(fmt::format("{}: cannot move the report into place: {}", final_dir.string(), ec.message()));
+      }
+    }
+  }
+  if (!old_dir.empty()) fs::remove_all(old_dir, ec);  // no longer reachable under DIR/<study>
   return final_dir.string();
 }
 

@@ -343,7 +343,24 @@ dynamics::Robot load_robot(const std::string& path) {
   root.expect(robot_schema::root());
   dynamics::RobotBuilder builder(root.string("name"));
   builder.source_file(path);
-  builder.capacity_N(units::kgf_to_N(root.number_in("capacity_kgf", 1e-6, 1e6)));
+  // The rated capacity and its basis: `capacity: {rated_kgf, basis, includes_factor_of_safety}`,
+  // or the short `capacity_kgf` (the whole robot, no factor of safety in it).
+  if (root.has("capacity") == root.has("capacity_kgf")) {
+    root.fail_message("", "give one of capacity: {rated_kgf, basis, includes_factor_of_safety} or capacity_kgf");
+  }
+  if (root.has("capacity")) {
+    const ConfigNode cap = root.map("capacity");
+    cap.expect(robot_schema::capacity());
+    builder.capacity_N(units::kgf_to_N(cap.number_in("rated_kgf", 1e-6, 1e6)));
+    const bool per_leg = cap.choice("basis", {"whole_robot", "per_leg"}) == "per_leg";
+    builder.capacity_basis(per_leg ? dynamics::Robot::CapacityBasis::kPerLeg : dynamics::Robot::CapacityBasis::kWholeRobot,
+                           cap.boolean("includes_factor_of_safety", false));
+    cap.finish();
+    root.number("capacity_kgf", 0.0);
+  } else {
+    builder.capacity_N(units::kgf_to_N(root.number_in("capacity_kgf", 1e-6, 1e6)));
+    root.optional_map("capacity");
+  }
   builder.ground_to_base_m(mm_to_m(root.number_in("ground_to_servo_axis_mm", -1e4, 1e4, 0.0)));
 
   const ConfigNode layout = root.map("layout");
@@ -364,6 +381,12 @@ dynamics::Robot load_robot(const std::string& path) {
   dynamics::ServoSpec s;
   s.model = servo.string("model");
   s.stall_torque_Nm = units::kgcm_to_Nm(servo.number_in("stall_torque_kgcm", 1e-6, 1e4));
+  s.holding_fraction = servo.number_in("holding_fraction", 0.05, 1.0, 1.0);
+  s.datasheet_stall_torque_Nm = units::kgcm_to_Nm(servo.number_in("datasheet_stall_torque_kgcm", 0.0, 1e4, 0.0));
+  s.allowable_from_datasheet = servo.choice("allowable_stall", {"stall_torque", "datasheet"}, "stall_torque") == "datasheet";
+  if (s.allowable_from_datasheet && !(s.datasheet_stall_torque_Nm > 0.0)) {
+    servo.fail("datasheet_stall_torque_kgcm", "the datasheet's stall torque, for allowable_stall: datasheet");
+  }
   const double s_per_60 = servo.number_in("speed_s_per_60deg", 1e-4, 100.0);
   s.no_load_speed_radps = deg_to_rad(60.0) / s_per_60;
   const std::vector<double> travel = servo.numbers("travel_deg", 2);
@@ -403,8 +426,31 @@ dynamics::Robot load_robot(const std::string& path) {
   s.friction_Nm = servo.number_in("friction_Nm", 0.0, 1e4, 0.0);
   s.hard_stop_rad = deg_to_rad(servo.number_in("hard_stop_deg", 1.0, 360.0,
                                                units::rad_to_deg(dynamics::default_hard_stop_rad(s.pwm_range_rad))));
+  // The output shaft (its strength check; none when not given).
+  if (const auto sh = servo.optional_map("shaft")) {
+    sh->expect(robot_schema::shaft());
+    dynamics::ServoShaft shaft;
+    shaft.diameter_m = mm_to_m(sh->number_in("diameter_mm", 0.1, 100.0));
+    shaft.bearing_to_horn_m = mm_to_m(sh->number_in("bearing_to_horn_mm", 0.0, 100.0));
+    shaft.material = sh->string("material");
+    const geometry::Material m = material_or_fail(*sh, "material", shaft.material);
+    shaft.yield_Pa = m.yield_Pa;
+    shaft.ultimate_Pa = m.ultimate_Pa;
+    sh->finish();
+    builder.servo_shaft(shaft);
+  }
   servo.finish();
   builder.servo(s).pwm_direction(direction);
+  if (const auto al = root.optional_map("allowables")) {
+    al->expect(robot_schema::allowables());
+    dynamics::JointAllowables a;
+    a.ball_pullout_N = al->number_in("ball_pullout_N", 0.0, 1e7, 0.0);
+    a.ball_bearing_N = al->number_in("ball_bearing_N", 0.0, 1e7, 0.0);
+    a.elbow_shear_N = al->number_in("elbow_shear_N", 0.0, 1e7, 0.0);
+    a.elbow_bearing_N = al->number_in("elbow_bearing_N", 0.0, 1e7, 0.0);
+    al->finish();
+    builder.allowables(a);
+  }
 
   geometry::Tessellation tol;
   if (const auto t = root.optional_map("tessellation")) {

@@ -11,10 +11,10 @@ const MapSpec& root() {
       "The top level of a robot file (studies/robots/stewie.yaml is the reference). Lengths are in mm, angles in "
       "deg, masses in g, torque in kg-cm, as the key names say.",
       {required_key("name", "string", "", "the robot's name, shown in reports"),
-       required_number("capacity_kgf", "kgf", 1e-6, 1e6,
-                       "the rated load of the whole robot, as its designers state it. For STEWIE the paper's 10.91 kgf, which "
-                       "already includes its factor of safety; for another robot, the load its team rates it for. Cases "
-                       "compare the resultant plate load against it"),
+       optional_key("capacity", "mapping", "", "",
+                    "the rated load and its basis: see `capacity` (give it, or capacity_kgf)"),
+       optional_key("capacity_kgf", "number", "kgf", "",
+                    "short for capacity: {rated_kgf: X, basis: whole_robot, includes_factor_of_safety: false}"),
        number("ground_to_servo_axis_mm", "mm", -1e4, 1e4, 0.0, "height of the servo axes above the ground (for heights in reports)"),
        required_key("layout", "mapping", "", "where the legs are: see `layout`"),
        required_key("servo", "mapping", "", "the servo (all three are the same): see `servo`"),
@@ -22,7 +22,8 @@ const MapSpec& root() {
        required_key("bodies", "mapping", "", "the parts of each body: see `bodies`"),
        optional_key("structure", "mapping", "", "rigid", "compliance of links and joints (vibration cases): see `structure`"),
        optional_key("imus", "mapping", "", "the MPU6050 datasheet", "the two IMUs (flight cases): see `imus`"),
-       optional_key("clearance", "mapping", "", "the joined pairs", "pairs of parts allowed to touch: see `clearance`")}};
+       optional_key("clearance", "mapping", "", "the joined pairs", "pairs of parts allowed to touch: see `clearance`"),
+       optional_key("allowables", "mapping", "", "not checked", "declared strengths of the joints: see `allowables`")}};
   return m;
 }
 
@@ -47,7 +48,13 @@ const MapSpec& servo() {
       "The servo and its position loop. Loop defaults scale with the servo's own stall torque and speed "
       "(dynamics/robot_builder.h).",
       {required_key("model", "string", "", "its name, e.g. SG-90"),
-       required_number("stall_torque_kgcm", "kg-cm", 1e-6, 1e4, "stall torque: the allowable of every servo margin"),
+       required_number("stall_torque_kgcm", "kg-cm", 1e-6, 1e4, "stall torque: where the model's servo saturates"),
+       number("datasheet_stall_torque_kgcm", "kg-cm", 0.0, 1e4, 0.0, "the datasheet's stall torque, when it differs"),
+       optional_key("allowable_stall", "stall_torque | datasheet", "", "stall_torque",
+                    "which stall torque servo margins are taken against"),
+       number("holding_fraction", "", 0.05, 1.0, 1.0,
+              "the torque a servo holds continuously, as a fraction of that stall torque (margins against stall alone "
+              "are not conservative)"),
        required_number("speed_s_per_60deg", "s per 60 deg", 1e-4, 100.0, "no-load speed; the torque falls linearly to 0 at it"),
        required_key("travel_deg", "[min, max]", "deg", "the crank's allowed travel (-180 <= min < max <= 180)"),
        required_key("pwm_us", "mapping", "", "pulse calibration: see `servo.pwm_us`"),
@@ -62,7 +69,8 @@ const MapSpec& servo() {
        number("backlash_deg", "deg", 0.0, 90.0, 0.0, "gear backlash"),
        number("friction_Nm", "N m", 0.0, 1e4, 0.0, "Coulomb friction at the output"),
        number_computed("hard_stop_deg", "deg", 1.0, 360.0, "half the pulse range + 5",
-                       "the gear train's end stop, either side of neutral")}};
+                       "the gear train's end stop, either side of neutral"),
+       optional_key("shaft", "mapping", "", "not checked", "the output shaft, for its bending and torsion check: see `servo.shaft`")}};
   return m;
 }
 
@@ -75,6 +83,38 @@ const MapSpec& pwm() {
        required_number("max", "us", 100.0, 5000.0, "longest pulse"),
        number("range_deg", "deg", 1.0, 360.0, 180.0, "output rotation from min to max"),
        optional_key("direction", "[1 or -1, x3]", "", "[1, 1, 1]", "per leg: 1 when a longer pulse raises the crank tip")}};
+  return m;
+}
+
+const MapSpec& capacity() {
+  static const MapSpec m{
+      "capacity",
+      "The load the robot's designers rate it for, and what the rating means. Cases check it on this basis and also "
+      "report the capacity the model itself supports (capacity.model_limited_N).",
+      {required_number("rated_kgf", "kgf", 1e-6, 1e6, "the rating (STEWIE: the paper's 10.91 kgf)"),
+       required_key("basis", "whole_robot | per_leg", "",
+                    "whole_robot: the plate load along its normal; per_leg: each rod's axial load"),
+       optional_key("includes_factor_of_safety", "true | false", "", "false",
+                    "the rating already has a factor of safety in it, so no second one is applied (the paper's does)")}};
+  return m;
+}
+
+const MapSpec& shaft() {
+  static const MapSpec m{"servo.shaft",
+                         "The output shaft where it leaves its bearing: bending from the crank, torsion from the servo (docs/loads.md).",
+                         {required_number("diameter_mm", "mm", 0.1, 100.0, "the shaft (or spline root) diameter"),
+                          required_number("bearing_to_horn_mm", "mm", 0.0, 100.0, "from the bearing to the crank: the lever of its force"),
+                          required_key("material", "string", "", "a material of the table: its yield and ultimate strengths")}};
+  return m;
+}
+
+const MapSpec& allowables() {
+  static const MapSpec m{"allowables",
+                         "Declared strengths of the joints, checked with the ultimate factor; a strength left out is not checked.",
+                         {number("ball_pullout_N", "N", 0.0, 1e7, 0.0, "the ball pulled out of its socket, along the plate normal"),
+                          number("ball_bearing_N", "N", 0.0, 1e7, 0.0, "the ball pressed into its socket"),
+                          number("elbow_shear_N", "N", 0.0, 1e7, 0.0, "the elbow bolt in shear"),
+                          number("elbow_bearing_N", "N", 0.0, 1e7, 0.0, "the elbow bolt bearing on its hole")}};
   return m;
 }
 
@@ -271,7 +311,7 @@ const MapSpec& clearance() {
 }
 
 std::vector<const MapSpec*> all() {
-  return {&root(),    &layout(),       &servo(),        &pwm(),      &tessellation(),       &bodies(),        &body(),
+  return {&root(),    &layout(),       &servo(),        &pwm(),      &shaft(),  &capacity(), &allowables(), &tessellation(),       &bodies(),        &body(),
           &part(),    &shape(),        &box(),          &cylinder(), &tube(),               &sphere(),        &step(),
           &mesh(),    &section(),      &rectangle(),    &circle(),   &section_tube(),       &structure(),     &joint("servo_shaft"),
           &joint("elbow"), &joint("ball"), &imus(),     &imu(),      &clearance()};

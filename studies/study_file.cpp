@@ -21,7 +21,9 @@ std::vector<const MapSpec*> study_file_schema() {
       {optional_key("study", "string", "", "the file's name", "names the output folder out/<study>/"),
        optional_key("description", "string", "", "", "shown in the report"),
        required_key("robot", "string", "", "`stewie` (the shipped reference) or a robot file, relative to this file"),
-       number("factor_of_safety", "", 1.0, 10.0, kDefaultFactorOfSafety, "the default of every case"),
+       number("factor_of_safety", "", 1.0, 10.0, kDefaultFactorOfSafety, "on servo torques and the rated capacity: the default of every case"),
+       number("yield_factor", "", 1.0, 10.0, 1.25, "on yield, for links, servo shafts and joints (NASA-STD-5001B: 1.25)"),
+       number("ultimate_factor", "", 1.0, 10.0, 1.4, "on ultimate (NASA-STD-5001B: 1.4)"),
        required_key("cases", "list of mappings", "", "the load cases, each with a `type`: see the sections below")}};
   return {&root};
 }
@@ -37,6 +39,8 @@ Study load_study(const std::string& path) {
   study.robot_path = resolve_robot(root.string("robot"), dir.empty() ? "." : dir);
   CaseDefaults defaults;
   defaults.factor_of_safety = root.number_in("factor_of_safety", 1.0, 10.0, kDefaultFactorOfSafety);
+  defaults.yield_factor = root.number_in("yield_factor", 1.0, 10.0, 1.25);
+  defaults.ultimate_factor = root.number_in("ultimate_factor", 1.0, 10.0, 1.4);
   defaults.study_dir = dir.empty() ? "." : dir;
 
   std::set<std::string> names;

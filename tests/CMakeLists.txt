@@ -13,7 +13,7 @@ endfunction()
 stewie_test(geometry_test geometry/mass_properties_test.cpp geometry/cad_test.cpp)
 stewie_test(dynamics_test dynamics/kinematics_test.cpp dynamics/plant_test.cpp dynamics/servo_model_test.cpp)
 stewie_test(loads_test loads/quasi_static_test.cpp loads/transient_test.cpp loads/vibration_test.cpp
-            loads/flight_test.cpp)
+            loads/flight_test.cpp loads/link_loads_test.cpp loads/envelope_test.cpp)
 target_link_libraries(loads_test PRIVATE PkgConfig::FFTW3)
 add_dependencies(geometry_test stewie)  # its CLI tests run the binary
 stewie_test(studies_test studies/config_errors_test.cpp studies/report_test.cpp studies/cad_robot_test.cpp
@@ -23,7 +23,8 @@ stewie_test(studies_test studies/config_errors_test.cpp studies/report_test.cpp 
 target_link_libraries(studies_test PRIVATE stewie_firmware_app)
 add_dependencies(studies_test stewie)
 
-add_executable(stewie_bench benchmarks/quasi_static_bench.cpp benchmarks/plant_bench.cpp benchmarks/flight_bench.cpp)
+add_executable(stewie_bench benchmarks/quasi_static_bench.cpp benchmarks/plant_bench.cpp benchmarks/flight_bench.cpp
+               benchmarks/envelope_bench.cpp)
 target_link_libraries(stewie_bench PRIVATE stewie_studies benchmark::benchmark)
 target_compile_definitions(stewie_bench PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT}")
 

@@ -13,5 +13,6 @@ const CaseKind& sine_sweep_kind();
 const CaseKind& random_vibration_kind();
 const CaseKind& flight_kind();
 const CaseKind& tuning_kind();
+const CaseKind& envelope_kind();
 
 }  // namespace stewie::studies

@@ -68,7 +68,7 @@ class ModalKind final : public CaseKind {
     static const MapSpec m = case_spec(
         "modal", "Modes of the robot linearised about its loaded equilibrium (docs/vibration.md).",
         [] {
-          std::vector<KeySpec> k = {load_factor_key(false)};
+          std::vector<KeySpec> k = {load_factor_key(false), rocket_accel_key()};
           for (auto& p : payload_keys()) k.push_back(p);
           k.push_back(pose_key("the pose"));
           k.push_back(number("count", "", 1, 500, 12, "modes reported"));
@@ -81,7 +81,7 @@ class ModalKind final : public CaseKind {
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults&) const override {
     loads::ModalCase m;
     m.name = name;
-    m.base.gravity_B_mps2 = c.has("load_factor_g") ? read_load_factor(c) : Eigen::Vector3d(0, 0, -units::kStandardGravity_mps2);
+    m.base.gravity_B_mps2 = read_apparent_gravity(c, false);
     m.base.payload = read_payload(c);
     m.base.pose = read_pose(c);
     m.count = static_cast<int>(c.number_in("count", 1, 500, 12));

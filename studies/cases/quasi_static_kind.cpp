@@ -62,11 +62,13 @@ class QuasiStaticKind final : public CaseKind {
         "A steady load: joint reactions, servo torques and margins, the capacity check; with compliant: true, also the sag "
         "on the servos.",
         [] {
-          std::vector<KeySpec> k = {load_factor_key(true)};
+          std::vector<KeySpec> k = {load_factor_key(true), rocket_accel_key()};
           for (auto& p : payload_keys()) k.push_back(p);
           k.push_back(optional_key("plate_force_N", "[x, y, z]", "N", "[0, 0, 0]", "an extra force at the plate point, base frame"));
           k.push_back(pose_key("the commanded pose"));
           k.push_back(factor_of_safety_key());
+          k.push_back(number_computed("yield_factor", "", 1.0, 10.0, "the study's", "factor on yield for links, shaft and joints"));
+          k.push_back(number_computed("ultimate_factor", "", 1.0, 10.0, "the study's", "factor on ultimate for links, shaft and joints"));
           k.push_back(optional_key("compliant", "true | false", "", "false", "solve the equilibrium on the servos' stiffness too"));
           return k;
         }());
@@ -76,12 +78,14 @@ class QuasiStaticKind final : public CaseKind {
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::QuasiStaticCase qs;
     qs.name = name;
-    qs.gravity_B_mps2 = read_load_factor(c);
+    qs.gravity_B_mps2 = read_apparent_gravity(c, true);
     qs.payload = read_payload(c);
     qs.plate_force_B_N = c.vec3("plate_force_N", Eigen::Vector3d::Zero());
     if (qs.plate_force_B_N.cwiseAbs().maxCoeff() > 1e5) c.fail("plate_force_N", "forces within +-1e5 N");
     qs.pose = read_pose(c);
     qs.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    qs.strength.yield = c.number_in("yield_factor", 1.0, 10.0, d.yield_factor);
+    qs.strength.ultimate = c.number_in("ultimate_factor", 1.0, 10.0, d.ultimate_factor);
     qs.compliant = c.boolean("compliant", false);
     return std::make_unique<loads::QuasiStaticAnalysis>(qs);
   }
@@ -117,9 +121,56 @@ class QuasiStaticKind final : public CaseKind {
       servos.push_back(sj);
     }
     c["servos"] = servos;
-    c["capacity"] = {{"allowable_N", r.capacity.allowable_N},
+    json links = json::array();
+    for (const loads::LinkResult& L : r.links) {
+      json sections = json::array();
+      for (const loads::LinkSection& x : L.sections) {
+        json sj = {{"s_m", x.s_m}, {"axial_N", x.axial_N}, {"shear_N", {x.shear_N[0], x.shear_N[1]}}, {"torsion_Nm", x.torsion_Nm},
+                   {"bending_Nm", {x.bending_Nm[0], x.bending_Nm[1]}}};
+        sj["von_mises_Pa"] = L.has_section ? json(x.von_mises_Pa) : json(nullptr);
+        sections.push_back(sj);
+      }
+      json lj = {{"name", L.name}, {"length_m", L.length_m}, {"sections", sections}};
+      if (L.has_section) {
+        lj["max_von_mises_Pa"] = L.max_von_mises_Pa;
+        lj["yield_Pa"] = L.yield_Pa;
+        lj["ultimate_Pa"] = L.ultimate_Pa;
+        lj["margin_yield"] = json_number(L.margin_yield);
+        lj["margin_ultimate"] = json_number(L.margin_ultimate);
+      } else {
+        lj["max_von_mises_Pa"] = nullptr;
+        lj["why_no_stress"] = "no beam section for this link in the robot file (bodies.<link>.section)";
+      }
+      if (L.buckling) {
+        lj["buckling"] = {{"critical_N", L.buckling->critical_N}, {"compression_N", L.buckling->compression_N},
+                          {"margin", json_number(L.buckling->margin)}};
+      }
+      links.push_back(lj);
+    }
+    c["links"] = links;
+    json shafts = json::array();
+    for (const loads::ShaftResult& sh : r.servo_shafts) {
+      shafts.push_back({{"name", sh.name}, {"bending_Nm", sh.bending_Nm}, {"torsion_Nm", sh.torsion_Nm},
+                        {"von_mises_Pa", sh.von_mises_Pa}, {"margin_yield", json_number(sh.margin_yield)},
+                        {"margin_ultimate", json_number(sh.margin_ultimate)}});
+    }
+    c["servo_shafts"] = shafts;
+    json jchecks = json::array();
+    for (const loads::JointCheck& jc : r.joint_checks) {
+      jchecks.push_back({{"name", jc.name}, {"check", jc.check}, {"applied_N", jc.applied_N}, {"allowable_N", jc.allowable_N},
+                         {"margin", json_number(jc.margin)}});
+    }
+    c["joint_checks"] = jchecks;
+    c["strength_factors"] = {{"yield", r.input.strength.yield}, {"ultimate", r.input.strength.ultimate}};
+    c["capacity"] = {{"basis", r.capacity.basis},
+                     {"includes_factor_of_safety", r.capacity.includes_factor_of_safety},
+                     {"allowable_N", r.capacity.allowable_N},
                      {"applied_N", r.capacity.applied_N},
-                     {"margin", json_number(r.capacity.margin)}};
+                     {"applied_where", r.capacity.applied_where},
+                     {"lateral_N", r.capacity.lateral_N},
+                     {"margin", json_number(r.capacity.margin)},
+                     {"model_limited_N", json_number(r.capacity.model_limited_N)},
+                     {"limiting", r.capacity.limiting}};
     c["checks"] = {{"equilibrium_residual", r.checks.equilibrium_residual},
                    {"plate_free_reaction_N", r.checks.plate_free_reaction_N},
                    {"constraint_error_m", r.checks.constraint_error_m},
@@ -188,9 +239,13 @@ class QuasiStaticKind final : public CaseKind {
                         Nm_to_kgcm(s.stall_torque_Nm), md_margin(s.margin));
       md += std::isfinite(s.deflection_rad) ? fmt::format(" {:+.3f} |\n", rad_to_deg(s.deflection_rad)) : "\n";
     }
-    md += fmt::format("\nPlate load {:.2f} N against {:.2f} N ({:.2f} kgf) rated: margin {}. Equilibrium residual {:.1e}.\n\n",
-                      c.capacity.applied_N, c.capacity.allowable_N, units::N_to_kgf(c.capacity.allowable_N),
-                      md_margin(c.capacity.margin), c.checks.equilibrium_residual);
+    md += fmt::format("\nRated capacity ({}{}): {:.2f} N applied ({}) against {:.2f} N ({:.2f} kgf): margin {}. The model "
+                      "itself supports {:.1f} N ({:.2f} kgf) of plate load in this case's direction, limited by {}. "
+                      "Equilibrium residual {:.1e}.\n\n",
+                      c.capacity.basis, c.capacity.includes_factor_of_safety ? ", factor of safety included" : "",
+                      c.capacity.applied_N, c.capacity.applied_where, c.capacity.allowable_N, units::N_to_kgf(c.capacity.allowable_N),
+                      md_margin(c.capacity.margin), c.capacity.model_limited_N, units::N_to_kgf(c.capacity.model_limited_N),
+                      c.capacity.limiting, c.checks.equilibrium_residual);
     return md;
   }
 
@@ -243,6 +298,38 @@ class QuasiStaticKind final : public CaseKind {
       h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{:.2f}</td><td>{}</td>", s.name, s.torque_Nm,
                        Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), html_margin(s.margin));
       h += std::isfinite(s.deflection_rad) ? fmt::format("<td>{:+.3f}</td></tr>", rad_to_deg(s.deflection_rad)) : "</tr>";
+    }
+    h += "</table>";
+    if (!c.links.empty()) {
+      h += "<table><tr><th>link</th><th>max axial (N)</th><th>max bending (N m)</th><th>max torsion (N m)</th>"
+           "<th>max von Mises (MPa)</th><th>yield margin</th><th>ultimate margin</th><th>buckling margin</th></tr>";
+      for (const loads::LinkResult& L : c.links) {
+        double n = 0, b = 0, t = 0;
+        for (const auto& x : L.sections) {
+          n = std::max(n, std::abs(x.axial_N));
+          b = std::max(b, std::hypot(x.bending_Nm[0], x.bending_Nm[1]));
+          t = std::max(t, std::abs(x.torsion_Nm));
+        }
+        h += fmt::format("<tr><td>{}</td><td>{:.2f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                         L.name, n, b, t, L.has_section ? fmt::format("{:.2f}", L.max_von_mises_Pa * 1e-6) : "-",
+                         L.has_section ? html_margin(L.margin_yield) : "-", L.has_section ? html_margin(L.margin_ultimate) : "-",
+                         L.buckling ? html_margin(L.buckling->margin) : "-");
+      }
+    }
+    if (!c.servo_shafts.empty()) {
+      h += "</table><table><tr><th>servo shaft</th><th>bending (N m)</th><th>torsion (N m)</th><th>von Mises (MPa)</th>"
+           "<th>yield margin</th><th>ultimate margin</th></tr>";
+      for (const auto& sh : c.servo_shafts) {
+        h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.2f}</td><td>{}</td><td>{}</td></tr>", sh.name, sh.bending_Nm,
+                         sh.torsion_Nm, sh.von_mises_Pa * 1e-6, html_margin(sh.margin_yield), html_margin(sh.margin_ultimate));
+      }
+    }
+    if (!c.joint_checks.empty()) {
+      h += "</table><table><tr><th>joint</th><th>check</th><th>applied (N)</th><th>allowable (N)</th><th>margin</th></tr>";
+      for (const auto& jc : c.joint_checks) {
+        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.0f}</td><td>{}</td></tr>", jc.name, jc.check, jc.applied_N,
+                         jc.allowable_N, html_margin(jc.margin));
+      }
     }
     h += "</table><table><tr><th>joint</th><th>F<sub>x</sub></th><th>F<sub>y</sub></th><th>F<sub>z</sub></th>"
          "<th>|F| (N)</th><th>M<sub>x</sub></th><th>M<sub>y</sub></th><th>M<sub>z</sub> (N m)</th></tr>";

@@ -35,7 +35,7 @@ class RandomVibrationKind final : public CaseKind {
     static const MapSpec m = case_spec(
         "random_vibration", "Response PSDs, RMS and 3-sigma loads under a random base acceleration.",
         [] {
-          std::vector<KeySpec> k = {load_factor_key(false)};
+          std::vector<KeySpec> k = {load_factor_key(false), rocket_accel_key()};
           for (auto& p : payload_keys()) k.push_back(p);
           k.push_back(pose_key("the pose"));
           k.push_back(factor_of_safety_key());
@@ -51,7 +51,7 @@ class RandomVibrationKind final : public CaseKind {
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::RandomVibrationCase r;
     r.name = name;
-    r.base.gravity_B_mps2 = c.has("load_factor_g") ? read_load_factor(c) : Eigen::Vector3d(0, 0, -units::kStandardGravity_mps2);
+    r.base.gravity_B_mps2 = read_apparent_gravity(c, false);
     r.base.payload = read_payload(c);
     r.base.pose = read_pose(c);
     r.base.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);

@@ -24,7 +24,7 @@ class SineSweepKind final : public CaseKind {
     static const MapSpec m = case_spec(
         "sine_sweep", "Frequency responses to a sinusoidal base acceleration, from the linear model.",
         [] {
-          std::vector<KeySpec> k = {load_factor_key(false)};
+          std::vector<KeySpec> k = {load_factor_key(false), rocket_accel_key()};
           for (auto& p : payload_keys()) k.push_back(p);
           k.push_back(pose_key("the pose"));
           k.push_back(factor_of_safety_key());
@@ -40,7 +40,7 @@ class SineSweepKind final : public CaseKind {
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::SineSweepCase s;
     s.name = name;
-    s.base.gravity_B_mps2 = c.has("load_factor_g") ? read_load_factor(c) : Eigen::Vector3d(0, 0, -units::kStandardGravity_mps2);
+    s.base.gravity_B_mps2 = read_apparent_gravity(c, false);
     s.base.payload = read_payload(c);
     s.base.pose = read_pose(c);
     s.base.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);

@@ -5,7 +5,12 @@
 # Units are in the key names; stewie converts them to SI when it reads this file.
 
 name: STEWIE
-capacity_kgf: 10.91                 # PAPER: maximum load capacity of the robot
+# PAPER: "maximum load capacity of the robot", 10.91 kgf; it follows from 2.5 kg-cm per servo
+# with its factor of safety of 1.5 and 85 % motor efficiency already in it, so no second
+# factor is applied. The paper calls it the capacity "of each leg" in one place and of "the
+# whole robot" in another; its own load chain (66.66 N per link) is per leg, but 10.91 kgf is
+# the payload figure it quotes for the robot, so the basis here is the whole robot.
+capacity: {rated_kgf: 10.91, basis: whole_robot, includes_factor_of_safety: true}
 # Height of the servo axes above the ground. ASSUMPTION: puts the plate's top surface at
 # 117.5 mm at home, the middle of the paper's 110-125 mm range (servo travel +-30 deg gives
 # +-7.5 mm of heave with the 15 mm crank).
@@ -22,6 +27,9 @@ layout:
 servo:
   model: SG-90                      # PAPER
   stall_torque_kgcm: 2.5            # PAPER (datasheet: 1.8 kg-cm at 4.8 V)
+  datasheet_stall_torque_kgcm: 1.8  # SG-90 datasheet, at 4.8 V
+  allowable_stall: stall_torque     # margins against the paper's 2.5 (datasheet: against 1.8)
+  holding_fraction: 1.0             # margins against stall itself; a servo holds less continuously
   speed_s_per_60deg: 0.1            # PAPER
   travel_deg: [-30, 30]             # ASSUMPTION: from the 110-125 mm height range
   # SG-90 datasheet pulses, sweeping 180 deg. ASSUMPTION: the three servos are rotated copies
@@ -42,6 +50,9 @@ servo:
   frame_hz: 50                      # the standard 20 ms servo frame: one command per frame
   backlash_deg: 0                   # ASSUMPTION: none modelled (the SG-90's nylon gears have ~1 deg)
   friction_Nm: 0                    # ASSUMPTION: none beyond the back-EMF
+  # ASSUMPTION: the SG-90's output shaft is its nylon output gear's 4.8 mm spline, about 5 mm
+  # from its bearing to the horn (the crank). Nylon yields at 70 MPa: about 0.76 N m of bending.
+  shaft: {diameter_mm: 4.8, bearing_to_horn_mm: 5, material: nylon}
 
 # Body frames (docs/conventions.md): crank C on the servo axis with x along the crank and z
 # along the axis; rod R on the elbow axis with x toward the ball; plate P at the plate's
@@ -70,6 +81,13 @@ structure:
   # ASSUMPTION: a 6 mm POM ball in an ABS socket, Hertz contact at ~20 N: ~1e6 N/m.
   ball: {translational_N_per_m: 1.0e6}
   damping_ratio: 0.02               # ASSUMPTION: 2 % structural damping, typical of bolted assemblies
+
+# Declared strengths of the joints (checked with the ultimate factor). ASSUMPTION, each:
+#   ball pull-out 30 N: a 6 mm POM ball snapped into a printed ABS socket holds a few kgf;
+#   ball bearing 500 N: ABS at ~50 MPa over the ball's 6 x 3 mm projected seat, with margin;
+#   elbow shear 2400 N: an M3 8.8 bolt, 5.03 mm^2 stress area at 0.6 x 800 MPa;
+#   elbow bearing 3700 N: the 3 mm bolt on 3 mm of Al6061 at 1.5 x its 276 MPa yield.
+allowables: {ball_pullout_N: 30, ball_bearing_N: 500, elbow_shear_N: 2400, elbow_bearing_N: 3700}
 
 # The two MPU6050s (flight cases). Noise, bias, filter and rate default to the datasheet
 # (dynamics/imu_model.h); each can be given here (gyro_noise_dps_per_rthz, accel_noise_ug_per_rthz,

@@ -27,8 +27,15 @@ servo:
   pwm_us: {min: 500, neutral: 1500, max: 2500, range_deg: 180, direction: [1, 1, 1]}
   mass_g: 55                          # datasheet
   deadband_us: 5                      # datasheet
+  # The output shaft where it leaves its bearing: checked for bending and torsion.
+  # ASSUMPTION: the MG996R's 25-tooth brass spline, 5.9 mm, about 6 mm from bearing to horn.
+  shaft: {diameter_mm: 5.9, bearing_to_horn_mm: 6, material: brass}
   # The position loop's gain, damping and rotor inertia default from the stall torque and the
   # speed (docs/dynamics.md); give them here when you have measured them.
+
+# Declared strengths of the joints, checked with the ultimate factor (leave one out: not
+# checked). Put your parts' own numbers here; these are for M3 hardware and a 6 mm ball link.
+allowables: {ball_pullout_N: 60, ball_bearing_N: 800, elbow_shear_N: 2400, elbow_bearing_N: 3700}
 
 # Body frames: crank with x from the servo axis to the elbow; rod with x from the elbow to the
 # ball; plate at the top surface's centre, z up; base z up, servo axes at z = 0.

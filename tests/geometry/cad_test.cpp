@@ -5,12 +5,18 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -555,6 +561,262 @@ TEST(Clearance, KnownDistancesAndInterference) {
   EXPECT_EQ(hit.distance_m, 0.0);
   // A cutoff below the distance leaves it unresolved but never smaller.
   EXPECT_EQ(model.distance(0, I, 1, Eigen::Isometry3d(Eigen::Translation3d(0.013, 0, 0)), 0.001).distance_m, 0.001);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Declared counts: a header that declares more than its file can hold fails at once, by name.
+
+std::string error_text(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const CadError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// The tetrahedron of AsciiStlAndOffReadAsTheSameTetrahedron, as OFF with the given vertex count
+// in its header, padded with a comment to exactly `bytes` bytes.
+std::string tetrahedron_off(const std::string& vertex_count, std::size_t bytes) {
+  std::string s = "OFF\n" + vertex_count + " 4 0\n0 0 0\n10 0 0\n0 10 0\n0 0 10\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  if (s.size() + 2 <= bytes) s += "#" + std::string(bytes - s.size() - 2, 'x') + "\n";
+  return s;
+}
+
+TEST(MeshImport, HeaderCountsBeyondTheFileSizeFailFastNamingTheCounts) {
+  const fs::path dir = temp_dir("counts");
+  // OFF: 309 bytes declaring 5,000,000 vertices. assimp would allocate for all of them (5 GB
+  // and a minute in `geometry inspect`); the check refuses before assimp sees the file.
+  const std::string big = tetrahedron_off("5000000", 309);
+  ASSERT_EQ(big.size(), 309u);
+  std::ofstream(dir / "big.off") << big;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string e = error_text([&] { read_mesh_file((dir / "big.off").string(), LengthUnit::kMillimetre); });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 5.0);  // a sanity bound, not a benchmark: it takes milliseconds
+  EXPECT_NE(e.find("big.off"), std::string::npos) << e;
+  EXPECT_NE(e.find("declares 5000000 vertices"), std::string::npos) << e;
+  // 309 - 16 header bytes = 293; the 4 faces take at least 8, so at most (293 + 1 - 8) / 6 = 47.
+  EXPECT_NE(e.find("can hold at most 47 vertices"), std::string::npos) << e;
+  EXPECT_NE(e.find("at least 6 bytes"), std::string::npos) << e;
+  // The same file with its true count loads.
+  std::ofstream(dir / "good.off") << tetrahedron_off("4", 309);
+  const CadFile off = read_mesh_file((dir / "good.off").string(), LengthUnit::kMillimetre);
+  ASSERT_EQ(off.parts.size(), 1u);
+  EXPECT_NEAR(polyhedron_unit_properties(off.parts[0].mesh).mass_kg, 1e-6 / 6.0, 1e-18);
+  // A count past 2^32 that assimp's 32-bit reader would wrap to a small one is refused too.
+  std::ofstream(dir / "wrap.off") << tetrahedron_off("4294967300", 309);
+  EXPECT_NE(error_text([&] { read_mesh_file((dir / "wrap.off").string(), LengthUnit::kMillimetre); })
+                .find("declares 4294967300 vertices"), std::string::npos);
+
+  // Binary STL: exactly 84 + 50 n bytes. Truncated by 20 bytes, with a plain header and with a
+  // header that starts with "solid" (as many exporters write, so it is not judged ASCII).
+  TriangleMesh box = tessellate(Box{Vector3d(0.01, 0.01, 0.01)});
+  for (const std::string name : {"box", "solid box"}) {
+    box.name = name;
+    write_stl(box, (dir / "full.stl").string(), LengthUnit::kMillimetre);
+    const std::string bytes = slurp(dir / "full.stl");
+    ASSERT_EQ(bytes.size(), 84u + 50u * 12u);
+    EXPECT_EQ(read_mesh_file((dir / "full.stl").string(), LengthUnit::kMillimetre).parts.size(), 1u) << name;
+    std::ofstream(dir / "cut.stl", std::ios::binary) << bytes.substr(0, bytes.size() - 20);
+    const std::string es = error_text([&] { read_mesh_file((dir / "cut.stl").string(), LengthUnit::kMillimetre); });
+    EXPECT_NE(es.find("cut.stl"), std::string::npos) << es;
+    EXPECT_NE(es.find("declares 12 triangles, which take 84 + 50 x 12 = 684 bytes, but the file has 664 bytes: room for "
+                      "11 whole triangles"), std::string::npos) << name << ": " << es;
+  }
+  // A count whose 84 + 50 n wraps to the file's size in 32 bits (assimp's own test) is a lie too.
+  {
+    std::string bytes = slurp(dir / "full.stl").substr(0, 88);
+    const std::uint32_t n = 85899346;  // 84 + 50 n = 2^32 + 88
+    std::memcpy(bytes.data() + 80, &n, 4);
+    std::ofstream(dir / "wrap.stl", std::ios::binary) << bytes;
+    const std::string es = error_text([&] { read_mesh_file((dir / "wrap.stl").string(), LengthUnit::kMillimetre); });
+    EXPECT_NE(es.find("declares 85899346 triangles"), std::string::npos) << es;
+    EXPECT_NE(es.find("the file has 88 bytes"), std::string::npos) << es;
+  }
+
+  // PLY: ASCII, its vertex count raised from 8 to 4,000,000 (each ASCII vertex, three numbers,
+  // takes at least 6 bytes), and binary, whose vertex takes exactly 12.
+  write_ply(box, (dir / "box.ply").string(), LengthUnit::kMillimetre);
+  std::string ply = slurp(dir / "box.ply");
+  ASSERT_NE(ply.find("element vertex 8\n"), std::string::npos);
+  EXPECT_EQ(read_mesh_file((dir / "box.ply").string(), LengthUnit::kMillimetre).parts.size(), 1u);
+  std::ofstream(dir / "lie.ply") << std::string(ply).replace(ply.find("element vertex 8\n"), 17, "element vertex 4000000\n");
+  const std::string ep = error_text([&] { read_mesh_file((dir / "lie.ply").string(), LengthUnit::kMillimetre); });
+  EXPECT_NE(ep.find("lie.ply"), std::string::npos) << ep;
+  EXPECT_NE(ep.find("declares 4000000 vertices (element vertex 4000000)"), std::string::npos) << ep;
+  EXPECT_NE(ep.find("can hold at most"), std::string::npos) << ep;
+  EXPECT_NE(ep.find("an ASCII vertex takes at least 6 bytes"), std::string::npos) << ep;
+  {
+    // Binary little-endian: the 8 corners as floats, the 12 triangles as uchar 3 + 3 ints.
+    std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+                      "property float z\nelement face 12\nproperty list uchar int vertex_indices\nend_header\n";
+    for (const auto& v : box.vertices)
+      for (int k = 0; k < 3; ++k) {
+        const float f = static_cast<float>(v[k] * 1e3);
+        bin.append(reinterpret_cast<const char*>(&f), 4);
+      }
+    for (const auto& t : box.triangles) {
+      bin.push_back(3);
+      for (int k = 0; k < 3; ++k) bin.append(reinterpret_cast<const char*>(&t[k]), 4);
+    }
+    std::ofstream(dir / "bin.ply", std::ios::binary) << bin;
+    const CadFile good = read_mesh_file((dir / "bin.ply").string(), LengthUnit::kMillimetre);
+    ASSERT_EQ(good.parts.size(), 1u);
+    EXPECT_NEAR(polyhedron_unit_properties(good.parts[0].mesh).mass_kg, 1e-6, 1e-15);
+    std::ofstream(dir / "binlie.ply", std::ios::binary)
+        << std::string(bin).replace(bin.find("element vertex 8\n"), 17, "element vertex 5000000\n");
+    const std::string eb = error_text([&] { read_mesh_file((dir / "binlie.ply").string(), LengthUnit::kMillimetre); });
+    EXPECT_NE(eb.find("declares 5000000 vertices"), std::string::npos) << eb;
+    // 8 x 12 + 12 x 13 = 252 bytes of data; the faces need at least 12 (their counts): (252 - 12) / 12 = 20.
+    EXPECT_NE(eb.find("the 252 bytes after the header can hold at most 20 (a binary vertex takes at least 12 bytes)"),
+              std::string::npos) << eb;
+  }
+  fs::remove_all(dir);
+}
+
+// Inputs the fuzzer (tests/fuzz, docs/fuzzing.md) found to crash, hang or abort inside assimp
+// 5.2.5: each is now refused before assimp's failing step, with what is wrong.
+TEST(BrokenFiles, MeshesThatCrashedAssimpAreClearErrors) {
+  const fs::path findings = fs::path(STEWIE_SOURCE_DIR) / "tests/fuzz/findings";
+  const std::pair<const char*, const char*> cases[] = {
+      // the header stops inside "element": assimp read past the end of its buffer (SEGV)
+      {"assimp-ply-unended-header-segv.ply", "line 8 of the PLY header: expected a line of text (no control characters), found 'elemen???"},
+      // "end_header" followed by a vertical tab instead of a line break: the same read past the end
+      {"assimp-ply-end-header-vt-segv.ply", "line 6 of the PLY header: expected a line of text (no control characters), found 'end_header???"},
+      // NUL bytes after "ply": assimp seeked forever (hang)
+      {"assimp-ply-nul-after-magic-hang.ply", "not a PLY file: expected its first line to be 'ply', found 'ply???"},
+      // a binary face with a corner count of 0: assimp's triangulation asserted (abort)
+      {"assimp-ply-face-without-corners-abort.ply", "face 0 of mesh 0 has no corners"},
+      // an ASCII face line with words in it, then lines assimp reads as a list of 3333333333 corners:
+      // it reserved gigabytes for them (a hang, then out of memory)
+      {"assimp-ply-huge-list-hang.ply", "line 6 of the PLY data (element face 1 of 4): expected a number, not 'ent'"},
+      // both faces have a corner count assimp skips (0, then none at all): SEGV on the empty mesh
+      {"assimp-off-every-face-skipped-segv.off", "face 1 of the OFF file (line 4 after the header) has 0 corners: expected 1 to 9"},
+  };
+  for (const auto& [file, expected] : cases) {
+    const std::string e = error_text([&] { read_mesh_file((findings / file).string(), LengthUnit::kMillimetre); });
+    EXPECT_NE(e.find(file), std::string::npos) << e;
+    EXPECT_NE(e.find(expected), std::string::npos) << file << ": " << e;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// STEP units: the file's own, and the figures'.
+
+// A box [0, a] x [0, b] x [0, c], in the file's length unit `si_unit` (a STEP SI_UNIT such as
+// "$,.METRE." or ".MILLI.,.METRE."), written as a minimal AP214 file by hand: one product.
+std::string box_step(double a, double b, double c, const std::string& si_unit) {
+  std::ostringstream d;
+  int id = 0;
+  auto add = [&](const std::string& entity) {
+    d << "#" << ++id << " = " << entity << ";\n";
+    return "#" + std::to_string(id);
+  };
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    std::string s = buf;
+    if (s.find_first_of(".eE") == std::string::npos) s += ".";
+    return s;
+  };
+  auto point = [&](double x, double y, double z) { return add("CARTESIAN_POINT('',(" + num(x) + "," + num(y) + "," + num(z) + "))"); };
+  auto direction = [&](double x, double y, double z) { return add("DIRECTION('',(" + num(x) + "," + num(y) + "," + num(z) + "))"); };
+  std::array<std::array<double, 3>, 8> p;
+  for (int i = 0; i < 8; ++i) p[i] = {i & 1 ? a : 0.0, i & 2 ? b : 0.0, i & 4 ? c : 0.0};
+  std::array<std::string, 8> vertex;
+  for (int i = 0; i < 8; ++i) vertex[i] = add("VERTEX_POINT('',"+ point(p[i][0], p[i][1], p[i][2]) + ")");
+  // Faces as corner loops, counter-clockwise seen from outside, with their outward normals.
+  const int loops[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const double normals[6][3] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
+  std::map<std::pair<int, int>, std::string> edges;
+  auto edge = [&](int i, int j) {
+    const std::pair<int, int> key{std::min(i, j), std::max(i, j)};
+    auto it = edges.find(key);
+    if (it == edges.end()) {
+      const auto& s = p[key.first];
+      const auto& e = p[key.second];
+      const double dx = e[0] - s[0], dy = e[1] - s[1], dz = e[2] - s[2];
+      const double len = std::max({std::abs(dx), std::abs(dy), std::abs(dz)});
+      const std::string line = add("LINE(''," + point(s[0], s[1], s[2]) + "," +
+                                   add("VECTOR(''," + direction(dx / len, dy / len, dz / len) + "," + num(len) + ")") + ")");
+      it = edges.emplace(key, add("EDGE_CURVE(''," + vertex[key.first] + "," + vertex[key.second] + "," + line + ",.T.)")).first;
+    }
+    return add("ORIENTED_EDGE('',*,*," + it->second + "," + (i < j ? ".T." : ".F.") + ")");
+  };
+  std::string faces;
+  for (int f = 0; f < 6; ++f) {
+    std::string oriented;
+    for (int k = 0; k < 4; ++k) oriented += (k ? "," : "") + edge(loops[f][k], loops[f][(k + 1) % 4]);
+    const std::string bound = add("FACE_OUTER_BOUND(''," + add("EDGE_LOOP('',(" + oriented + "))") + ",.T.)");
+    const auto& o = p[loops[f][0]];
+    const auto& n = normals[f];
+    const std::string axis = add("AXIS2_PLACEMENT_3D(''," + point(o[0], o[1], o[2]) + "," + direction(n[0], n[1], n[2]) + "," +
+                                 direction(n[1] != 0 || n[2] != 0 ? 1 : 0, n[0] != 0 ? 1 : 0, 0) + ")");
+    faces += (f ? "," : "") + add("ADVANCED_FACE('',(" + bound + ")," + add("PLANE(''," + axis + ")") + ",.T.)");
+  }
+  const std::string brep = add("MANIFOLD_SOLID_BREP('box'," + add("CLOSED_SHELL('',(" + faces + "))") + ")");
+  const std::string length = add("( LENGTH_UNIT() NAMED_UNIT(*) SI_UNIT(" + si_unit + ") )");
+  const std::string angle = add("( NAMED_UNIT(*) PLANE_ANGLE_UNIT() SI_UNIT($,.RADIAN.) )");
+  const std::string solid = add("( NAMED_UNIT(*) SI_UNIT($,.STERADIAN.) SOLID_ANGLE_UNIT() )");
+  const std::string uncertainty = add("UNCERTAINTY_MEASURE_WITH_UNIT(LENGTH_MEASURE(1.E-07)," + length + ",'distance_accuracy_value','')");
+  const std::string context = add("( GEOMETRIC_REPRESENTATION_CONTEXT(3) GLOBAL_UNCERTAINTY_ASSIGNED_CONTEXT((" + uncertainty +
+                                  ")) GLOBAL_UNIT_ASSIGNED_CONTEXT((" + length + "," + angle + "," + solid +
+                                  ")) REPRESENTATION_CONTEXT('',''))");
+  const std::string origin = add("AXIS2_PLACEMENT_3D(''," + point(0, 0, 0) + "," + direction(0, 0, 1) + "," + direction(1, 0, 0) + ")");
+  const std::string shape_rep = add("ADVANCED_BREP_SHAPE_REPRESENTATION('',(" + brep + "," + origin + ")," + context + ")");
+  const std::string app = add("APPLICATION_CONTEXT('automotive design')");
+  add("APPLICATION_PROTOCOL_DEFINITION('international standard','automotive_design',2000," + app + ")");
+  const std::string product = add("PRODUCT('box','box','',(" + add("PRODUCT_CONTEXT(''," + app + ",'mechanical')") + "))");
+  const std::string definition = add("PRODUCT_DEFINITION('design',''," + add("PRODUCT_DEFINITION_FORMATION('',''," + product + ")") + "," +
+                                     add("PRODUCT_DEFINITION_CONTEXT('part definition'," + app + ",'design')") + ")");
+  add("SHAPE_DEFINITION_REPRESENTATION(" + add("PRODUCT_DEFINITION_SHAPE('',''," + definition + ")") + "," + shape_rep + ")");
+  return "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('a box'),'2;1');\nFILE_NAME('box.step','2024-01-01T00:00:00',(''),(''),'','','');\n"
+         "FILE_SCHEMA(('AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }'));\nENDSEC;\nDATA;\n" + d.str() + "ENDSEC;\nEND-ISO-10303-21;\n";
+}
+
+TEST(GeometryCli, InspectNamesTheStepFilesOwnUnitApartFromTheFiguresUnit) {
+  const fs::path dir = temp_dir("cli-step-units");
+  // The same 10 x 20 x 30 mm box, written in metres and in millimetres.
+  std::ofstream(dir / "box_m.step") << box_step(0.01, 0.02, 0.03, "$,.METRE.");
+  std::ofstream(dir / "box_mm.step") << box_step(10, 20, 30, ".MILLI.,.METRE.");
+  std::string out;
+  ASSERT_EQ(run_stewie("geometry inspect " + (dir / "box_m.step").string(), dir, &out), 0) << out;
+  EXPECT_NE(out.find("STEP file, 1 part(s), file units m; figures in mm\n"), std::string::npos) << out;
+  EXPECT_EQ(out.find("units mm"), std::string::npos) << out;
+  EXPECT_NE(out.find("box [0.000, 0.000, 0.000] .. [10.000, 20.000, 30.000] mm"), std::string::npos) << out;  // converted
+  EXPECT_NE(out.find("volume 6000 mm3"), std::string::npos) << out;
+  ASSERT_EQ(run_stewie("geometry inspect " + (dir / "box_m.step").string() + " --json", dir, &out), 0) << out;
+  const nlohmann::json j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("file_units"), "m");
+  EXPECT_EQ(j.at("units"), "m");
+  EXPECT_EQ(j.at("units_source"), "file");
+  EXPECT_EQ(j.at("figures_units"), "m");  // JSON lengths are SI
+  const auto& bb = j.at("parts").at(0).at("bounding_box_m");
+  EXPECT_NEAR(bb.at(1).at(0).get<double>(), 0.01, 1e-12);
+  EXPECT_NEAR(bb.at(1).at(2).get<double>(), 0.03, 1e-12);
+  EXPECT_NEAR(j.at("parts").at(0).at("volume_m3").get<double>(), 6e-6, 1e-15);
+  // Millimetres: the same figures, the file's unit says mm.
+  ASSERT_EQ(run_stewie("geometry inspect " + (dir / "box_mm.step").string(), dir, &out), 0) << out;
+  EXPECT_NE(out.find("file units mm; figures in mm\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("box [0.000, 0.000, 0.000] .. [10.000, 20.000, 30.000] mm"), std::string::npos) << out;
+  ASSERT_EQ(run_stewie("geometry inspect " + (dir / "box_mm.step").string() + " --json", dir, &out), 0) << out;
+  EXPECT_EQ(nlohmann::json::parse(out).at("file_units"), "mm");
+  // The reader says so too.
+  const CadFile m = read_step((dir / "box_m.step").string());
+  EXPECT_EQ(m.file_unit, "m");
+  EXPECT_EQ(m.units, LengthUnit::kMetre);
+  EXPECT_TRUE(m.units_from_file);
+  // A mesh has no unit of its own: it is read in the caller's.
+  write_ascii_stl(tessellate(Box{Vector3d(0.01, 0.01, 0.01)}), dir / "box.stl");
+  ASSERT_EQ(run_stewie("geometry inspect " + (dir / "box.stl").string(), dir, &out), 0) << out;
+  EXPECT_NE(out.find("file units none (read as mm, the default); figures in mm\n"), std::string::npos) << out;
+  ASSERT_EQ(run_stewie("geometry inspect " + (dir / "box.stl").string() + " --units m --json", dir, &out), 0) << out;
+  const nlohmann::json js = nlohmann::json::parse(out);
+  EXPECT_TRUE(js.at("file_units").is_null()) << js.dump();
+  EXPECT_EQ(js.at("units"), "m");
+  EXPECT_EQ(js.at("units_source"), "--units");
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -185,7 +185,9 @@ TEST(QuasiStatic, MarginsFollowTheirDefinitionAndSaturationIsNotClamped) {
   EXPECT_NEAR(r.servos[0].margin, stall / (1.5 * 0.35) - 1.0, 1e-12);
   EXPECT_LT(r.servos[0].margin, 0.0);
   EXPECT_NEAR(r.capacity.applied_N, 70.0, 1e-10);
-  EXPECT_NEAR(r.capacity.margin, units::kgf_to_N(10.91) / (1.5 * 70.0) - 1.0, 1e-12);
+  // The paper's rating already includes its factor of safety: no second one (docs/loads.md).
+  EXPECT_TRUE(reference_robot().capacity_includes_factor_of_safety);
+  EXPECT_NEAR(r.capacity.margin, units::kgf_to_N(10.91) / 70.0 - 1.0, 1e-12);
   EXPECT_FALSE(r.pass());
   EXPECT_TRUE(r.ok());
 }

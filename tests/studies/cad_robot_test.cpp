@@ -85,7 +85,10 @@ TEST(ReferenceCad, StudyOnCadBodiesAgreesInKindWithSimpleSolids) {
       // by about m_crank n g 0.6 mm, under 1 % of the case's largest torque; 5 % bounds it.
       EXPECT_NEAR(a.servos[s].torque_Nm, b.servos[s].torque_Nm, 0.05 * largest + 1e-9) << a.input.name << " servo " << s;
     }
-    EXPECT_NEAR(a.capacity.applied_N, b.capacity.applied_N, 1e-9 * b.capacity.applied_N + 1e-12);
+    // The legs' resultant on the plate is the plate's and payload's load: masses only. (Its split
+    // along and across the plate normal follows the pose, which a compliant case deflects.)
+    const double ra = std::hypot(a.capacity.applied_N, a.capacity.lateral_N), rb = std::hypot(b.capacity.applied_N, b.capacity.lateral_N);
+    EXPECT_NEAR(ra, rb, 1e-9 * rb + 1e-12);
   }
   fs::remove_all(dir);
 }

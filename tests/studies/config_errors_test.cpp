@@ -46,7 +46,11 @@ class ConfigErrors : public ::testing::Test {
 TEST_F(ConfigErrors, MissingKey) {
   const std::string f = study("    payload_kg: 1\n");
   const std::string e = error_of([&] { load_study(f); });
-  EXPECT_NE(e.find(f + ":4:5: cases[0]: missing required key 'load_factor_g'"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ":4:5: cases[0]: missing the load: give load_factor_g: [x, y, z] (in g) or rocket_accel_g: a"), std::string::npos) << e;
+  // A required key proper: every case needs a type.
+  const std::string f2 = write("t.yaml", "robot: stewie\ncases:\n  - name: c1\n    payload_kg: 1\n");
+  const std::string e2 = error_of([&] { load_study(f2); });
+  EXPECT_NE(e2.find("cases[0]: missing required key 'type'"), std::string::npos) << e2;
 }
 
 TEST_F(ConfigErrors, WrongType) {
@@ -65,7 +69,7 @@ TEST_F(ConfigErrors, UnknownKeyListsTheKnownOnes) {
   // Nothing near: the known keys are listed instead.
   const std::string f2 = study("    load_factor_g: [0, 0, -1]\n    colour: red\n");
   const std::string e2 = error_of([&] { load_study(f2); });
-  EXPECT_NE(e2.find(":7:5: cases[0]: unknown key 'colour' (expected one of: name, type, load_factor_g, payload_kg"), std::string::npos) << e2;
+  EXPECT_NE(e2.find(":7:5: cases[0]: unknown key 'colour' (expected one of: name, type, load_factor_g, rocket_accel_g, payload_kg"), std::string::npos) << e2;
 }
 
 TEST_F(ConfigErrors, OutOfRange) {

@@ -1,9 +1,13 @@
 // The report contract: field names other tools read, atomic writing, and the CLI's exit codes.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
+#include <thread>
 
 #include "studies/run.h"
 
@@ -100,7 +104,7 @@ TEST(Cli, BadInputExitsTwoWithTheReasonAndWritesNoReport) {
   std::ofstream(dir / "bad.yaml") << "robot: stewie\ncases:\n  - {name: a, type: quasi_static}\n";
   std::string out;
   EXPECT_EQ(run_cli("run " + (dir / "bad.yaml").string() + " --out " + (dir / "out").string(), &out), 2);
-  EXPECT_NE(out.find("cases[0]: missing required key 'load_factor_g'"), std::string::npos) << out;
+  EXPECT_NE(out.find("cases[0]: missing the load: give load_factor_g"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "out" / "bad"));
   fs::remove_all(dir);
 }
@@ -114,6 +118,85 @@ TEST(Cli, StrictExitsOneWhenACaseFails) {
   EXPECT_EQ(run_cli("describe", &out), 0);
   EXPECT_NE(out.find("mobility: 3 DoF"), std::string::npos) << out;
   EXPECT_NE(out.find("gruebler_kutzbach: 3 DoF"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Two runs writing the same folder at once leave one whole report: never a mix, never a
+// missing file, never a temporary or a lock file behind.
+
+std::map<std::string, std::string> directory_contents(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::ifstream in(e.path(), std::ios::binary);
+    files[e.path().filename().string()].assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  return files;
+}
+
+TEST(Report, ConcurrentWritersOfOneFolderLeaveOneWholeReport) {
+  const fs::path dir = fs::temp_directory_path() / ("stewie-report-race-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // Two runs of one study (same name, so the same folder), told apart in every file they write:
+  // a marker in the description (report.md, report.html), the study file (report.json) and the
+  // payload (report.json, joints.csv, servos.csv).
+  for (const char* run : {"A", "B"}) {
+    std::ofstream(dir / (std::string("race-") + run + ".yaml"))
+        << "study: race\ndescription: written by run " << run << "\nrobot: stewie\ncases:\n"
+        << "  - {name: pad, type: quasi_static, load_factor_g: [0, 0, -1], payload_kg: " << (run[0] == 'A' ? "0.1" : "0.7")
+        << "}\n  - {name: boost, type: quasi_static, load_factor_g: [0, 0, -6], payload_kg: " << (run[0] == 'A' ? "0.2" : "0.5")
+        << "}\n";
+  }
+  const StudyReport a = run_study((dir / "race-A.yaml").string(), nullptr);
+  const StudyReport b = run_study((dir / "race-B.yaml").string(), nullptr);
+  // Each run's files, written alone.
+  const auto expected_a = directory_contents(write_report(a, (dir / "alone-A").string()));
+  const auto expected_b = directory_contents(write_report(b, (dir / "alone-B").string()));
+  ASSERT_EQ(expected_a.size(), expected_b.size());
+  for (const char* f : {"report.json", "report.md", "report.html", "joints.csv", "servos.csv"}) {
+    ASSERT_TRUE(expected_a.count(f)) << f;
+    EXPECT_NE(expected_a.at(f), expected_b.at(f)) << f << " does not tell the runs apart";
+  }
+  const fs::path out = dir / "out";
+  const int rounds = 60;
+  for (int round = 0; round < rounds; ++round) {
+    std::string errors[2];
+    std::atomic<int> ready{0};
+    auto writer = [&](const StudyReport& r, std::string* error) {
+      ++ready;
+      while (ready.load() < 2) {
+      }
+      try {
+        write_report(r, out.string());
+      } catch (const std::exception& e) {
+        *error = e.what();
+      }
+    };
+    std::thread ta(writer, std::cref(a), &errors[0]), tb(writer, std::cref(b), &errors[1]);
+    ta.join();
+    tb.join();
+    ASSERT_EQ(errors[0], "") << "round " << round;
+    ASSERT_EQ(errors[1], "") << "round " << round;
+    // Exactly one directory (no temporary, no old copy, no lock file left), holding every file
+    // of one run and nothing else.
+    std::set<std::string> entries;
+    for (const auto& e : fs::directory_iterator(out)) entries.insert(e.path().filename().string());
+    ASSERT_EQ(entries, std::set<std::string>{"race"}) << "round " << round;
+    const auto got = directory_contents(out / "race");
+    const bool is_a = got == expected_a, is_b = got == expected_b;
+    if (!is_a && !is_b) {
+      std::string which;
+      for (const auto& [name, text] : got) {
+        which += " " + name + (expected_a.count(name) && text == expected_a.at(name) ? ":A"
+                               : expected_b.count(name) && text == expected_b.at(name) ? ":B" : ":?");
+      }
+      FAIL() << "round " << round << ": a mixed or partial report:" << which;
+    }
+    const nlohmann::json j = nlohmann::json::parse(got.at("report.json"));  // parses, and names its own run
+    EXPECT_EQ(j.at("study_file").get<std::string>().find(is_a ? "race-A.yaml" : "race-B.yaml") != std::string::npos, true);
+    EXPECT_NE(got.at("report.md").find(is_a ? "written by run A" : "written by run B"), std::string::npos);
+  }
   fs::remove_all(dir);
 }
 

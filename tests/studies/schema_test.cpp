@@ -134,7 +134,25 @@ TEST_F(Schema, MisspeltMissingAndDuplicateKeysAreAllNamed) {
   f = write("typo.yaml", "robot: stewie\ncases:\n  - {name: a, type: quasi_static, load_factr_g: [0, 0, -1]}\n");
   e = error_of([&] { load_study(f); });
   EXPECT_NE(e.find("unknown key 'load_factr_g' (did you mean 'load_factor_g'?)"), std::string::npos) << e;
-  EXPECT_NE(e.find("missing required key 'load_factor_g'"), std::string::npos) << e;
+}
+
+TEST_F(Schema, RocketAccelerationIsTheLoadFactorLessOneG) {
+  // "12 g of boost" is ambiguous; rocket_accel_g: 11 is the rocket accelerating at 11 g, an
+  // apparent load of 12 g: the same case as load_factor_g: [0, 0, -12].
+  const std::string f = write("accel.yaml", "robot: stewie\ncases:\n"
+                                            "  - {name: a, type: quasi_static, rocket_accel_g: 11, payload_kg: 0.612}\n"
+                                            "  - {name: b, type: quasi_static, load_factor_g: [0, 0, -12], payload_kg: 0.612}\n");
+  const nlohmann::json j = report_json(run_study(f, nullptr));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(j.at("cases")[0].at("servos")[i].at("torque_Nm").get<double>(), j.at("cases")[1].at("servos")[i].at("torque_Nm").get<double>());
+  }
+  EXPECT_NEAR(j.at("cases")[0].at("inputs").at("load_factor_g")[2].get<double>(), -12.0, 1e-12);
+  const std::string both = write("both.yaml", "robot: stewie\ncases:\n  - {name: a, type: quasi_static, rocket_accel_g: 11, load_factor_g: [0, 0, -12]}\n");
+  std::string e = error_of([&] { load_study(both); });
+  EXPECT_NE(e.find("cases[0].rocket_accel_g: give either load_factor_g or rocket_accel_g, not both"), std::string::npos) << e;
+  const std::string none = write("none.yaml", "robot: stewie\ncases:\n  - {name: a, type: quasi_static, payload_kg: 1}\n");
+  e = error_of([&] { load_study(none); });
+  EXPECT_NE(e.find("cases[0]: missing the load: give load_factor_g"), std::string::npos) << e;
 }
 
 TEST_F(Schema, LengthsInTheWrongUnitAreAnErrorThatNamesTheUnit) {

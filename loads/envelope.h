@@ -1,0 +1,151 @@
+#pragma once
+// Worst-case envelopes: over a grid of plate poses x load directions x load magnitudes x point
+// payloads, the worst torque of every servo, the worst force at every joint and the worst link
+// stress, each with the case that produced it. Every case streams to a gzip CSV as it goes.
+//
+// The kernel (docs/envelope.md): at one pose and one payload the rigid statics is linear in the
+// apparent gravity g, so three solves of the Eigen reaction kernel (dynamics/reactions.h) for
+// g = e_x, e_y, e_z give every servo torque and joint reaction of every direction and magnitude
+// as T g: superposition of a linear system, exact to round-off (the self-check holds it to
+// Simbody's quasi-static answer). Link stress is not linear in g (absolute values, von Mises)
+// but it is even, convex and positively homogeneous in it, which bounds it from the same three
+// solves and lets a branch and bound find its exact worst with few evaluations.
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "loads/analysis.h"
+#include "loads/clearance_sweep.h"
+#include "loads/link_loads.h"
+
+namespace stewie::loads {
+
+struct EnvelopeCase {
+  std::string name;
+  Range roll_rad, pitch_rad, heave_m;        ///< the pose grid, roll slowest, heave fastest
+  std::vector<Eigen::Vector3d> directions;   ///< unit directions of the load factor, base frame
+  std::string directions_description;       ///< "200 (Fibonacci sphere)", "a list of 6"
+  Range magnitude_g;                         ///< |load factor|, in g (min >= 0)
+  std::vector<double> payloads_kg = {0.0};   ///< point payloads at the plate reference point
+  double factor_of_safety = 1.5;             ///< servo margins: allowable / (factor x |torque|) - 1
+  StrengthFactors strength;                  ///< link stress margins (only the yield factor is used)
+  bool link_stress = true;                   ///< when the robot has link sections
+  int self_check_samples = 20;               ///< cases re-solved with Simbody
+  std::uint64_t seed = 1;                    ///< which cases the self-check samples
+  bool write_csv = true;
+  /// Where the rows stream. Empty: a temporary file that the outcome owns (and removes); the
+  /// report copies it in as `<case>.csv.gz`.
+  std::string csv_path;
+  int threads = 0;  ///< TBB threads for this case; 0: every core
+
+  int pose_count() const { return roll_rad.steps * pitch_rad.steps * heave_m.steps; }
+  long long cases_per_pose() const {
+    return static_cast<long long>(payloads_kg.size()) * static_cast<long long>(directions.size()) * magnitude_g.steps;
+  }
+  long long case_count() const { return cases_per_pose() * pose_count(); }
+};
+
+/// `count` directions spread evenly over the unit sphere: a Fibonacci (golden-angle) spiral
+/// from +z to -z. Deterministic.
+std::vector<Eigen::Vector3d> fibonacci_sphere(int count);
+
+/// One case of the grid. Its index runs over the whole grid, skipped poses included:
+/// ((pose x payloads + payload) x directions + direction) x magnitudes + magnitude, with
+/// pose = (roll x pitch_steps + pitch) x heave_steps + heave. Ties between cases are broken by
+/// the smaller index, so an answer never depends on the thread count.
+struct EnvelopePoint {
+  long long index = -1;
+  int pose = 0, payload = 0, direction = 0, magnitude = 0;
+  double roll_rad = 0.0, pitch_rad = 0.0, heave_m = 0.0;
+  Eigen::Vector3d load_factor_g = Eigen::Vector3d::Zero();  ///< apparent gravity, in g
+  double payload_kg = 0.0;
+  Eigen::Vector3d gravity_B_mps2() const;
+};
+EnvelopePoint envelope_point(const EnvelopeCase& c, long long index);
+
+struct EnvelopeServo {
+  std::string name;        ///< "leg2"
+  double torque_Nm = 0.0;  ///< the largest |torque| over the envelope, with its sign
+  double margin = std::numeric_limits<double>::infinity();
+  EnvelopePoint at;
+};
+
+struct EnvelopeJoint {
+  std::string name;  ///< "leg1.ball"
+  double force_N = 0.0;
+  EnvelopePoint at;
+};
+
+struct EnvelopeLink {
+  std::string name;            ///< the link with the worst yield margin, "leg1.rod"
+  double von_mises_Pa = 0.0;   ///< the largest von Mises stress over the links in that case
+  double margin_yield = std::numeric_limits<double>::infinity();
+  EnvelopePoint at;
+  long long evaluations = 0;   ///< link_stress_summary calls the branch and bound made
+  long long candidates = 0;    ///< the (pose, payload, direction) triples it had to cover
+};
+
+/// Cases re-solved with Simbody (evaluate()) against the kernel.
+struct EnvelopeSelfCheck {
+  int sampled = 0;
+  /// max over the samples of max(|dtau| / max|tau|, |dF| / max|F|), servo torques and joint
+  /// force vectors (scales floored at 1e-6 N m and 1e-3 N).
+  double worst_relative_difference = 0.0;
+  /// The link stress from the kernel's reactions against the one from Simbody's.
+  double link_stress_relative_difference = 0.0;
+  /// Samples whose link stress exceeded the bound the branch and bound prunes with (must be 0).
+  int link_bound_violations = 0;
+  std::string error;  ///< a sample Simbody could not evaluate
+};
+
+struct EnvelopeOutcome final : Outcome {
+  EnvelopeCase input;
+  double allowable_torque_Nm = 0.0;  ///< what servo margins are against (ServoSpec::allowable_torque_Nm)
+  long long cases_total = 0;      ///< the grid, skipped poses included
+  long long cases_evaluated = 0;
+  int poses_total = 0, poses_evaluated = 0, poses_skipped = 0;
+  int skipped_beyond_travel = 0, skipped_unreachable = 0, skipped_singular = 0;
+  std::array<EnvelopeServo, dynamics::kNumLegs> servos;
+  std::array<EnvelopeJoint, dynamics::kNumJoints> joints;
+  EnvelopeServo worst_servo;  ///< the smallest margin of the three
+  EnvelopeJoint worst_joint;
+  std::optional<EnvelopeLink> link;  ///< empty when the robot has no link sections (or off)
+  EnvelopeSelfCheck self_check;
+  /// Per pose (grid order): the smallest servo margin over every direction, magnitude and
+  /// payload; NaN where the pose was skipped. The report's heat maps.
+  std::vector<double> pose_margin;
+  /// The same over magnitudes and payloads for the worst servo case's direction only.
+  std::vector<double> pose_margin_worst_direction;
+  double seconds = 0.0;  ///< the sweep (kernel, link stress, CSV); not the self-check
+  double self_check_seconds = 0.0;
+  int threads = 0;
+  std::string results_csv;   ///< the file name in the report: "<case>.csv.gz" (empty: none)
+  std::string results_path;  ///< where the rows are now
+  std::shared_ptr<const std::string> temporary_file;  ///< removes results_path when the last copy goes
+  double cases_per_s() const { return seconds > 0.0 ? cases_evaluated / seconds : 0.0; }
+};
+
+/// Runs the envelope. Never throws for the case's own problems (nothing reachable, a CSV that
+/// cannot be written): they come back as Verdict::kError. `progress` may be null.
+EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, Progress* progress = nullptr);
+
+class EnvelopeAnalysis final : public Analysis {
+ public:
+  explicit EnvelopeAnalysis(EnvelopeCase c) : case_(std::move(c)) {}
+  const std::string& name() const override { return case_.name; }
+  const char* type() const override { return "envelope"; }
+  std::unique_ptr<Outcome> run(const RunContext& context) const override {
+    return std::make_unique<EnvelopeOutcome>(run_envelope(context.plant(), case_, &context.progress()));
+  }
+  const EnvelopeCase& spec() const { return case_; }
+
+ private:
+  EnvelopeCase case_;
+};
+
+}  // namespace stewie::loads

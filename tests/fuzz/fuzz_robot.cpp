@@ -1,0 +1,17 @@
+// Fuzzes the robot reader: any bytes as a robot file. load_robot documents InputError for a bad
+// file; any other exception, a crash, a hang, a leak or a sanitizer report is a finding.
+#include <cstdint>
+
+#include "studies/config.h"
+#include "studies/robot_file.h"
+#include "tests/fuzz/fuzz_support.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string path = stewie::fuzz::write_input(data, size, "robot.yaml");
+  try {
+    (void)stewie::studies::load_robot(path);
+  } catch (const stewie::studies::InputError&) {
+    // a bad robot file, reported as the reader documents
+  }
+  return 0;
+}

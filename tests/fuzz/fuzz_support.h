@@ -1,0 +1,42 @@
+#pragma once
+// What the fuzz targets share: each input is written to a file (the readers take paths), in a
+// directory of this process's own that is removed when it exits.
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace stewie::fuzz {
+
+inline const std::filesystem::path& work_dir() {
+  static const std::filesystem::path dir = [] {
+    std::string pattern = (std::filesystem::temp_directory_path() / "stewie-fuzz-XXXXXX").string();
+    if (!::mkdtemp(pattern.data())) {
+      std::perror("stewie fuzz: mkdtemp");
+      std::abort();
+    }
+    std::atexit([] {
+      std::error_code ignored;
+      std::filesystem::remove_all(work_dir(), ignored);
+    });
+    return std::filesystem::path(pattern);
+  }();
+  return dir;
+}
+
+/// Writes the input to WORK/name and returns the path.
+inline std::string write_input(const std::uint8_t* data, std::size_t size, const std::string& name) {
+  const std::string path = (work_dir() / name).string();
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f || (size > 0 && std::fwrite(data, 1, size, f) != size) || std::fclose(f) != 0) {
+    std::perror(("stewie fuzz: writing " + path).c_str());
+    std::abort();
+  }
+  return path;
+}
+
+}  // namespace stewie::fuzz
