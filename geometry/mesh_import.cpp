@@ -263,6 +263,12 @@ Count ply_type_size(const std::string& type) {
   return 0;
 }
 
+// An element's or property's name: a word that starts with a letter or '_' (assimp reads a
+// count from a name's leading digits).
+bool is_ply_name(const std::string& name) {
+  return !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
+}
+
 std::string element_noun(const PlyElement& e, Count n) {
   if (e.name == "vertex") return n == 1 ? "vertex" : "vertices";
   if (e.name == "face") return n == 1 ? "face" : "faces";
@@ -423,8 +429,8 @@ void check_ply_counts(const std::string& path, Count size) {
       std::string count;
       words >> e.name >> count;
       const auto c = leading_count(count);
-      if (e.name.empty() || !c || count.find_first_not_of("0123456789") != std::string::npos || (words >> extra)) {
-        bad(n, "'element NAME COUNT'");
+      if (!is_ply_name(e.name) || !c || count.find_first_not_of("0123456789") != std::string::npos || (words >> extra)) {
+        bad(n, "'element NAME COUNT' (a name that starts with a letter, a whole number)");
       }
       e.count = *c;
       elements.push_back(e);
@@ -435,7 +441,7 @@ void check_ply_counts(const std::string& path, Count size) {
       const bool list = type == "list";
       if (list) words >> type >> item;  // the list's length, then its items: an empty list has no items
       words >> name;
-      if (ply_type_size(type) == 0 || (list && ply_type_size(item) == 0) || name.empty() || (words >> extra)) {
+      if (ply_type_size(type) == 0 || (list && ply_type_size(item) == 0) || !is_ply_name(name) || (words >> extra)) {
         bad(n, "'property TYPE NAME' or 'property list COUNT_TYPE ITEM_TYPE NAME' (types char, uchar, short, ushort, "
                "int, uint, float, double, or int8 ... float64)");
       }

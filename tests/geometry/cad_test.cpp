@@ -686,6 +686,9 @@ TEST(BrokenFiles, MeshesThatCrashedAssimpAreClearErrors) {
       {"assimp-ply-end-header-vt-segv.ply", "line 6 of the PLY header: expected a line of text (no control characters), found 'end_header???"},
       // NUL bytes after "ply": assimp seeked forever (hang)
       {"assimp-ply-nul-after-magic-hang.ply", "not a PLY file: expected its first line to be 'ply', found 'ply???"},
+      // "element 999...999vertex 4": assimp took the name's digits for the count, 2^32 - 1, and
+      // asked for 103 GB at once
+      {"assimp-ply-digit-name-oom.ply", "line 4 of the PLY header: expected 'element NAME COUNT' (a name that starts with a letter"},
       // a binary face with a corner count of 0: assimp's triangulation asserted (abort)
       {"assimp-ply-face-without-corners-abort.ply", "face 0 of mesh 0 has no corners"},
       // an ASCII face line with words in it, then lines assimp reads as a list of 3333333333 corners:
