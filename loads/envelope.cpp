@@ -67,7 +67,7 @@ struct PoseState {
 
 struct Sweep {
   Sweep(const dynamics::Plant& p, const EnvelopeCase& cs)
-      : plant(p), robot(p.robot()), kin(p.kinematics()), c(cs), P(static_cast<int>(cs.payloads_kg.size())),
+      : plant(p), robot(p.robot()), kin(p.kinematics()), link_model(p.kinematics()), c(cs), P(static_cast<int>(cs.payloads_kg.size())),
         D(static_cast<int>(cs.directions.size())), M(cs.magnitude_g.steps), nr(cs.roll_rad.steps),
         np(cs.pitch_rad.steps), nh(cs.heave_m.steps) {
     for (double m : c.payloads_kg) masses.push_back(dynamics::MovingMasses::of(robot, dynamics::Payload::point(m)));
@@ -144,7 +144,7 @@ struct Sweep {
 
   // Link utilisation, factor x stress / allowable of the worst link: 1 / (1 + margin).
   LinkStressSummary link_summary(const PoseState& s, int payload, const Vector3d& g) const {
-    return link_stress_summary(robot, s.config, joints_at(s, payload, g), g, c.strength);
+    return link_model.stress_summary(s.config, joints_at(s, payload, g), g, c.strength);
   }
   static double utilisation(const LinkStressSummary& l) {
     return std::isfinite(l.worst_margin_yield) ? 1.0 / (1.0 + l.worst_margin_yield) : 0.0;
@@ -153,6 +153,7 @@ struct Sweep {
   const dynamics::Plant& plant;
   const dynamics::Robot& robot;
   const dynamics::Kinematics& kin;
+  const LinkModel link_model;  // built once: link stresses are evaluated per candidate direction
   const EnvelopeCase& c;
   const int P, D, M, nr, np, nh;
   std::vector<dynamics::MovingMasses> masses;

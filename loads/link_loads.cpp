@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include "geometry/mass_properties.h"
 
 namespace stewie::loads {
 namespace {
@@ -130,27 +129,52 @@ LinkResult solve_link(const LinkInput& in, const Vector3d& gravity_B, const Stre
 
 }  // namespace
 
-std::vector<LinkResult> link_loads(const dynamics::Robot& robot, const dynamics::Configuration& config,
-                                   const std::vector<dynamics::JointReaction>& joints, const Eigen::Vector3d& gravity_B_mps2,
-                                   const StrengthFactors& factors, int sections_per_link) {
-  const dynamics::Kinematics kin(robot);
-  const dynamics::BodyPoses poses = kin.body_poses(config);
-  const geometry::MassProperties crank = geometry::body_mass_properties(robot.crank);
-  const geometry::MassProperties rod = geometry::body_mass_properties(robot.rod);
+LinkModel::LinkModel(const dynamics::Kinematics& kin)
+    : kin_(kin), crank_(geometry::body_mass_properties(kin.robot().crank)), rod_(geometry::body_mass_properties(kin.robot().rod)) {}
+
+std::vector<LinkResult> LinkModel::loads(const dynamics::Configuration& config, const std::vector<dynamics::JointReaction>& joints,
+                                         const Eigen::Vector3d& gravity_B_mps2, const StrengthFactors& factors,
+                                         int sections_per_link) const {
+  const dynamics::Robot& robot = kin_.robot();
+  const dynamics::BodyPoses poses = kin_.body_poses(config);
   std::vector<LinkResult> out;
   for (int i = 0; i < dynamics::kNumLegs; ++i) {
     const auto& servo = find(joints, dynamics::joint_id(i, JointType::kServo));
     const auto& elbow = find(joints, dynamics::joint_id(i, JointType::kElbow));
     const auto& ball = find(joints, dynamics::joint_id(i, JointType::kBall));
     const std::string leg = robot.legs[i].name;
-    out.push_back(solve_link({leg + ".crank", poses.X_BC[i], servo.p_BJ_B, elbow.p_BJ_B, &elbow, crank.mass_kg,
-                              poses.X_BC[i] * crank.p_BoBcm_B, &robot.structure.crank, false},
+    out.push_back(solve_link({leg + ".crank", poses.X_BC[i], servo.p_BJ_B, elbow.p_BJ_B, &elbow, crank_.mass_kg,
+                              poses.X_BC[i] * crank_.p_BoBcm_B, &robot.structure.crank, false},
                              gravity_B_mps2, factors, sections_per_link));
-    out.push_back(solve_link({leg + ".rod", poses.X_BR[i], elbow.p_BJ_B, ball.p_BJ_B, &ball, rod.mass_kg,
-                              poses.X_BR[i] * rod.p_BoBcm_B, &robot.structure.rod, true},
+    out.push_back(solve_link({leg + ".rod", poses.X_BR[i], elbow.p_BJ_B, ball.p_BJ_B, &ball, rod_.mass_kg,
+                              poses.X_BR[i] * rod_.p_BoBcm_B, &robot.structure.rod, true},
                              gravity_B_mps2, factors, sections_per_link));
   }
   return out;
+}
+
+LinkStressSummary LinkModel::stress_summary(const dynamics::Configuration& config, const std::vector<dynamics::JointReaction>& joints,
+                                            const Eigen::Vector3d& gravity_B_mps2, const StrengthFactors& factors) const {
+  LinkStressSummary s;
+  s.worst_margin_yield = std::numeric_limits<double>::infinity();
+  // The largest stress is at an end or at the centre of mass (loads()' stations): two
+  // sections and the centre of mass are enough.
+  for (const LinkResult& r : loads(config, joints, gravity_B_mps2, factors, 2)) {
+    if (!r.has_section) continue;
+    s.max_von_mises_Pa = std::max(s.max_von_mises_Pa, r.max_von_mises_Pa);
+    if (r.margin_yield < s.worst_margin_yield) {
+      s.worst_margin_yield = r.margin_yield;
+      s.link = r.name;
+    }
+  }
+  return s;
+}
+
+std::vector<LinkResult> link_loads(const dynamics::Robot& robot, const dynamics::Configuration& config,
+                                   const std::vector<dynamics::JointReaction>& joints, const Eigen::Vector3d& gravity_B_mps2,
+                                   const StrengthFactors& factors, int sections_per_link) {
+  const dynamics::Kinematics kin(robot);
+  return LinkModel(kin).loads(config, joints, gravity_B_mps2, factors, sections_per_link);
 }
 
 std::vector<ShaftResult> servo_shafts(const dynamics::Robot& robot, const std::vector<dynamics::JointReaction>& joints,
@@ -206,19 +230,8 @@ std::vector<JointCheck> joint_checks(const dynamics::Robot& robot, const std::ve
 LinkStressSummary link_stress_summary(const dynamics::Robot& robot, const dynamics::Configuration& config,
                                       const std::vector<dynamics::JointReaction>& joints, const Eigen::Vector3d& gravity_B_mps2,
                                       const StrengthFactors& factors) {
-  LinkStressSummary s;
-  s.worst_margin_yield = std::numeric_limits<double>::infinity();
-  // The largest stress is at an end or at the centre of mass (link_loads' stations): two
-  // sections and the centre of mass are enough.
-  for (const LinkResult& r : link_loads(robot, config, joints, gravity_B_mps2, factors, 2)) {
-    if (!r.has_section) continue;
-    s.max_von_mises_Pa = std::max(s.max_von_mises_Pa, r.max_von_mises_Pa);
-    if (r.margin_yield < s.worst_margin_yield) {
-      s.worst_margin_yield = r.margin_yield;
-      s.link = r.name;
-    }
-  }
-  return s;
+  const dynamics::Kinematics kin(robot);
+  return LinkModel(kin).stress_summary(config, joints, gravity_B_mps2, factors);
 }
 
 }  // namespace stewie::loads

@@ -25,7 +25,9 @@
 #include <string>
 #include <vector>
 
+#include "dynamics/kinematics.h"
 #include "dynamics/reactions.h"
+#include "geometry/mass_properties.h"
 #include "dynamics/robot.h"
 
 namespace stewie::loads {
@@ -61,6 +63,25 @@ struct LinkResult {
   double yield_Pa = 0.0, ultimate_Pa = 0.0;
   double margin_yield = 0.0, margin_ultimate = 0.0;
   std::optional<Buckling> buckling;  ///< rods
+};
+
+struct LinkStressSummary;
+
+/// What the link loads need of a robot, computed once (its kinematics for the link frames, and
+/// the crank's and rod's mass properties), for callers that evaluate many cases: a sweep, a
+/// sizing solve. The free functions below build one per call.
+class LinkModel {
+ public:
+  explicit LinkModel(const dynamics::Kinematics& kin);
+  std::vector<LinkResult> loads(const dynamics::Configuration& config, const std::vector<dynamics::JointReaction>& joints,
+                                const Eigen::Vector3d& gravity_B_mps2, const StrengthFactors& factors,
+                                int sections_per_link = 11) const;
+  LinkStressSummary stress_summary(const dynamics::Configuration& config, const std::vector<dynamics::JointReaction>& joints,
+                                   const Eigen::Vector3d& gravity_B_mps2, const StrengthFactors& factors) const;
+
+ private:
+  const dynamics::Kinematics& kin_;
+  geometry::MassProperties crank_, rod_;
 };
 
 /// Internal loads and stresses of every crank and rod at `sections_per_link` evenly spaced

@@ -26,7 +26,7 @@ constexpr double kMaxConstraintError_m = 1e-9;
 // loads, so convex in m: if it is below 1 at m = 0 it crosses 1 once, and that crossing is
 // solved by bisection to 1e-12 kg.
 namespace {
-Sizing size(const dynamics::Plant& plant, const QuasiStaticOutcome& out, const QuasiStaticCase& c,
+Sizing size(const dynamics::Plant& plant, const LinkModel& link_model, const QuasiStaticOutcome& out, const QuasiStaticCase& c,
             const dynamics::StaticSolution& sol) {
   const dynamics::Robot& robot = plant.robot();
   const double fos = c.factor_of_safety;
@@ -68,7 +68,7 @@ Sizing size(const dynamics::Plant& plant, const QuasiStaticOutcome& out, const Q
     auto take = [&](double x, const std::string& w) {
       if (x > u) u = x, *which = w;
     };
-    for (const LinkResult& L : link_loads(robot, out.config, j, c.gravity_B_mps2, c.strength, 2)) {
+    for (const LinkResult& L : link_model.loads(out.config, j, c.gravity_B_mps2, c.strength, 2)) {
       if (per_leg && L.name.find(".rod") != std::string::npos) {
         double axial = 0.0;
         for (const auto& sec : L.sections) axial = std::max(axial, std::abs(sec.axial_N));
@@ -244,10 +244,11 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
     out.governing.consider("servo", s.name, s.margin);
     out.servos.push_back(s);
   }
-  out.sizing = size(plant, out, c, sol);
+  const LinkModel link_model(kin);
+  out.sizing = size(plant, link_model, out, c, sol);
   // The links' internal loads and stresses (loads/link_loads.h); a link without a beam section
   // in the robot file has loads but no stresses, and no margin.
-  out.links = link_loads(robot, out.config, out.joints, c.gravity_B_mps2, c.strength);
+  out.links = link_model.loads(out.config, out.joints, c.gravity_B_mps2, c.strength);
   for (const LinkResult& L : out.links) {
     if (!L.has_section) continue;
     out.governing.consider("link_yield", L.name, L.margin_yield);
