@@ -17,7 +17,8 @@ add_library(stewie_dynamics
   simbody_linearize.cpp
   fast_simulator.cpp
   equilibrium.cpp
-  plant.cpp)
+  plant.cpp
+  mjcf_export.cpp)
 target_include_directories(stewie_dynamics PUBLIC ${STEWIE_ROOT})
 target_include_directories(stewie_dynamics SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 # SUNDIALS is linked statically and ahead of Simbody: Debian's libSimTKmath exports its own,

@@ -8,7 +8,8 @@ add_library(stewie_firmware_app STATIC
   app/mpu6050.cpp
   app/stewie_params.cpp
   backends/replay/replay_hal.cpp
-  backends/host/sim_hal.cpp)
+  backends/host/sim_hal.cpp
+  backends/lockstep/lockstep.cpp)
 target_include_directories(stewie_firmware_app PUBLIC ${STEWIE_ROOT})
 target_compile_options(stewie_firmware_app PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off -fno-math-errno)
 target_link_libraries(stewie_firmware_app PUBLIC stewie_control)
@@ -39,10 +40,14 @@ ExternalProject_Add(firmware_m7
              -G ${CMAKE_GENERATOR}
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
-  BUILD_BYPRODUCTS ${STEWIE_M7_BUILD_DIR}/stewie_fw_qemu.elf)
+  BUILD_BYPRODUCTS ${STEWIE_M7_BUILD_DIR}/stewie_fw_qemu.elf ${STEWIE_M7_BUILD_DIR}/stewie_fw_pil.elf)
 set(STEWIE_QEMU_ELF ${STEWIE_M7_BUILD_DIR}/stewie_fw_qemu.elf CACHE INTERNAL "")
+set(STEWIE_PIL_ELF ${STEWIE_M7_BUILD_DIR}/stewie_fw_pil.elf CACHE INTERNAL "")
 
 # Test and cost tooling: the deterministic IMU sequence generator.
 add_executable(gen_imu_sequence tools/gen_imu_sequence.cpp)
 target_link_libraries(gen_imu_sequence PRIVATE stewie_firmware_app)
 set_target_properties(gen_imu_sequence PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/firmware)
+
+# Processor in the loop: `controller: pil` runs the Cortex-M7 image, so the tool needs it built.
+add_dependencies(stewie firmware_m7)

@@ -90,6 +90,21 @@ class Analysis {
   /// Runs the case. Never throws for the case's own problems: they come back as an Outcome
   /// with Verdict::kError and the reason.
   virtual std::unique_ptr<Outcome> run(const RunContext& context) const = 0;
+  /// The outcome run() would start from: its name, type and input set, and what points into
+  /// the plant, and no results. Another process's results of this case are loaded into it
+  /// (loads/outcome_archive.h), so what the outcome holds of the study (profiles, PSDs, the
+  /// robot) is re-attached here rather than shipped. Null: the kind cannot be shipped.
+  virtual std::unique_ptr<Outcome> blank_outcome(const RunContext&) const { return nullptr; }
 };
+
+/// For blank_outcome(): an outcome O of case `c` (a case type with a `name`), input set.
+template <class O, class Case>
+std::unique_ptr<O> make_blank_outcome(const Case& c, const char* type) {
+  auto o = std::make_unique<O>();
+  o->name = c.name;
+  o->type = type;
+  o->input = c;
+  return o;
+}
 
 }  // namespace stewie::loads

@@ -26,6 +26,8 @@ struct ClearanceSweepCase {
   double allowable_m = 0.0;  ///< the smallest clearance that passes (0: only interference fails)
 };
 
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct ClearanceOutcome final : Outcome {
   ClearanceSweepCase input;
   int poses_checked = 0;
@@ -68,6 +70,9 @@ class ClearanceSweepAnalysis final : public Analysis {
   explicit ClearanceSweepAnalysis(ClearanceSweepCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "clearance_sweep"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
+    return make_blank_outcome<ClearanceOutcome>(case_, type());
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override {
     return std::make_unique<ClearanceOutcome>(context.clearance().sweep(case_));
   }

@@ -167,10 +167,9 @@ struct Sweep {
 
 // The largest value and the case that gave it; equal values keep the smaller case index, so
 // merging in any order gives the same answer.
-struct Best {
-  double value = -1.0;  // every candidate is >= 0, so the first one wins
-  long long index = std::numeric_limits<long long>::max();
-  double signed_value = 0.0;
+struct Best : EnvelopeBest {
+  Best() = default;
+  explicit Best(const EnvelopeBest& b) : EnvelopeBest(b) {}
   bool beats(double v, long long i) const { return v > value || (v == value && i < index); }
   void consider(double v, long long i, double sv = 0.0) {
     if (beats(v, i)) value = v, index = i, signed_value = sv;
@@ -279,33 +278,45 @@ struct Block {
   std::string gz;
 };
 
+// Sweeps one share of the grid (all of it in one process): poses [first_, end_).
 class EnvelopeRunner {
  public:
-  EnvelopeRunner(const dynamics::Plant& plant, const EnvelopeCase& c, Progress* progress, EnvelopeOutcome* out)
-      : s_(plant, c), c_(c), progress_(progress), out_(*out) {}
+  EnvelopeRunner(const dynamics::Plant& plant, const EnvelopeCase& c, const EnvelopeShare& share, Progress* progress,
+                 EnvelopePartial* out)
+      : s_(plant, c), c_(c), share_(share), first_(share.first_pose), end_(share.end_pose), progress_(progress),
+        out_(*out) {}
 
-  // Errors in the run itself (the CSV) come back as a message; empty when it went well.
+  // Errors in the run itself (the CSV) come back as a message; empty when it went well. A
+  // share whose file cannot be written sweeps nothing but still takes its part in
+  // best_of_all, so that the other shares do not wait for it.
   std::string run() {
-    const int poses = c_.pose_count();
-    out_.pose_margin.assign(poses, std::numeric_limits<double>::quiet_NaN());
-    seeds_.assign(static_cast<std::size_t>(poses) * s_.P, LinkSeed{});
-    if (c_.write_csv) {
-      csv_ = std::fopen(out_.results_path.c_str(), "wb");
-      if (!csv_) return fmt::format("cannot write the results file {}", out_.results_path);
-      GzipMember header;
-      std::string h = "case,roll_rad,pitch_rad,heave_m,load_factor_x_g,load_factor_y_g,load_factor_z_g,payload_kg";
-      for (const auto& leg : s_.robot.legs) h += "," + leg.name + "_torque_Nm";
-      header.append(h + ",max_joint_force_N,max_joint\n");
-      write(header.finish());
-      format_tables();
+    out_.first_pose = first_, out_.end_pose = end_;
+    out_.pose_margin.assign(end_ - first_, std::numeric_limits<double>::quiet_NaN());
+    seeds_.assign(static_cast<std::size_t>(end_ - first_) * s_.P, LinkSeed{});
+    if (!share_.csv_path.empty()) {
+      csv_ = std::fopen(share_.csv_path.c_str(), "wb");
+      if (!csv_) {
+        write_failed_ = true;
+        end_ = first_;
+      } else {
+        if (share_.csv_header) {
+          GzipMember header;
+          std::string h = "case,roll_rad,pitch_rad,heave_m,load_factor_x_g,load_factor_y_g,load_factor_z_g,payload_kg";
+          for (const auto& leg : s_.robot.legs) h += "," + leg.name + "_torque_Nm";
+          header.append(h + ",max_joint_force_N,max_joint\n");
+          write(header.finish());
+        }
+        format_tables();
+      }
     }
-    tbb::task_arena arena(c_.threads > 0 ? c_.threads : tbb::task_arena::automatic);
+    const int threads = share_.threads > 0 ? share_.threads : c_.threads;
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     out_.threads = arena.max_concurrency();
     arena.execute([&] { first_pass(); });
     if (s_.links) arena.execute([&] { link_pass(); });
     if (csv_ && std::fclose(csv_) != 0) write_failed_ = true;
     csv_ = nullptr;
-    if (write_failed_) return fmt::format("cannot write the results file {}", out_.results_path);
+    if (write_failed_) return fmt::format("cannot write the results file {}", share_.csv_path);
     return {};
   }
 
@@ -336,9 +347,9 @@ class EnvelopeRunner {
 
   // Pass 1, every case: servo torques, joint forces, the rows, and the link stress seeds.
   void first_pass() {
-    const int poses = c_.pose_count();
+    const int poses = end_;
     const int per_block = static_cast<int>(std::max<long long>(1, kCasesPerBlock / std::max<long long>(1, c_.cases_per_pose())));
-    int next = 0;
+    int next = first_;
     tbb::parallel_pipeline(
         static_cast<std::size_t>(2 * out_.threads + 1),
         tbb::make_filter<void, std::shared_ptr<Block>>(tbb::filter_mode::serial_in_order,
@@ -358,7 +369,7 @@ class EnvelopeRunner {
               // In pose order: the file's rows are in case order, whatever the thread count.
               write(b->gz);
               worst_.merge(b->worst);
-              report_progress(0.9 * b->last_pose / poses);
+              report_progress(0.9 * (b->last_pose - first_) / std::max(1, end_ - first_));
             }));
   }
 
@@ -422,7 +433,7 @@ class EnvelopeRunner {
         w.cases += static_cast<long long>(s_.D) * s_.M;
         if (s_.links) seed_links(ps, pose, pl, w);
       }
-      out_.pose_margin[pose] = margin_of_safety(allowable, c_.factor_of_safety, pose_max_torque);
+      out_.pose_margin[pose - first_] = margin_of_safety(allowable, c_.factor_of_safety, pose_max_torque);
     }
     if (gz) b->gz = gz->finish();
     return b;
@@ -431,7 +442,7 @@ class EnvelopeRunner {
   // The link stress bound of every direction at this pose and payload, and the exact value of
   // the direction with the largest bound: a good first incumbent for the branch and bound.
   void seed_links(const PoseState& ps, int pose, int pl, Reducer& w) {
-    LinkSeed& seed = seeds_[static_cast<std::size_t>(pose) * s_.P + pl];
+    LinkSeed& seed = seeds_[static_cast<std::size_t>(pose - first_) * s_.P + pl];
     for (int k = 0; k < 3; ++k) seed.unit_utilisation[k] = Sweep::utilisation(s_.link_summary(ps, pl, Vector3d::Unit(k)));
     for (int d = 0; d < s_.D; ++d) {
       const double ub = link_bound(seed, s_.gravity[d * s_.M + s_.m_max]);
@@ -449,16 +460,16 @@ class EnvelopeRunner {
   // largest magnitude is evaluated: the utilisation is homogeneous of degree 1 in g, so it is
   // the largest there (the link result is exact, not sampled).
   void link_pass() {
-    const Best incumbent = worst_.link;
-    const int poses = c_.pose_count();
+    const Best incumbent = share_.best_of_all ? Best(share_.best_of_all(worst_.link)) : worst_.link;
+    const int poses = std::max(1, end_ - first_);
     std::atomic<int> done{0};
     const Reducer found = tbb::parallel_reduce(
-        tbb::blocked_range<int>(0, poses), Reducer{},
+        tbb::blocked_range<int>(first_, std::max(first_, end_)), Reducer{},
         [&](const tbb::blocked_range<int>& r, Reducer w) {
           for (int pose = r.begin(); pose != r.end(); ++pose) {
             bool any = false;
             for (int pl = 0; pl < s_.P && !any; ++pl) {
-              const LinkSeed& seed = seeds_[static_cast<std::size_t>(pose) * s_.P + pl];
+              const LinkSeed& seed = seeds_[static_cast<std::size_t>(pose - first_) * s_.P + pl];
               any = seed.seed_direction >= 0 && seed.max_bound >= incumbent.value;
             }
             if (any) refine(pose, incumbent, w);
@@ -479,7 +490,7 @@ class EnvelopeRunner {
     if (ps.status != PoseStatus::kOk) return;
     std::vector<std::pair<double, int>> order(s_.D);
     for (int pl = 0; pl < s_.P; ++pl) {
-      const LinkSeed& seed = seeds_[static_cast<std::size_t>(pose) * s_.P + pl];
+      const LinkSeed& seed = seeds_[static_cast<std::size_t>(pose - first_) * s_.P + pl];
       if (seed.seed_direction < 0 || seed.max_bound < incumbent.value) continue;
       for (int d = 0; d < s_.D; ++d) order[d] = {-link_bound(seed, s_.gravity[d * s_.M + s_.m_max]), d};
       std::sort(order.begin(), order.end());
@@ -511,8 +522,10 @@ class EnvelopeRunner {
  private:
   Sweep s_;
   const EnvelopeCase& c_;
+  const EnvelopeShare& share_;
+  int first_, end_;
   Progress* progress_;
-  EnvelopeOutcome& out_;
+  EnvelopePartial& out_;
   Reducer worst_;
   std::vector<LinkSeed> seeds_;
   std::atomic<long long> evaluations_{0};
@@ -624,8 +637,7 @@ EnvelopePoint envelope_point(const EnvelopeCase& c, long long index) {
   return p;
 }
 
-EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, Progress* progress) {
-  const auto t0 = std::chrono::steady_clock::now();
+EnvelopeOutcome start_envelope(const dynamics::Plant& plant, const EnvelopeCase& c) {
   EnvelopeOutcome out;
   out.name = c.name;
   out.type = "envelope";
@@ -633,14 +645,12 @@ EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c
   out.allowable_torque_Nm = plant.robot().servo.allowable_torque_Nm();
   out.poses_total = c.pose_count();
   out.cases_total = c.case_count();
-  auto error = [&](const std::string& why) {
+  if (c.directions.empty() || c.payloads_kg.empty() || c.magnitude_g.steps < 1 || c.pose_count() < 1) {
     out.verdict = Verdict::kError;
-    out.error = fmt::format("case '{}': {}", c.name, why);
+    out.error = fmt::format("case '{}': the envelope is empty: it needs at least one pose, direction, magnitude and payload",
+                            c.name);
     out.headline = out.error;
     return out;
-  };
-  if (c.directions.empty() || c.payloads_kg.empty() || c.magnitude_g.steps < 1 || c.pose_count() < 1) {
-    return error("the envelope is empty: it needs at least one pose, direction, magnitude and payload");
   }
   if (c.write_csv) {
     out.results_csv = c.name + ".csv.gz";
@@ -655,12 +665,69 @@ EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c
       out.results_path = c.csv_path;
     }
   }
+  return out;
+}
 
-  EnvelopeRunner runner(plant, c, progress, &out);
-  if (const std::string failed = runner.run(); !failed.empty()) return error(failed);
-  const Sweep& s = runner.sweep();
+EnvelopePartial run_envelope_share(const dynamics::Plant& plant, const EnvelopeCase& c, const EnvelopeShare& share,
+                                   Progress* progress) {
+  EnvelopePartial part;
+  EnvelopeRunner runner(plant, c, share, progress, &part);
+  part.error = runner.run();
   const Reducer& w = runner.worst();
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (int i = 0; i < kNumLegs; ++i) part.servo[i] = w.servo[i];
+  for (int j = 0; j < kNumJoints; ++j) part.joint[j] = w.joint[j];
+  part.link = w.link;
+  part.cases = w.cases;
+  part.poses = w.poses, part.beyond_travel = w.beyond_travel, part.unreachable = w.unreachable, part.singular = w.singular;
+  part.link_evaluations = runner.evaluations();
+  return part;
+}
+
+EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, Progress* progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  EnvelopeOutcome out = start_envelope(plant, c);
+  if (!out.error.empty()) return out;
+  EnvelopeShare whole;
+  whole.first_pose = 0, whole.end_pose = c.pose_count();
+  whole.csv_path = out.results_path;
+  std::vector<EnvelopePartial> shares;
+  shares.push_back(run_envelope_share(plant, c, whole, progress));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  finish_envelope(plant, c, shares, seconds, c.threads, progress, out);
+  return out;
+}
+
+void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const std::vector<EnvelopePartial>& shares,
+                     double sweep_seconds, int threads, Progress* progress, EnvelopeOutcome& out) {
+  auto error = [&](const std::string& why) {
+    out.verdict = Verdict::kError;
+    out.error = fmt::format("case '{}': {}", c.name, why);
+    out.headline = out.error;
+  };
+  // The shares' reducers merged (ties to the smaller case index: any order gives one answer),
+  // their heat-map rows laid end to end.
+  const Sweep s(plant, c);
+  Reducer w;
+  long long evaluations = 0;
+  out.threads = 0;
+  out.pose_margin.clear();
+  for (const EnvelopePartial& p : shares) {
+    if (!p.error.empty()) return error(p.error);
+    Reducer r;
+    for (int i = 0; i < kNumLegs; ++i) r.servo[i] = Best(p.servo[i]);
+    for (int j = 0; j < kNumJoints; ++j) r.joint[j] = Best(p.joint[j]);
+    r.link = Best(p.link);
+    r.cases = p.cases, r.poses = p.poses, r.beyond_travel = p.beyond_travel, r.unreachable = p.unreachable,
+    r.singular = p.singular;
+    w.merge(r);
+    evaluations += p.link_evaluations;
+    out.threads += p.threads;
+    out.pose_margin.insert(out.pose_margin.end(), p.pose_margin.begin(), p.pose_margin.end());
+  }
+  if (static_cast<int>(out.pose_margin.size()) != c.pose_count()) {
+    return error(fmt::format("the shares cover {} of the {} poses", out.pose_margin.size(), c.pose_count()));
+  }
+  out.seconds = sweep_seconds;
   out.cases_evaluated = w.cases;
   out.poses_evaluated = w.poses;
   out.skipped_beyond_travel = w.beyond_travel;
@@ -703,7 +770,7 @@ EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c
     l.name = sum.link;
     l.von_mises_Pa = sum.max_von_mises_Pa;
     l.margin_yield = sum.worst_margin_yield;
-    l.evaluations = runner.evaluations();
+    l.evaluations = evaluations;
     l.candidates = static_cast<long long>(out.poses_evaluated) * s.P * s.D;
     out.link = l;
   }
@@ -712,7 +779,7 @@ EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c
   // them, and the worst direction is known only now; re-solving each pose is cheap.
   out.pose_margin_worst_direction.assign(out.poses_total, std::numeric_limits<double>::quiet_NaN());
   {
-    tbb::task_arena arena(c.threads > 0 ? c.threads : tbb::task_arena::automatic);
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     const int d = out.worst_servo.at.direction;
     arena.execute([&] {
       tbb::parallel_for(0, out.poses_total, [&](int pose) {
@@ -750,7 +817,6 @@ EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c
       at.payload_kg, out.worst_joint.name, out.worst_joint.force_N,
       out.link ? fmt::format("; link {} margin {:+.2f}", out.link->name, out.link->margin_yield) : "", out.cases_evaluated,
       out.poses_skipped, out.cases_per_s());
-  return out;
 }
 
 }  // namespace stewie::loads

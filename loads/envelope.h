@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -103,6 +104,8 @@ struct EnvelopeSelfCheck {
   std::string error;  ///< a sample Simbody could not evaluate
 };
 
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct EnvelopeOutcome final : Outcome {
   EnvelopeCase input;
   double allowable_torque_Nm = 0.0;  ///< what servo margins are against (ServoSpec::allowable_torque_Nm)
@@ -123,7 +126,7 @@ struct EnvelopeOutcome final : Outcome {
   std::vector<double> pose_margin_worst_direction;
   double seconds = 0.0;  ///< the sweep (kernel, link stress, CSV); not the self-check
   double self_check_seconds = 0.0;
-  int threads = 0;
+  int threads = 0;  ///< TBB threads (over several processes: their sum)
   std::string results_csv;   ///< the file name in the report: "<case>.csv.gz" (empty: none)
   std::string results_path;  ///< where the rows are now
   std::shared_ptr<const std::string> temporary_file;  ///< removes results_path when the last copy goes
@@ -132,13 +135,70 @@ struct EnvelopeOutcome final : Outcome {
 
 /// Runs the envelope. Never throws for the case's own problems (nothing reachable, a CSV that
 /// cannot be written): they come back as Verdict::kError. `progress` may be null.
+/// It is start_envelope(), run_envelope_share() over the whole grid, then finish_envelope().
 EnvelopeOutcome run_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, Progress* progress = nullptr);
+
+// ---- One envelope over several processes (docs/distributed.md) --------------------------
+
+/// The largest value of a quantity over part of the grid and the case (grid index) that gave
+/// it; equal values keep the smaller index, so shares merge in any order to the same answer.
+struct EnvelopeBest {
+  double value = -1.0;  ///< every candidate is >= 0, so the first one wins
+  long long index = std::numeric_limits<long long>::max();
+  double signed_value = 0.0;
+};
+
+/// One process's share of the grid: the poses [first_pose, end_pose), a contiguous run of the
+/// grid order, so that the shares' CSV rows, appended in share order, are the one file a
+/// single process writes.
+struct EnvelopeShare {
+  int first_pose = 0, end_pose = 0;
+  int threads = 0;          ///< TBB threads; 0: the case's `threads`
+  bool csv_header = true;   ///< the first share writes the header row
+  std::string csv_path;     ///< where this share's rows stream (gzip members); empty: no rows
+  /// Between the two passes every share must prune the link stress search against the same
+  /// incumbent (the best seed of the whole grid), so that the evaluations, and not only the
+  /// answer, are those of one process. Given this share's best, returns the best of all (a
+  /// collective call: every share makes it). Empty: this share is the whole grid.
+  std::function<EnvelopeBest(const EnvelopeBest&)> best_of_all;
+};
+
+/// What one share found: the reducers, before the worst cases are resolved. Shipped between
+/// processes by loads/outcome_archive.h (a field added here is added there too).
+struct EnvelopePartial {
+  int first_pose = 0, end_pose = 0;
+  std::array<EnvelopeBest, dynamics::kNumLegs> servo;    ///< |torque|
+  std::array<EnvelopeBest, dynamics::kNumJoints> joint;  ///< |force|^2
+  EnvelopeBest link;                                     ///< utilisation of the worst link
+  long long cases = 0;
+  int poses = 0, beyond_travel = 0, unreachable = 0, singular = 0;
+  long long link_evaluations = 0;
+  std::vector<double> pose_margin;  ///< [first_pose, end_pose), as EnvelopeOutcome::pose_margin
+  int threads = 0;
+  std::string error;  ///< the share's CSV could not be written
+};
+
+/// The outcome before the sweep: name, input, totals and where the rows go (a temporary file
+/// unless the case names one). Verdict::kError (with the reason) when the grid is empty.
+EnvelopeOutcome start_envelope(const dynamics::Plant& plant, const EnvelopeCase& c);
+/// Sweeps one share. Never throws for the case's own problems (they come back in `error`).
+EnvelopePartial run_envelope_share(const dynamics::Plant& plant, const EnvelopeCase& c, const EnvelopeShare& share,
+                                   Progress* progress = nullptr);
+/// Merges the shares (in pose order, covering the grid; their rows already in
+/// out.results_path), resolves the worst cases, the heat maps and the self-check (on
+/// `threads` TBB threads, 0: the case's) and sets the verdict. `sweep_seconds` is the wall time
+/// of the sweep, reported in `timing`.
+void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const std::vector<EnvelopePartial>& shares,
+                     double sweep_seconds, int threads, Progress* progress, EnvelopeOutcome& out);
 
 class EnvelopeAnalysis final : public Analysis {
  public:
   explicit EnvelopeAnalysis(EnvelopeCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "envelope"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
+    return make_blank_outcome<EnvelopeOutcome>(case_, type());
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override {
     return std::make_unique<EnvelopeOutcome>(run_envelope(context.plant(), case_, &context.progress()));
   }

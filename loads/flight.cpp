@@ -56,6 +56,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   sc.controller = controller_config_for(robot, c.error_mode);
   sc.controller.reference = c.reference;
   sc.controller_on = c.controller;
+  sc.pil = c.pil;
   sc.plant = c.plant;
   sc.payload = c.payload;
   sc.seed = c.seed;
@@ -170,6 +171,23 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   out.bus_errors[0] = sitl->bus_errors(0);
   out.bus_errors[1] = sitl->bus_errors(1);
   out.safety = sitl->safety();
+  if (const PilStats* ps = sitl->pil_stats()) {
+    PilCost pc;
+    pc.control_steps = ps->control_steps;
+    pc.instructions_max = ps->instructions_max;
+    pc.instructions_mean = ps->control_steps ? ps->instructions_sum / static_cast<double>(ps->control_steps) : 0.0;
+    pc.instructions_max_at_s = ps->instructions_max_at_s;
+    for (const FlightPhaseStats& ph : out.phases) {
+      if (ps->instructions_max_at_s >= ph.start_s - 1e-9 && ps->instructions_max_at_s < ph.end_s + 1e-9) {
+        pc.instructions_max_phase = ph.name;
+        break;
+      }
+    }
+    pc.frames_compared = ps->frames_compared;
+    pc.frames_differing = ps->frames_differing;
+    pc.wall_s = ps->wall_s;
+    out.pil = pc;
+  }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!out.plant_failure.empty()) return error("the plant stopped at t = " + fmt::format("{:.3f}", sitl->time_s()) + " s: " + out.plant_failure);
 
@@ -193,16 +211,33 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     out.governing.consider("pulse", "servo pulses", -1.0);
     pass = false;
   }
+  if (out.pil) {
+    // The image must fly as the host build does (the same source, IEEE-exact float code), and
+    // within the Teensy's control period.
+    if (out.pil->frames_differing > 0) {
+      out.governing.consider("pil", "pulses differ from the host build", -1.0);
+      pass = false;
+    }
+    const double cpu_margin = out.pil->budget_instructions / std::max(out.pil->instructions_max, 1.0) - 1.0;
+    out.governing.consider("cpu", "control step on the Cortex-M7", cpu_margin);
+    pass = pass && cpu_margin >= 0.0;
+  }
   out.verdict = pass ? Verdict::kPass : Verdict::kFail;
   const FlightServoPeak& worst = *std::min_element(out.servos.begin(), out.servos.end(),
                                                    [](const auto& a, const auto& b) { return a.margin < b.margin; });
   out.headline = fmt::format(
       "controller {}: tilt max {:.2f} deg ({}), rms {:.2f} deg; peak load {:.1f} g at {:.2f} s; peak servo {} {:.3f} N m "
       "(margin {:+.2f}); saturated {:.2f} s; {:.0f} s flown in {:.2f} s ({:.0f}x real time, {})",
-      c.controller ? "on" : "off", units::rad_to_deg(out.tilt_max_rad), out.tilt_worst_phase,
+      c.controller ? (c.pil ? "pil" : "on") : "off", units::rad_to_deg(out.tilt_max_rad), out.tilt_worst_phase,
       units::rad_to_deg(out.tilt_rms_rad), out.max_load_g, out.max_load_at_s, worst.name, worst.peak_torque_Nm,
       worst.margin, out.saturation_s, out.simulated_s, out.wall_s, out.simulated_s / std::max(out.wall_s, 1e-9),
       dynamics::plant_name(c.plant));
+  if (out.pil) {
+    out.headline += fmt::format("; Cortex-M7: {:.0f} instructions max per control step ({:.2f} % of 5 ms at 600 MHz), "
+                                "{} of {} servo frames differ from the host build",
+                                out.pil->instructions_max, 100.0 * out.pil->instructions_max / out.pil->budget_instructions,
+                                out.pil->frames_differing, out.pil->frames_compared);
+  }
   return out;
 }
 

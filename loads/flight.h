@@ -18,7 +18,10 @@ struct FlightCase {
   std::string name;
   std::shared_ptr<const FlightProfile> profile;
   std::string profile_description;  ///< "altair", "openrocket_csv flights/x.csv", ...
-  bool controller = true;           ///< sitl | off
+  bool controller = true;           ///< sitl | pil: the firmware flies; off: the servos hold home
+  /// Processor in the loop: the firmware's Cortex-M7 image under QEMU (loads/pil.h) instead of
+  /// the host build of the same source.
+  bool pil = false;
   dynamics::Payload payload;
   dynamics::PlantKind plant = dynamics::PlantKind::kFast;
   uint64_t seed = 1;
@@ -78,6 +81,23 @@ struct FlightJointPeak {
   double at_s = 0.0;
 };
 
+/// Processor in the loop: what the Cortex-M7 image cost, per control step (QEMU -icount: one
+/// instruction is one nanosecond of virtual time, read through SysTick, so to 40 instructions),
+/// against the Teensy 4.1's budget, and how its pulses compared with the host build's.
+struct PilCost {
+  long control_steps = 0;
+  double instructions_max = 0.0, instructions_mean = 0.0;
+  double instructions_max_at_s = 0.0;
+  std::string instructions_max_phase;
+  /// 5 ms at 600 MHz at one instruction per cycle (the M7 can dual-issue; caches can stall).
+  double budget_instructions = 3.0e6;
+  long frames_compared = 0;   ///< servo frames whose three pulses were compared with SITL's
+  long frames_differing = 0;  ///< of them, frames with any pulse different
+  double wall_s = 0.0;        ///< of which in QEMU and the link (the rest is the plant)
+};
+
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct FlightOutcome : Outcome {
   FlightCase input;
   double duration_s = 0.0;
@@ -98,6 +118,7 @@ struct FlightOutcome : Outcome {
   double wall_s = 0.0, simulated_s = 0.0;
   long plant_steps = 0;
   std::string plant_failure;  ///< the plant could not go on (the flight stops there)
+  std::optional<PilCost> pil;  ///< controller: pil only
 };
 
 /// The tilt between the plate's normal and the reference at one instant: the ground's
@@ -111,6 +132,9 @@ class FlightAnalysis final : public Analysis {
   explicit FlightAnalysis(FlightCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "flight"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
+    return make_blank_outcome<FlightOutcome>(case_, type());
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
 
  private:

@@ -46,6 +46,8 @@ struct ScenePart {
   int body = -1;  ///< index into each mode's shape; -1: the fixed base
 };
 
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct ModalOutcome final : Outcome {
   ModalCase input;
   dynamics::Configuration equilibrium;
@@ -68,6 +70,9 @@ class ModalAnalysis final : public Analysis {
   explicit ModalAnalysis(ModalCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "modal"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
+    return make_blank_outcome<ModalOutcome>(case_, type());
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
 
  private:

@@ -83,6 +83,8 @@ struct CompliantResult {
   double tilt_change_rad = 0.0;       ///< angle between the commanded and deflected plate normals
 };
 
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct QuasiStaticOutcome final : Outcome {
   QuasiStaticCase input;
   const dynamics::Robot* robot = nullptr;  ///< the plant's, for drawings: valid while the plant lives
@@ -120,6 +122,11 @@ class QuasiStaticAnalysis final : public Analysis {
   explicit QuasiStaticAnalysis(QuasiStaticCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "quasi_static"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext& context) const override {
+    auto o = make_blank_outcome<QuasiStaticOutcome>(case_, type());
+    o->robot = &context.plant().robot();
+    return o;
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
   const QuasiStaticCase& spec() const { return case_; }
 

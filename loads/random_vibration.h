@@ -45,6 +45,8 @@ struct MilesCheck {
   double ratio = 0.0;      ///< miles / full
 };
 
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct RandomVibrationOutcome final : Outcome {
   RandomVibrationCase input;
   double input_grms = 0.0;
@@ -63,6 +65,9 @@ class RandomVibrationAnalysis final : public Analysis {
   explicit RandomVibrationAnalysis(RandomVibrationCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "random_vibration"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
+    return make_blank_outcome<RandomVibrationOutcome>(case_, type());
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
 
  private:

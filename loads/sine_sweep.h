@@ -26,6 +26,8 @@ struct SweepPeak {
   double at_Hz = 0.0;
 };
 
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct SineSweepOutcome final : Outcome {
   SineSweepCase input;
   std::vector<double> f_Hz, input_g;
@@ -44,6 +46,9 @@ class SineSweepAnalysis final : public Analysis {
   explicit SineSweepAnalysis(SineSweepCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "sine_sweep"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
+    return make_blank_outcome<SineSweepOutcome>(case_, type());
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
 
  private:

@@ -8,11 +8,14 @@
 #include "dynamics/equilibrium.h"
 #include "dynamics/servo_model.h"
 #include "firmware/app/flight_app.h"
-#include "firmware/backends/host/sim_hal.h"
+#include "firmware/app/mpu6050.h"
+#include "firmware/backends/lockstep/lockstep.h"
+#include "loads/pil.h"
 
 namespace stewie::loads {
 using Eigen::Vector3d;
 using dynamics::ServoCondition;
+namespace lockstep = firmware::lockstep;
 
 namespace {
 struct FaultName {
@@ -32,7 +35,6 @@ constexpr FaultName kFaultNames[] = {
 control::Vec3 to_vec3(const Vector3d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
 }
-uint8_t imu_address(int which) { return which == 0 ? firmware::kMpuAddressLow : firmware::kMpuAddressHigh; }
 
 void add(control::FaultCounters& a, const control::FaultCounters& b) {
   for (int i = 0; i < 2; ++i) {
@@ -86,11 +88,16 @@ Sitl::Sitl(const dynamics::Plant& plant, std::shared_ptr<const dynamics::BaseMot
     : plant_(plant),
       base_(std::move(base)),
       config_(config),
-      tap_(std::make_unique<firmware::ImuTap>(firmware::ImuTap{&Sitl::tap, this})),
+      host_(std::make_unique<lockstep::Target>()),
+      reply_(std::make_unique<lockstep::Reply>()),
+      host_reply_(std::make_unique<lockstep::Reply>()),
       imu_plate_(plant.robot().imu_plate, 2 * config.seed),
       imu_base_(plant.robot().imu_base, 2 * config.seed + 1),
       fault_on_(config.faults.size(), false) {
   const dynamics::Robot& robot = plant.robot();
+  if (config.pil && !config.controller_on) {
+    throw std::runtime_error("controller: pil runs the firmware's image, and with the controller off there is none to run");
+  }
   t0_s_ = base_->start_s();
   // At rest on the pad: the servos at home, sagged to where their loops carry the load.
   const dynamics::MovingMasses masses = dynamics::MovingMasses::of(robot, config.payload);
@@ -107,25 +114,81 @@ Sitl::Sitl(const dynamics::Plant& plant, std::shared_ptr<const dynamics::BaseMot
   sim_ = plant.simulator(config.plant, setup);
   motion_ = sim_->sample(false);
   imu_every_ = std::max(1, static_cast<int>(std::lround(1000.0 / robot.imu_plate.sample_hz)));
-  hal_ = std::make_unique<firmware::SimHal>();
-  feed_imus();
+  host_->configure(config_.controller);
+  if (config_.pil) pil_ = std::make_unique<PilLink>(config_.controller);  // throws with what to do
+  // The IMUs' first samples, any fault active from the start, then power.
+  lockstep::Request first;
+  feed_imus(&first);
   apply_faults();
-  if (config_.controller_on && powered()) {
-    app_ = std::make_unique<firmware::FlightApp>(*hal_, config_.controller);
-    app_->set_imu_tap(tap_.get());
-    hal_->set_time_us(0);
-    app_->start();
-  }
+  first.flags |= fault_flags();
+  first.time_us = 0;
+  first.kind = config_.controller_on && powered() ? lockstep::kPowerOn : lockstep::kTick;  // kTick unpowered: registers only
+  send(first);
+  firmware_on_ = first.kind == lockstep::kPowerOn;
 }
 
 Sitl::~Sitl() = default;
 
-void Sitl::tap(void* context, control::ImuSample* top, control::ImuSample* base) {
-  auto* self = static_cast<Sitl*>(context);
-  control::ImuSample* s[2] = {top, base};
-  for (int i = 0; i < 2; ++i) {
-    if (self->nan_[i] && s[i]->fresh) s[i]->gyro_radps.x = s[i]->accel_mps2.z = std::nanf("");
+void Sitl::send(const lockstep::Request& request) {
+  host_->handle(request, host_reply_.get());
+  if (pil_) {
+    pil_->send(request);
+  } else {
+    *reply_ = *host_reply_;
   }
+}
+
+void Sitl::sync() {
+  if (!pil_ || pil_->pending() == 0) return;
+  const double wait0 = pil_->wall_s();
+  // Each reply's control step cost, at the tick of the request it answers.
+  long owed = pil_->pending();
+  *reply_ = pil_->drain([&](const lockstep::Reply& r) {
+    --owed;
+    if (r.control_steps == 0) return;
+    ++pil_stats_.control_steps;
+    pil_stats_.instructions_sum += r.control_instructions;
+    if (r.control_instructions > pil_stats_.instructions_max) {
+      pil_stats_.instructions_max = r.control_instructions;
+      pil_stats_.instructions_max_at_s = time_s() - 1e-3 * static_cast<double>(owed);
+    }
+  });
+  pil_stats_.wall_s += pil_->wall_s() - wait0;
+}
+
+void Sitl::power_on(uint32_t time_us) {
+  lockstep::Request r;
+  r.kind = lockstep::kPowerOn;
+  r.time_us = time_us;
+  r.flags = fault_flags();
+  send(r);
+  firmware_on_ = true;
+}
+
+void Sitl::power_off() {
+  // Power lost: the application's RAM is gone; its counters are kept here (as a flight log on
+  // the SD card would have them). The reply to kPowerOff carries them.
+  lockstep::Request r;
+  r.kind = lockstep::kPowerOff;
+  r.flags = fault_flags();
+  send(r);
+  sync();
+  add(previous_, reply_->counters);
+  for (int i = 0; i < 2; ++i) previous_bus_errors_[i] += reply_->bus_errors[i];
+  firmware_on_ = false;
+}
+
+uint32_t Sitl::fault_flags() const {
+  uint32_t f = 0;
+  if (offline_[0]) f |= lockstep::kOffline0;
+  if (offline_[1]) f |= lockstep::kOffline1;
+  if (stuck_[0]) f |= lockstep::kStuck0;
+  if (stuck_[1]) f |= lockstep::kStuck1;
+  if (bus_errors_on_[0]) f |= lockstep::kBusErrors0;
+  if (bus_errors_on_[1]) f |= lockstep::kBusErrors1;
+  if (nan_[0]) f |= lockstep::kNan0;
+  if (nan_[1]) f |= lockstep::kNan1;
+  return f;
 }
 
 bool Sitl::powered() const {
@@ -147,9 +210,9 @@ void Sitl::apply_faults() {
     changed = true;
     switch (f.kind) {
       case FaultKind::kImuNan: nan_[f.target] = on; break;
-      case FaultKind::kImuStuck: hal_->set_imu_stuck(imu_address(f.target), on); break;
-      case FaultKind::kImuDropout: hal_->set_imu_offline(imu_address(f.target), on); break;
-      case FaultKind::kImuBusErrors: hal_->set_imu_bus_errors(imu_address(f.target), on); break;
+      case FaultKind::kImuStuck: stuck_[f.target] = on; break;
+      case FaultKind::kImuDropout: offline_[f.target] = on; break;
+      case FaultKind::kImuBusErrors: bus_errors_on_[f.target] = on; break;
       case FaultKind::kServoStall:
       case FaultKind::kServoJam:
       case FaultKind::kBrownout: break;  // below
@@ -157,18 +220,9 @@ void Sitl::apply_faults() {
   }
   if (!changed) return;
   const bool now_powered = powered();
-  if (was_powered && !now_powered && app_) {
-    // Power lost: the application's RAM is gone; its counters are kept here (as a flight log
-    // on the SD card would have them).
-    add(previous_, app_->controller().faults());
-    for (int i = 0; i < 2; ++i) previous_bus_errors_[i] += app_->imu_bus_errors(i);
-    app_.reset();
-  }
-  if (!was_powered && now_powered && config_.controller_on) {
-    app_ = std::make_unique<firmware::FlightApp>(*hal_, config_.controller);
-    app_->set_imu_tap(tap_.get());
-    hal_->set_time_us(static_cast<uint32_t>(std::lround((t - t0_s_) * 1e6)));
-    app_->start();
+  if (was_powered && !now_powered && firmware_on_) power_off();
+  if (!was_powered && now_powered && config_.controller_on && tick_ > 0) {
+    power_on(static_cast<uint32_t>(std::lround((t - t0_s_) * 1e6)));
   }
   // Each servo's condition: jammed over limp (stalled, or unpowered) over normal.
   for (int leg = 0; leg < dynamics::kNumLegs; ++leg) {
@@ -183,31 +237,42 @@ void Sitl::apply_faults() {
   }
 }
 
-void Sitl::feed_imus() {
+void Sitl::feed_imus(lockstep::Request* request) {
   const dynamics::Robot& robot = plant_.robot();
   const dynamics::ImuModel::Reading p =
       imu_plate_.sample(motion_.angular_velocity_P(), motion_.specific_force_P(robot.imu_plate.p_mount_m));
-  hal_->set_imu(firmware::kMpuAddressLow, to_vec3(p.gyro_radps), to_vec3(p.accel_mps2));
+  firmware::encode_mpu6050(to_vec3(p.gyro_radps), to_vec3(p.accel_mps2), request->registers[0]);
   const dynamics::BaseState& b = motion_.base;
   const Vector3d& r = robot.imu_base.p_mount_m;
   const Vector3d f = b.f_B_mps2 + b.wdot_B_radps2.cross(r) + b.w_B_radps.cross(b.w_B_radps.cross(r));
   const dynamics::ImuModel::Reading q = imu_base_.sample(b.w_B_radps, f);
-  hal_->set_imu(firmware::kMpuAddressHigh, to_vec3(q.gyro_radps), to_vec3(q.accel_mps2));
+  firmware::encode_mpu6050(to_vec3(q.gyro_radps), to_vec3(q.accel_mps2), request->registers[1]);
+  request->flags |= lockstep::kNewImu0 | lockstep::kNewImu1;
 }
 
 void Sitl::write_servo_commands() {
   const dynamics::Robot& robot = plant_.robot();
   Vector3d command = sim_->sample(false).command_rad;
+  if (firmware_on_ && pil_) {
+    sync();
+    ++pil_stats_.frames_compared;
+    bool same = true;
+    for (int j = 0; j < dynamics::kNumLegs; ++j) same = same && reply_->pulse_ticks[j] == host_reply_->pulse_ticks[j];
+    if (!same) {
+      ++pil_stats_.frames_differing;
+      if (pil_stats_.first_difference_s < 0) pil_stats_.first_difference_s = time_s();
+    }
+  }
   for (int j = 0; j < dynamics::kNumLegs; ++j) {
     if (manual_[j]) {
       command[j] = *manual_[j];
     } else if (!config_.controller_on) {
       command[j] = 0.0;  // the home pulse
-    } else if (app_) {
-      const double pulse_us = static_cast<double>(hal_->pulse_ticks(static_cast<uint8_t>(j))) * config_.controller.servo[j].tick_us;
+    } else if (firmware_on_) {
+      const double pulse_us = static_cast<double>(reply_->pulse_ticks[j]) * config_.controller.servo[j].tick_us;
       ++safety_.pulses_written;
       if (pulse_us < robot.servo.pwm_min_us - 1e-6 || pulse_us > robot.servo.pwm_max_us + 1e-6) ++safety_.pulses_out_of_range;
-      if (!std::isfinite(app_->output().servo_angle_rad[j])) ++safety_.non_finite_commands;
+      if (!std::isfinite(reply_->servo_angle_rad[j])) ++safety_.non_finite_commands;
       command[j] = dynamics::command_from_pulse_us(robot.servo, robot.legs[j], pulse_us);
     }
     // In a brownout no pulse comes: the servo keeps its last command but is limp (apply_faults).
@@ -225,30 +290,56 @@ bool Sitl::tick() {
     return false;
   }
   motion_ = sim_->sample(false);
-  if (app_ && tick_ % imu_every_ == 0) feed_imus();
-  if (app_) {
-    hal_->set_time_us(static_cast<uint32_t>(std::lround((t - t0_s_) * 1e6)));
-    firmware::run_tasks_for_tick(*app_, static_cast<uint32_t>(tick_));
+  try {
+    if (firmware_on_) {
+      lockstep::Request r;
+      r.kind = lockstep::kTick;
+      r.tick_ms = static_cast<uint32_t>(tick_);
+      r.time_us = static_cast<uint32_t>(std::lround((t - t0_s_) * 1e6));
+      r.flags = fault_flags();
+      if (tick_ % imu_every_ == 0) feed_imus(&r);
+      send(r);
+    }
+    if (tick_ % (firmware::kServoPeriodUs / 1000) == 0) write_servo_commands();
+  } catch (const std::exception& e) {  // the link to the processor in the loop failed
+    error_ = e.what();
+    return false;
   }
-  if (tick_ % (firmware::kServoPeriodUs / 1000) == 0) write_servo_commands();
   return true;
 }
 
 void Sitl::set_manual(int leg, std::optional<double> angle_rad) { manual_[leg] = angle_rad; }
 
 void Sitl::set_setpoint_override(std::optional<double> z_m) {
-  if (app_) app_->set_setpoint_override(z_m.has_value(), static_cast<float>(z_m.value_or(0.0)));
+  if (!firmware_on_) return;
+  lockstep::Request r;
+  r.kind = lockstep::kSetpoint;
+  r.flags = z_m ? lockstep::kSetpointOn : 0u;
+  r.value_m = static_cast<float>(z_m.value_or(0.0));
+  send(r);
 }
 
-const control::ControlOutput* Sitl::controller_output() const { return app_ ? &app_->output() : nullptr; }
+const control::ControlOutput* Sitl::controller_output() const {
+  if (!firmware_on_) return nullptr;
+  if (!pil_) return &host_->app()->output();
+  // In the loop only the reply's part of the output comes back: the angles and the status.
+  const_cast<Sitl*>(this)->sync();
+  for (int j = 0; j < dynamics::kNumLegs; ++j) pil_output_.servo_angle_rad[j] = reply_->servo_angle_rad[j];
+  pil_output_.status = reply_->status;
+  return &pil_output_;
+}
 
 control::FaultCounters Sitl::fault_counters() const {
+  const_cast<Sitl*>(this)->sync();
   control::FaultCounters c = previous_;
-  if (app_) add(c, app_->controller().faults());
+  if (firmware_on_) add(c, reply_->counters);
   return c;
 }
 
-uint32_t Sitl::bus_errors(int imu) const { return previous_bus_errors_[imu] + (app_ ? app_->imu_bus_errors(imu) : 0u); }
+uint32_t Sitl::bus_errors(int imu) const {
+  const_cast<Sitl*>(this)->sync();
+  return previous_bus_errors_[imu] + (firmware_on_ ? reply_->bus_errors[imu] : 0u);
+}
 
 bool Sitl::any_servo_saturated() const {
   return motion_.saturated[0] || motion_.saturated[1] || motion_.saturated[2];

@@ -24,13 +24,14 @@
 #include "dynamics/imu_model.h"
 #include "dynamics/plant.h"
 
-namespace stewie::firmware {
-class FlightApp;
-class SimHal;
-struct ImuTap;
-}  // namespace stewie::firmware
+namespace stewie::firmware::lockstep {
+class Target;
+struct Request;
+struct Reply;
+}  // namespace stewie::firmware::lockstep
 
 namespace stewie::loads {
+class PilLink;
 
 enum class FaultKind { kImuNan, kImuStuck, kImuDropout, kImuBusErrors, kServoStall, kServoJam, kBrownout };
 
@@ -51,6 +52,9 @@ const char* fault_kind_names();
 struct SitlConfig {
   control::ControllerConfig controller;  ///< the firmware's (firmware/app/stewie_params.cpp), or tuned
   bool controller_on = true;             ///< off: no firmware, the servos hold their home pulses
+  /// Processor in the loop: the firmware's Cortex-M7 image under QEMU flies (loads/pil.h); the
+  /// host build runs beside it on the same requests, and every servo frame's pulses are compared.
+  bool pil = false;
   dynamics::PlantKind plant = dynamics::PlantKind::kFast;
   dynamics::Payload payload;
   uint64_t seed = 1;
@@ -60,6 +64,18 @@ struct SitlConfig {
   /// flies the same flight at 100 times tighter tolerances, and on Simbody's plant, and compares).
   double relative_tolerance = 1e-4;
   double angle_tolerance_rad = 1e-6;
+};
+
+/// Processor in the loop: the image's cost per control step, and how its pulses compared.
+struct PilStats {
+  long control_steps = 0;
+  double instructions_sum = 0.0;
+  uint32_t instructions_max = 0;
+  double instructions_max_at_s = 0.0;
+  long frames_compared = 0;
+  long frames_differing = 0;
+  double first_difference_s = -1.0;  ///< when a frame first differed (-1: never)
+  double wall_s = 0.0;               ///< waiting for QEMU
 };
 
 /// Safety of what reached the servos: both must stay zero.
@@ -85,6 +101,9 @@ class Sitl {
   long tick_count() const { return tick_; }
   const std::string& error() const { return error_; }
 
+  /// Processor in the loop only (null otherwise): what the image cost so far.
+  const PilStats* pil_stats() const { return pil_ ? &pil_stats_ : nullptr; }
+
   /// The plant at the current tick without reactions (cheap), and with them.
   const dynamics::SimSample& motion() const { return motion_; }
   dynamics::SimSample full_sample() const { return sim_->sample(true); }
@@ -108,22 +127,33 @@ class Sitl {
   std::string active_faults() const;
 
  private:
-  static void tap(void* context, control::ImuSample* top, control::ImuSample* base);
   void apply_faults();
-  void feed_imus();
+  uint32_t fault_flags() const;
+  void feed_imus(firmware::lockstep::Request* request);
   void write_servo_commands();
+  /// To the firmware: the host build at once, and the image when in the loop (queued).
+  void send(const firmware::lockstep::Request& request);
+  /// Processor in the loop: waits for the image's replies (reply_ is then its latest).
+  void sync();
+  void power_on(uint32_t time_us);
+  void power_off();
 
   const dynamics::Plant& plant_;
   std::shared_ptr<const dynamics::BaseMotion> base_;
   SitlConfig config_;
   std::unique_ptr<dynamics::Simulator> sim_;
-  std::unique_ptr<firmware::SimHal> hal_;
-  std::unique_ptr<firmware::FlightApp> app_;
-  std::unique_ptr<firmware::ImuTap> tap_;
+  std::unique_ptr<firmware::lockstep::Target> host_;  // the host build (SITL, and PIL's reference)
+  std::unique_ptr<PilLink> pil_;                      // the Cortex-M7 image under QEMU (PIL)
+  std::unique_ptr<firmware::lockstep::Reply> reply_;       // the flying firmware's latest answer
+  std::unique_ptr<firmware::lockstep::Reply> host_reply_;  // the host build's latest answer
+  bool firmware_on_ = false;  // an application is running (controller on and powered)
+  PilStats pil_stats_;
+  mutable control::ControlOutput pil_output_;
   dynamics::ImuModel imu_plate_, imu_base_;
   std::vector<bool> fault_on_;
   std::array<std::optional<double>, dynamics::kNumLegs> manual_;
   bool nan_[2] = {false, false};
+  bool stuck_[2] = {false, false}, offline_[2] = {false, false}, bus_errors_on_[2] = {false, false};
   control::FaultCounters previous_;  // counters of the applications before the last restart
   uint32_t previous_bus_errors_[2] = {0, 0};
   uint32_t resets_ = 0;

@@ -68,6 +68,8 @@ struct PlantSelfCheck {
   double worst_relative_difference = 0.0;
 };
 
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct TransientOutcome final : Outcome {
   TransientCase input;
   std::vector<TransientSample> samples;
@@ -85,6 +87,9 @@ class TransientAnalysis final : public Analysis {
   explicit TransientAnalysis(TransientCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "transient"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
+    return make_blank_outcome<TransientOutcome>(case_, type());
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
   const TransientCase& spec() const { return case_; }
 

@@ -91,6 +91,8 @@ struct PaperCohenCoonRow {
 const PaperTuningRow* paper_ziegler_nichols();  ///< 3 rows
 const PaperCohenCoonRow* paper_cohen_coon();    ///< 3 rows
 
+/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// is added there too.
 struct TuningOutcome : Outcome {
   TuningCase input;
   std::vector<TuningMethodResult> methods;
@@ -106,6 +108,9 @@ class TuningAnalysis final : public Analysis {
   explicit TuningAnalysis(TuningCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
   const char* type() const override { return "tuning"; }
+  std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
+    return make_blank_outcome<TuningOutcome>(case_, type());
+  }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
 
  private:

@@ -28,9 +28,12 @@ target_include_directories(stewie_studies PUBLIC ${STEWIE_ROOT})
 target_compile_definitions(stewie_studies PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT}")
 target_link_libraries(stewie_studies PUBLIC stewie_loads yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 
-add_executable(stewie main.cpp)
+# MPI (Debian's OpenMPI) in the binary only, and mpi.h in one file: `mpirun -np N stewie run`
+# splits a study over N ranks (docs/distributed.md); tests and libraries never see it.
+find_package(MPI REQUIRED COMPONENTS CXX)
+add_executable(stewie main.cpp mpi_world.cpp)
 target_compile_definitions(stewie PRIVATE STEWIE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(stewie PRIVATE stewie_studies CLI11::CLI11)
+target_link_libraries(stewie PRIVATE stewie_studies CLI11::CLI11 MPI::MPI_CXX)
 set_target_properties(stewie PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # The reference CAD's meshes, generated at build time from the parametric robot through the

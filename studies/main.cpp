@@ -2,8 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "dynamics/mjcf_export.h"
 #include "dynamics/simbody_model.h"
 #include "geometry/units.h"
+#include "studies/communicator.h"
 #include "studies/config.h"
 #include "studies/firmware_params.h"
 #include "studies/geometry_commands.h"
@@ -25,11 +27,18 @@ constexpr int kExitOk = 0;
 constexpr int kExitCaseFailed = 1;  // only with --strict: a case failed or could not be evaluated
 constexpr int kExitBadInput = 2;
 
-int run_command(const std::vector<std::string>& studies_in, const std::string& out_dir, bool strict) {
+// `processes`: the ranks of an MPI job (null: this process alone). Rank 0 writes the reports.
+int run_command(const std::vector<std::string>& studies_in, const std::string& out_dir, bool strict,
+                studies::Communicator* processes = nullptr) {
+  const bool writes = !processes || processes->rank() == 0;
   int failed_total = 0;
   for (const auto& path : studies_in) {
-    fmt::print(stderr, "study {}\n", path);
-    const studies::StudyReport report = studies::run_study(path, stderr);
+    if (writes) {
+      fmt::print(stderr, "study {}{}\n", path,
+                 processes && processes->size() > 1 ? fmt::format(" (over {} MPI ranks)", processes->size()) : "");
+    }
+    const studies::StudyReport report = studies::run_study(path, stderr, processes);
+    if (!writes) continue;
     const std::string dir = studies::write_report(report, out_dir);
     const auto n = report.counts();
     failed_total += n.fail + n.error;
@@ -37,6 +46,25 @@ int run_command(const std::vector<std::string>& studies_in, const std::string& o
                report.elapsed_s * 1e3, dir);
   }
   return strict && failed_total > 0 ? kExitCaseFailed : kExitOk;
+}
+
+// `run` under mpirun or srun: every rank comes here (docs/distributed.md). Started any other
+// way this is run_command, and MPI is never initialised.
+int run_distributable(const std::vector<std::string>& studies_in, const std::string& out_dir, bool strict, int* argc,
+                      char*** argv) {
+  const std::unique_ptr<studies::Communicator> processes = studies::join_mpi_job(argc, argv);
+  if (!processes || processes->size() == 1) return run_command(studies_in, out_dir, strict, processes.get());
+  try {
+    return run_command(studies_in, out_dir, strict, processes.get());
+  } catch (const studies::AgreedInputError& e) {
+    if (processes->rank() == 0) fmt::print(stderr, "error: {}\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    // Only this rank knows: the others would wait for it forever, so the whole job ends.
+    fmt::print(stderr, "error (rank {}): {}\n", processes->rank(), e.what());
+    processes->abort(kExitBadInput);
+  }
+  return kExitBadInput;  // not reached: abort() ends the process
 }
 
 int describe_command(const std::string& robot_arg) {
@@ -120,6 +148,15 @@ int export_firmware_params(const std::string& robot_arg, const std::string& out)
   fmt::print(stderr, "wrote {}\n", out);
   return kExitOk;
 }
+// The robot as MuJoCo MJCF (dynamics/mjcf_export.h), its meshes in <stem>.meshes/ beside it.
+int export_mjcf(const std::string& robot_arg, const std::string& out) {
+  const std::string path = studies::resolve_robot(robot_arg, ".");
+  const dynamics::Robot robot = studies::load_robot(path);
+  const dynamics::MjcfDocument doc = dynamics::write_mjcf(robot, out);
+  fmt::print(stderr, "wrote {} ({} mesh files)\n", out, doc.meshes.size());
+  for (const std::string& note : doc.notes) fmt::print(stderr, "  note: {}\n", note);
+  return kExitOk;
+}
 // Writes text to a file whole (a temporary beside it, then a rename), or to standard output.
 int write_text(const std::string& text, const std::string& out) {
   if (out.empty()) {
@@ -194,6 +231,11 @@ int main(int argc, char** argv) {
   params->add_option("--robot", params_robot, "Robot file, or 'stewie' for the reference")->capture_default_str();
   params->add_option("--out", params_out, "Output header (default: standard output)");
 
+  std::string mjcf_robot = "stewie", mjcf_out = "stewie.xml";
+  auto* mjcf = app.add_subcommand("export-mjcf", "Write the robot as MuJoCo MJCF (bodies, joints, servos, meshes)");
+  mjcf->add_option("--robot", mjcf_robot, "Robot file, or 'stewie' for the reference")->capture_default_str();
+  mjcf->add_option("--out", mjcf_out, "Output .xml file (meshes go in <stem>.meshes/ beside it)")->capture_default_str();
+
   std::string reference_out;
   auto* reference = app.add_subcommand("reference", "Write the robot and study file reference (docs/reference.md) from the schema");
   reference->add_option("--out", reference_out, "Output file (default: standard output)");
@@ -232,10 +274,11 @@ int main(int argc, char** argv) {
     if (*init) return studies::write_starter_file(init_kind, init_file, init_robot);
     if (*run) {
       if (study_files.empty()) study_files.push_back(studies::reference_study_path());
-      return run_command(study_files, out_dir, strict);
+      return run_distributable(study_files, out_dir, strict, &argc, &argv);
     }
     if (*describe) return describe_command(robot_arg);
     if (*params) return export_firmware_params(params_robot, params_out);
+    if (*mjcf) return export_mjcf(mjcf_robot, mjcf_out);
     if (*inspect) return studies::inspect_geometry(cad_file, *geometry::parse_unit(units), units_opt->count() > 0, as_json);
     if (*repair) return studies::repair_geometry(repair_in, repair_out, *geometry::parse_unit(units));
     if (*make_ref) return studies::make_reference_cad(solids_robot, cad_out), kExitOk;

@@ -1,10 +1,17 @@
 #include "studies/run.h"
 
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <fmt/format.h>
+#include <fstream>
+#include <thread>
 #include <unistd.h>
 
 #include "dynamics/plant.h"
+#include "loads/envelope.h"
+#include "loads/outcome_archive.h"
+#include "studies/communicator.h"
 #include "studies/config.h"
 #include "studies/robot_file.h"
 
@@ -45,18 +52,223 @@ class CurrentProgress final : public loads::Progress {
     if (target) target->update(fraction);
   }
 };
-}  // namespace
 
-StudyReport run_study(const std::string& study_path, std::FILE* progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  StudyReport report;
+// Loads the study and its robot and builds the plant. Throws InputError.
+std::shared_ptr<const dynamics::Plant> load_all(const std::string& study_path, StudyReport& report, dynamics::Robot& robot) {
   report.study = load_study(study_path);
-  const dynamics::Robot robot = load_robot(report.study.robot_path);
-  std::shared_ptr<const dynamics::Plant> plant;
+  robot = load_robot(report.study.robot_path);
   try {
-    plant = std::make_shared<const dynamics::Plant>(robot);
+    return std::make_shared<const dynamics::Plant>(robot);
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
+  }
+}
+
+// Runs one case, timed, with a bar while it runs (on a terminal) and its line after.
+std::unique_ptr<loads::Outcome> run_case(const loads::Analysis& analysis, const loads::RunContext& context,
+                                         CurrentProgress& current, std::FILE* progress, const std::string& label,
+                                         const std::string& prefix = "") {
+  TerminalProgress bar(prefix.empty() ? progress : nullptr, label);
+  current.target = &bar;
+  const auto tc = std::chrono::steady_clock::now();
+  std::unique_ptr<loads::Outcome> outcome = analysis.run(context);
+  outcome->elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
+  bar.clear();
+  current.target = nullptr;
+  if (progress) {
+    fmt::print(progress, "{}{} {:<5} {:.2f} ms  {}\n", prefix, label, loads::verdict_label(outcome->verdict),
+               outcome->elapsed_s * 1e3, outcome->headline);
+  }
+  return outcome;
+}
+
+// ---- Several processes (docs/distributed.md) -------------------------------------------
+
+// Message tags: one stream each, so that they cannot be mistaken for one another.
+constexpr int kTagEnvelopeShare = 1, kTagEnvelopeRows = 2, kTagResults = 3;
+// The rows of a share go to rank 0 in pieces of this size (memory stays flat).
+constexpr std::size_t kRowsPiece = 16 << 20;
+
+void put_u64(std::string& out, std::uint64_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
+std::uint64_t get_u64(const std::string& in, std::size_t& at) {
+  std::uint64_t v = 0;
+  if (in.size() - at < sizeof v) throw std::runtime_error("distributed results: a truncated message");
+  std::memcpy(&v, in.data() + at, sizeof v);
+  at += sizeof v;
+  return v;
+}
+
+// TBB threads for an envelope share: the machine's cores split among the ranks on it (each
+// rank's arena would otherwise take every core, and N ranks would run N x cores threads). But
+// at least 2 when the rows are written: the sweep's writer blocks on the file, and with one
+// thread nothing computes meanwhile (measured, docs/distributed.md: 2 ranks of 1 thread took
+// 15.7 s on the example envelope where 2 ranks of 2 took 12.6 s, on 2 cores).
+int share_threads(const loads::EnvelopeCase& c, const Communicator& processes) {
+  if (c.threads > 0) return c.threads;
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int share = std::max(1, cores / std::max(1, processes.local_size()));
+  return c.write_csv ? std::max(2, share) : share;
+}
+
+// One envelope over every process: rank r sweeps the r-th contiguous run of the poses (the
+// outer loops of the grid), rank 0 merges the shares and appends their rows to its file in
+// rank order, which is the grid order. Returns the outcome on rank 0, null elsewhere.
+std::unique_ptr<loads::Outcome> run_envelope_everywhere(const loads::EnvelopeCase& spec, const loads::RunContext& context,
+                                                        Communicator& processes, loads::Progress* progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rank = processes.rank(), size = processes.size();
+  loads::EnvelopeCase c = spec;
+  if (rank != 0) c.csv_path.clear();  // the other ranks' rows go to a temporary file of their own
+  loads::EnvelopeOutcome out = loads::start_envelope(context.plant(), c);
+  if (!out.error.empty()) return rank == 0 ? std::make_unique<loads::EnvelopeOutcome>(std::move(out)) : nullptr;
+
+  const long long poses = c.pose_count();
+  loads::EnvelopeShare share;
+  share.first_pose = static_cast<int>(poses * rank / size);
+  share.end_pose = static_cast<int>(poses * (rank + 1) / size);
+  share.threads = share_threads(c, processes);
+  share.csv_header = rank == 0;
+  share.csv_path = out.results_path;
+  share.best_of_all = [&](const loads::EnvelopeBest& mine) {
+    std::string bytes(sizeof mine, '\0');
+    std::memcpy(bytes.data(), &mine, sizeof mine);
+    loads::EnvelopeBest best;
+    for (const std::string& b : processes.all_gather(bytes)) {
+      loads::EnvelopeBest theirs;
+      std::memcpy(&theirs, b.data(), sizeof theirs);
+      if (theirs.value > best.value || (theirs.value == best.value && theirs.index < best.index)) best = theirs;
+    }
+    return best;
+  };
+  const loads::EnvelopePartial part = loads::run_envelope_share(context.plant(), c, share, rank == 0 ? progress : nullptr);
+
+  if (rank != 0) {
+    processes.send(0, kTagEnvelopeShare, loads::save_envelope_partial(part));
+    // The rows, in pieces; an empty piece ends them.
+    if (part.error.empty() && !share.csv_path.empty()) {
+      std::ifstream in(share.csv_path, std::ios::binary);
+      std::string piece(kRowsPiece, '\0');
+      while (in.read(piece.data(), static_cast<std::streamsize>(piece.size())) || in.gcount() > 0) {
+        processes.send(0, kTagEnvelopeRows, piece.substr(0, static_cast<std::size_t>(in.gcount())));
+      }
+    }
+    processes.send(0, kTagEnvelopeRows, std::string());
+    return nullptr;
+  }
+  std::vector<loads::EnvelopePartial> shares{part};
+  std::FILE* rows = out.results_path.empty() ? nullptr : std::fopen(out.results_path.c_str(), "ab");
+  bool rows_failed = !out.results_path.empty() && !rows;
+  for (int r = 1; r < size; ++r) {
+    shares.push_back(loads::load_envelope_partial(processes.receive(r, kTagEnvelopeShare)));
+    for (std::string piece = processes.receive(r, kTagEnvelopeRows); !piece.empty();
+         piece = processes.receive(r, kTagEnvelopeRows)) {
+      if (rows && std::fwrite(piece.data(), 1, piece.size(), rows) != piece.size()) rows_failed = true;
+    }
+  }
+  if (rows && std::fclose(rows) != 0) rows_failed = true;
+  if (rows_failed && shares[0].error.empty()) shares[0].error = fmt::format("cannot write the results file {}", out.results_path);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  loads::finish_envelope(context.plant(), c, shares, seconds, share.threads, progress, out);
+  return std::make_unique<loads::EnvelopeOutcome>(std::move(out));
+}
+
+// Every case over every process: envelopes split over all of them, the other cases dealt
+// round-robin in study order (the k-th non-envelope case to rank k mod N). Every process walks
+// the cases in the same order, so the envelopes' collective steps meet. Rank 0 gets every
+// outcome: its own, the envelopes', and the others' loaded into blank outcomes of its own
+// study. An unexpected exception in a case becomes that case's ERROR outcome here (one process
+// must not leave the others waiting for results it will never send).
+std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, const loads::RunContext& context,
+                                                           CurrentProgress& current, std::FILE* progress,
+                                                           Communicator& processes) {
+  const int rank = processes.rank(), size = processes.size();
+  const std::size_t n = study.cases.size();
+  const std::string prefix = rank == 0 ? "" : fmt::format("rank {}: ", rank);
+  std::vector<std::unique_ptr<loads::Outcome>> outcomes(n);
+  std::string results;  // (case index, its archive) of the cases this rank ran, for rank 0
+  std::size_t dealt = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const loads::Analysis& analysis = *study.cases[i];
+    const std::string label = fmt::format("[{}/{}] {:<28}", i + 1, n, analysis.name());
+    if (const auto* envelope = dynamic_cast<const loads::EnvelopeAnalysis*>(&analysis)) {
+      TerminalProgress bar(rank == 0 ? progress : nullptr, label);
+      const auto tc = std::chrono::steady_clock::now();
+      std::unique_ptr<loads::Outcome> o = run_envelope_everywhere(envelope->spec(), context, processes, &bar);
+      bar.clear();
+      if (rank != 0) continue;
+      o->elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
+      if (progress) {
+        fmt::print(progress, "{} {:<5} {:.2f} ms  {} (over {} ranks)\n", label, loads::verdict_label(o->verdict),
+                   o->elapsed_s * 1e3, o->headline, size);
+      }
+      outcomes[i] = std::move(o);
+      continue;
+    }
+    if (static_cast<int>(dealt++ % size) != rank) continue;
+    std::unique_ptr<loads::Outcome> o;
+    try {
+      o = run_case(analysis, context, current, progress, label, prefix);
+    } catch (const std::exception& e) {
+      o = analysis.blank_outcome(context);
+      if (!o) throw;
+      o->verdict = loads::Verdict::kError;
+      o->error = fmt::format("case '{}': {}", analysis.name(), e.what());
+      o->headline = o->error;
+      current.target = nullptr;
+    }
+    if (rank == 0) {
+      outcomes[i] = std::move(o);
+    } else {
+      const std::string bytes = loads::save_outcome(*o);
+      put_u64(results, i);
+      put_u64(results, bytes.size());
+      results += bytes;
+    }
+  }
+  if (rank != 0) {
+    processes.send(0, kTagResults, results);
+    return {};
+  }
+  for (int r = 1; r < size; ++r) {
+    const std::string msg = processes.receive(r, kTagResults);
+    for (std::size_t at = 0; at < msg.size();) {
+      const std::size_t i = get_u64(msg, at), len = get_u64(msg, at);
+      if (i >= n || msg.size() - at < len) throw std::runtime_error("distributed results: a malformed message");
+      std::unique_ptr<loads::Outcome> o = study.cases[i]->blank_outcome(context);
+      if (!o) {
+        throw std::runtime_error(fmt::format("case '{}': its type '{}' cannot be shipped between processes (no blank_outcome)",
+                                             study.cases[i]->name(), study.cases[i]->type()));
+      }
+      loads::load_outcome(std::string_view(msg).substr(at, len), *o);
+      at += len;
+      outcomes[i] = std::move(o);
+    }
+  }
+  return outcomes;
+}
+}  // namespace
+
+StudyReport run_study(const std::string& study_path, std::FILE* progress, Communicator* processes) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StudyReport report;
+  dynamics::Robot robot;
+  std::shared_ptr<const dynamics::Plant> plant;
+  if (processes && processes->size() > 1) {
+    // Every process reads the same files; they agree before any case runs, so that a bad file
+    // (or one missing on some machine, or a robot's CAD that cannot be read) stops all of
+    // them, its message printed once.
+    std::string why;
+    try {
+      plant = load_all(study_path, report, robot);
+    } catch (const std::exception& e) {
+      why = e.what();
+      if (why.empty()) why = "the study could not be loaded";
+    }
+    for (const std::string& w : processes->all_gather(why)) {
+      if (!w.empty()) throw AgreedInputError(w);
+    }
+  } else {
+    plant = load_all(study_path, report, robot);
   }
   report.plant = plant;
   report.robot_name = robot.name;
@@ -67,21 +279,14 @@ StudyReport run_study(const std::string& study_path, std::FILE* progress) {
   const std::size_t n = report.study.cases.size();
   CurrentProgress current;
   const loads::RunContext context(*plant, &current);
-  for (std::size_t i = 0; i < n; ++i) {
-    const loads::Analysis& analysis = *report.study.cases[i];
-    const std::string label = fmt::format("[{}/{}] {:<28}", i + 1, n, analysis.name());
-    TerminalProgress bar(progress, label);
-    current.target = &bar;
-    const auto tc = std::chrono::steady_clock::now();
-    std::unique_ptr<loads::Outcome> outcome = analysis.run(context);
-    outcome->elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
-    bar.clear();
-    current.target = nullptr;
-    if (progress) {
-      fmt::print(progress, "{} {:<5} {:.2f} ms  {}\n", label, loads::verdict_label(outcome->verdict),
-                 outcome->elapsed_s * 1e3, outcome->headline);
+  if (processes && processes->size() > 1) {
+    report.cases = run_everywhere(report.study, context, current, progress, *processes);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      const loads::Analysis& analysis = *report.study.cases[i];
+      const std::string label = fmt::format("[{}/{}] {:<28}", i + 1, n, analysis.name());
+      report.cases.push_back(run_case(analysis, context, current, progress, label));
     }
-    report.cases.push_back(std::move(outcome));
   }
   report.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;

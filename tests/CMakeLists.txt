@@ -12,21 +12,40 @@ endfunction()
 
 stewie_test(geometry_test geometry/mass_properties_test.cpp geometry/cad_test.cpp)
 stewie_test(dynamics_test dynamics/kinematics_test.cpp dynamics/plant_test.cpp dynamics/servo_model_test.cpp)
+# MuJoCo, the independent simulator the MJCF export is checked in (docs/mujoco.md). Its headers
+# stay in tests/: this binary, the benchmarks and their shared support file.
+find_package(mujoco REQUIRED)
+add_library(stewie_mujoco_support STATIC support/mujoco_support.cpp)
+target_link_libraries(stewie_mujoco_support PUBLIC stewie_dynamics mujoco::mujoco)
+stewie_test(mujoco_test dynamics/mujoco_crosscheck_test.cpp)
+target_link_libraries(mujoco_test PRIVATE stewie_mujoco_support)
+add_dependencies(mujoco_test stewie)  # its command-line test runs the binary
 stewie_test(loads_test loads/quasi_static_test.cpp loads/transient_test.cpp loads/vibration_test.cpp
-            loads/flight_test.cpp loads/link_loads_test.cpp loads/envelope_test.cpp)
-target_link_libraries(loads_test PRIVATE PkgConfig::FFTW3)
+            loads/flight_test.cpp loads/link_loads_test.cpp loads/envelope_test.cpp loads/pil_test.cpp)
+target_link_libraries(loads_test PRIVATE PkgConfig::FFTW3 stewie_firmware_app)
+add_dependencies(loads_test firmware_m7)  # loads/pil_test.cpp flies the Cortex-M7 image
 add_dependencies(geometry_test stewie)  # its CLI tests run the binary
 stewie_test(studies_test studies/config_errors_test.cpp studies/report_test.cpp studies/cad_robot_test.cpp
             studies/golden_test.cpp studies/firmware_params_test.cpp studies/transient_study_test.cpp
             studies/vibration_study_test.cpp studies/flight_study_test.cpp
-            studies/robot_svg_test.cpp studies/schema_test.cpp)
-target_link_libraries(studies_test PRIVATE stewie_firmware_app)
+            studies/robot_svg_test.cpp studies/schema_test.cpp studies/distributed_test.cpp)
+find_package(ZLIB REQUIRED)  # studies/distributed_test.cpp reads the envelope's rows
+target_link_libraries(studies_test PRIVATE stewie_firmware_app ZLIB::ZLIB)
 add_dependencies(studies_test stewie)
+# MPI (docs/distributed.md): the study run alone and under mpirun -np 2 must give the same
+# report, timings apart; the comparer first proves it notices deliberate changes.
+add_test(NAME distributed_two_ranks
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/studies/distributed_compare.py --self-test
+                 --stewie $<TARGET_FILE:stewie> --mpirun ${MPIEXEC_EXECUTABLE} --ranks 2
+                 --study ${CMAKE_CURRENT_SOURCE_DIR}/studies/distributed/study.yaml
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/distributed_two_ranks)
+set_tests_properties(distributed_two_ranks PROPERTIES TIMEOUT 300)
 
 add_executable(stewie_bench benchmarks/quasi_static_bench.cpp benchmarks/plant_bench.cpp benchmarks/flight_bench.cpp
-               benchmarks/envelope_bench.cpp)
-target_link_libraries(stewie_bench PRIVATE stewie_studies benchmark::benchmark)
+               benchmarks/envelope_bench.cpp benchmarks/mujoco_bench.cpp)
+target_link_libraries(stewie_bench PRIVATE stewie_studies benchmark::benchmark stewie_mujoco_support)
 target_compile_definitions(stewie_bench PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT}")
+add_dependencies(stewie_bench firmware_m7)  # the processor-in-the-loop flight
 
 # control/: host unit tests (the library is linked exactly as the firmware links it).
 add_executable(control_test control/fmath_test.cpp control/estimator_test.cpp control/pid_test.cpp

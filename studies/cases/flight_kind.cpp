@@ -99,6 +99,19 @@ std::vector<loads::FaultSpec> read_faults(const ConfigNode& c, double duration_s
   return out;
 }
 
+const char* controller_name(const loads::FlightCase& c) { return !c.controller ? "off" : c.pil ? "pil" : "sitl"; }
+
+/// The processor-in-the-loop paragraph: the image's cost per control step and its pulses.
+std::string pil_text(const loads::PilCost& p) {
+  return fmt::format(
+      "Processor in the loop (the Cortex-M7 image under QEMU): {} control steps, {:.0f} instructions per step on average "
+      "and {:.0f} at most (at {:.3f} s, {}), {:.2f} % of the Teensy 4.1's 5 ms at 600 MHz at one instruction per cycle. "
+      "{} of {} servo frames differed from the host build. QEMU and the link took {:.2f} s",
+      p.control_steps, p.instructions_mean, p.instructions_max, p.instructions_max_at_s,
+      p.instructions_max_phase.empty() ? "?" : p.instructions_max_phase, 100.0 * p.instructions_max / p.budget_instructions,
+      p.frames_differing, p.frames_compared, p.wall_s);
+}
+
 std::string phase_list(const loads::FlightCase& c) {
   std::string s;
   for (const auto& p : c.tilt_limit_phases) s += (s.empty() ? "" : ", ") + p;
@@ -115,7 +128,8 @@ class FlightKind final : public CaseKind {
         [] {
           std::vector<KeySpec> k = {
               required_key("profile", "altair | mapping", "", "the flight: the built-in `altair`, or see `profile`"),
-              optional_key("controller", "sitl | off", "", "sitl", "the firmware in the loop, or the servos holding home")};
+              optional_key("controller", "sitl | pil | off", "", "sitl",
+                           "the firmware in the loop (host build), its Cortex-M7 image under QEMU, or the servos holding home")};
           for (auto& p : payload_keys()) k.push_back(p);
           k.push_back(optional_key("plant", "fast | simbody", "", "fast", "which plant flies it"));
           k.push_back(number("seed", "", 0.0, 4294967295.0, 1.0, "sensor noise and biases"));
@@ -158,7 +172,9 @@ class FlightKind final : public CaseKind {
     f.name = name;
     f.profile = read_profile(c, d, &f.profile_description);
     const double span = f.profile->end_s() - f.profile->start_s();
-    f.controller = c.choice("controller", {"sitl", "off"}, "sitl") == "sitl";
+    const std::string controller = c.choice("controller", {"sitl", "pil", "off"}, "sitl");
+    f.controller = controller != "off";
+    f.pil = controller == "pil";
     f.payload = read_payload(c);
     f.plant = c.choice("plant", {"fast", "simbody"}, "fast") == "fast" ? dynamics::PlantKind::kFast : dynamics::PlantKind::kSimbody;
     f.seed = static_cast<uint64_t>(c.number_in("seed", 0.0, 4294967295.0, 1.0));
@@ -197,7 +213,7 @@ class FlightKind final : public CaseKind {
     json faults_in = json::array();
     for (const auto& f : in.faults) faults_in.push_back(f.describe());
     c["inputs"] = {{"profile", in.profile_description},
-                   {"controller", in.controller ? "sitl" : "off"},
+                   {"controller", controller_name(in)},
                    {"plant", dynamics::plant_name(in.plant)},
                    {"payload_kg", in.payload.mass_kg},
                    {"seed", in.seed},
@@ -258,6 +274,20 @@ class FlightKind final : public CaseKind {
     c["safety"] = {{"pulses_written", r.safety.pulses_written},
                    {"pulses_out_of_range", r.safety.pulses_out_of_range},
                    {"non_finite_commands", r.safety.non_finite_commands}};
+    if (r.pil) {
+      const loads::PilCost& p = *r.pil;
+      c["pil"] = {{"control_steps", p.control_steps},
+                  {"instructions_per_control_step", {{"max", p.instructions_max},
+                                                     {"mean", p.instructions_mean},
+                                                     {"max_at_s", p.instructions_max_at_s},
+                                                     {"max_phase", p.instructions_max_phase}}},
+                  {"budget_instructions", p.budget_instructions},
+                  {"budget_basis", "5 ms control period at 600 MHz, one instruction per cycle"},
+                  {"budget_fraction_max", p.instructions_max / p.budget_instructions},
+                  {"servo_frames_compared", p.frames_compared},
+                  {"servo_frames_differing", p.frames_differing},
+                  {"qemu_wall_s", p.wall_s}};
+    }
     c["samples_csv"] = csv_name(o);
     c["timing"] = {{"simulated_s", r.simulated_s},
                    {"wall_s", r.wall_s},
@@ -276,13 +306,13 @@ class FlightKind final : public CaseKind {
     for (const loads::Outcome* o : cases) {
       const FlightOutcome& c = as_fl(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | {} | {} | | | | | | | | | **ERROR**: {} |\n", c.name, c.input.controller ? "sitl" : "off",
+        md += fmt::format("| {} | {} | {} | | | | | | | | | **ERROR**: {} |\n", c.name, controller_name(c.input),
                           c.input.profile_description, c.error);
         continue;
       }
       const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
       md += fmt::format("| {} | {} | {} | {:.2f} | {} | {:.2f} | {:.1f} | {:.3f} ({}) | {} | {:.2f} | {} | {} |\n", c.name,
-                        c.input.controller ? "sitl" : "off", c.input.profile_description, rad_to_deg(c.tilt_max_rad),
+                        controller_name(c.input), c.input.profile_description, rad_to_deg(c.tilt_max_rad),
                         c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g, ws.peak_torque_Nm, ws.name,
                         md_margin(ws.margin), c.saturation_s, c.input.faults.size(), c.pass() ? "pass" : "**FAIL**");
     }
@@ -318,6 +348,7 @@ class FlightKind final : public CaseKind {
         f.imu_stuck[1], c.bus_errors[0],
         c.bus_errors[1], f.held_steps, f.safe_steps, f.unaligned_steps, f.output_saturated, f.resets,
         c.safety.pulses_written, c.safety.pulses_out_of_range, c.safety.non_finite_commands);
+    if (c.pil) md += pil_text(*c.pil) + ".\n\n";
     return md;
   }
 
@@ -329,13 +360,13 @@ class FlightKind final : public CaseKind {
       const FlightOutcome& c = as_fl(*o);
       if (!c.ok()) {
         h += fmt::format("<tr><td>{}</td><td>{}</td><td colspan=9>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
-                         c.input.controller ? "sitl" : "off", escape_html(c.error));
+                         controller_name(c.input), escape_html(c.error));
         continue;
       }
       const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
       h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{}</td><td>{:.2f}</td><td>{:.1f}</td>"
                        "<td>{:.3f} ({})</td><td>{}</td><td>{:.2f}</td><td>{:.0f}x</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), c.input.controller ? "sitl" : "off", escape_html(c.input.profile_description),
+                       escape_html(c.name), controller_name(c.input), escape_html(c.input.profile_description),
                        rad_to_deg(c.tilt_max_rad), c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g,
                        ws.peak_torque_Nm, ws.name, html_margin(ws.margin), c.saturation_s,
                        c.simulated_s / std::max(c.wall_s, 1e-9), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
@@ -364,6 +395,7 @@ class FlightKind final : public CaseKind {
                        p.peak_servo_torque_Nm, p.saturation_s);
     }
     h += "</table>";
+    if (c.pil) h += "<p>" + escape_html(pil_text(*c.pil)) + ".</p>";
     std::vector<std::pair<double, std::string>> events;
     for (const auto& e : c.events) events.push_back({e.t_s, e.name});
     for (const auto& f : c.input.faults) events.push_back({f.at_s, f.kind_name()});

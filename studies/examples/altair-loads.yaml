@@ -180,6 +180,18 @@ cases:
     seed: 1
     limits: {tilt_deg: 2.0, phases: [pad, boost]}
 
+  # The same flight with the firmware's Cortex-M7 image in the loop (processor in the loop,
+  # under QEMU): it must write the host build's pulses exactly, and it reports its instructions
+  # per control step against the Teensy 4.1's 5 ms.
+  - name: altair-flight-pil
+    type: flight
+    profile: altair
+    controller: pil
+    payload_kg: 0.612
+    plant: fast
+    seed: 1
+    limits: {tilt_deg: 2.0, phases: [pad, boost]}
+
   - name: altair-flight-off
     type: flight
     profile: altair

@@ -11,7 +11,7 @@
 namespace {
 using namespace stewie;
 
-void run_flight(benchmark::State& state, dynamics::PlantKind kind, bool controller) {
+void run_flight(benchmark::State& state, dynamics::PlantKind kind, bool controller, bool pil = false) {
   static const auto profile = std::make_shared<const loads::FlightProfile>(loads::altair_profile(5.0));
   loads::FlightCase c;
   c.name = "bench";
@@ -19,6 +19,7 @@ void run_flight(benchmark::State& state, dynamics::PlantKind kind, bool controll
   c.payload = dynamics::Payload::point(0.612);
   c.plant = kind;
   c.controller = controller;
+  c.pil = pil;
   c.duration_s = 60.0;
   double simulated = 0.0, wall = 0.0;
   for (auto _ : state) {
@@ -27,6 +28,11 @@ void run_flight(benchmark::State& state, dynamics::PlantKind kind, bool controll
     simulated += o.simulated_s;
     wall += o.wall_s;
     state.counters["steps_per_s_sim"] = o.plant_steps / o.simulated_s;
+    if (o.pil) {
+      state.counters["qemu_wait_s"] = o.pil->wall_s;
+      state.counters["instr_per_step_max"] = o.pil->instructions_max;
+      state.counters["instr_per_step_mean"] = o.pil->instructions_mean;
+    }
   }
   state.counters["rtf"] = simulated / wall;
 }
@@ -35,6 +41,10 @@ void BM_Flight60sSitlFast(benchmark::State& state) { run_flight(state, dynamics:
 BENCHMARK(BM_Flight60sSitlFast)->Unit(benchmark::kMillisecond)->Iterations(3);
 void BM_Flight60sOffFast(benchmark::State& state) { run_flight(state, dynamics::PlantKind::kFast, false); }
 BENCHMARK(BM_Flight60sOffFast)->Unit(benchmark::kMillisecond)->Iterations(3);
+// Processor in the loop: the Cortex-M7 image under QEMU (and the host build beside it, for the
+// pulse comparison) on the same flight.
+void BM_Flight60sPilFast(benchmark::State& state) { run_flight(state, dynamics::PlantKind::kFast, true, true); }
+BENCHMARK(BM_Flight60sPilFast)->Unit(benchmark::kMillisecond)->Iterations(2);
 void BM_Flight60sSitlSimbody(benchmark::State& state) { run_flight(state, dynamics::PlantKind::kSimbody, true); }
 BENCHMARK(BM_Flight60sSitlSimbody)->Unit(benchmark::kMillisecond)->Iterations(1);
 

@@ -48,6 +48,40 @@ class FlightStudy : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST_F(FlightStudy, APilCaseReportsTheImagesCostAndThatItFlewTheHostBuildsPulses) {
+  // 3 s of the tilted pad with the Cortex-M7 image in the loop, beside the host build.
+  const std::string f = write("s.yaml",
+                              "robot: stewie\ncases:\n"
+                              "  - {name: pil, type: flight, profile: {csv: tilted.csv, pad_s: 0}, controller: pil, payload_kg: 0.612, "
+                              "duration_s: 3}\n"
+                              "  - {name: sitl, type: flight, profile: {csv: tilted.csv, pad_s: 0}, controller: sitl, payload_kg: 0.612, "
+                              "duration_s: 3}\n");
+  const StudyReport r = run_study(f, nullptr);
+  const json j = report_json(r);
+  const json& pil = j.at("cases")[0];
+  const json& sitl = j.at("cases")[1];
+  ASSERT_TRUE(pil.at("ok").get<bool>()) << pil.dump();
+  EXPECT_EQ(pil.at("inputs").at("controller"), "pil");
+  EXPECT_FALSE(sitl.contains("pil"));
+  const json& p = pil.at("pil");
+  // The contract fields, and what they must say: the same pulses, and a cost far inside 5 ms.
+  EXPECT_EQ(p.at("servo_frames_differing").get<long>(), 0);
+  EXPECT_NEAR(p.at("servo_frames_compared").get<double>(), 150.0, 1.0);  // 3 s of 20 ms frames
+  EXPECT_NEAR(p.at("control_steps").get<double>(), 600.0, 1.0);          // 3 s at 200 Hz
+  const json& i = p.at("instructions_per_control_step");
+  EXPECT_GT(i.at("mean").get<double>(), 1000.0);
+  EXPECT_GE(i.at("max").get<double>(), i.at("mean").get<double>());
+  EXPECT_TRUE(i.at("max_at_s").is_number());
+  EXPECT_TRUE(i.at("max_phase").is_string());
+  EXPECT_EQ(p.at("budget_instructions").get<double>(), 3.0e6);  // 5 ms at 600 MHz
+  EXPECT_NEAR(p.at("budget_fraction_max").get<double>(), i.at("max").get<double>() / 3.0e6, 1e-12);
+  // The flight itself is the host build's, to the bit.
+  EXPECT_EQ(pil.at("tilt_deg").at("max").get<double>(), sitl.at("tilt_deg").at("max").get<double>());
+  EXPECT_EQ(pil.at("servos")[0].at("peak_torque_Nm").get<double>(), sitl.at("servos")[0].at("peak_torque_Nm").get<double>());
+  const std::string md = report_markdown(r);
+  EXPECT_NE(md.find("Processor in the loop (the Cortex-M7 image under QEMU)"), std::string::npos);
+}
+
 TEST_F(FlightStudy, TheControllerLevelsATiltedPadAndTheServosHoldingHomeDoNot) {
   // The load factor of the same tilted pad, for the quasi-static torques.
   const double s = std::sin(5.0 * M_PI / 180.0), c = std::cos(5.0 * M_PI / 180.0);
@@ -160,7 +194,7 @@ TEST_F(FlightStudy, BadFlightCasesNameTheKeyAndWhatWasExpected) {
 
   f = study("    controller: pid\n");
   e = error_of([&] { load_study(f); });
-  EXPECT_NE(e.find("cases[0].controller: expected one of: sitl, off, found 'pid'"), std::string::npos) << e;
+  EXPECT_NE(e.find("cases[0].controller: expected one of: sitl, pil, off, found 'pid'"), std::string::npos) << e;
 
   write("bad.csv", "t_s,ax,ay,az,wx,wy,wz\n0,0,0,9.8,0,0,0\n1,0,0,nine,0,0,0\n");
   f = write("s.yaml", "robot: stewie\ncases:\n  - {name: f, type: flight, profile: {csv: bad.csv}}\n");

@@ -5,8 +5,14 @@
 namespace stewie::firmware {
 
 void SimHal::set_imu(uint8_t address, const control::Vec3& gyro_radps, const control::Vec3& accel_mps2) {
+  uint8_t raw[14];
+  encode_mpu6050(gyro_radps, accel_mps2, raw);
+  set_imu_registers(address, raw);
+}
+
+void SimHal::set_imu_registers(uint8_t address, const uint8_t raw[14]) {
   Imu& s = imu(address);
-  if (!s.stuck) encode_mpu6050(gyro_radps, accel_mps2, s.registers);
+  if (!s.stuck) memcpy(s.registers, raw, 14);
   s.fresh = true;
 }
 

@@ -14,6 +14,9 @@ class SimHal final : public Hal {
   void set_time_us(uint32_t t) { now_us_ = t; }
   /// A new sample from the IMU at `address` (0x68 top, 0x69 base): fresh until read.
   void set_imu(uint8_t address, const control::Vec3& gyro_radps, const control::Vec3& accel_mps2);
+  /// The same with the registers already encoded (encode_mpu6050): how processor-in-the-loop
+  /// runs hand the sample over (firmware/backends/lockstep).
+  void set_imu_registers(uint8_t address, const uint8_t raw[14]);
   /// An IMU that stops answering on the bus (a dropout), or answers again.
   void set_imu_offline(uint8_t address, bool offline) { imu(address).offline = offline; }
   /// An IMU whose registers stop changing while it still flags new data (a stuck sensor).

@@ -41,3 +41,18 @@ target_link_options(stewie_fw_qemu.elf PRIVATE -nostartfiles -T ${CMAKE_CURRENT_
                     --specs=nano.specs --specs=rdimon.specs -u _printf_float -Wl,--gc-sections
                     -Wl,-Map=stewie_fw_qemu.map)
 target_link_libraries(stewie_fw_qemu.elf PRIVATE m)
+
+# Processor in the loop: the lockstep target on the same start-up, driven by the simulator
+# through semihosting pipes (loads/pil.cpp).
+add_executable(stewie_fw_pil.elf
+  startup.c
+  pil_main.cpp
+  ${STEWIE_ROOT}/firmware/backends/lockstep/lockstep.cpp
+  ${STEWIE_ROOT}/firmware/backends/host/sim_hal.cpp
+  ${STEWIE_ROOT}/firmware/app/flight_app.cpp
+  ${STEWIE_ROOT}/firmware/app/mpu6050.cpp)
+target_compile_options(stewie_fw_pil.elf PRIVATE ${common_flags})
+target_link_libraries(stewie_fw_pil.elf PRIVATE control_m7)
+target_link_options(stewie_fw_pil.elf PRIVATE -nostartfiles -T ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld
+                    --specs=nano.specs --specs=rdimon.specs -Wl,--gc-sections -Wl,-Map=stewie_fw_pil.map)
+target_link_libraries(stewie_fw_pil.elf PRIVATE m)
