@@ -57,6 +57,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   sc.controller.reference = c.reference;
   sc.controller_on = c.controller;
   sc.pil = c.pil;
+  sc.pil_image_controller = c.pil_image_controller;
   sc.plant = c.plant;
   sc.payload = c.payload;
   sc.seed = c.seed;
@@ -100,6 +101,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   for (long k = 0; k <= n_ticks; ++k) {
     if (k > 0 && !sitl->tick()) {
       out.plant_failure = sitl->error();
+      out.link_failure = sitl->link_failed();
       break;
     }
     const double t = sitl->time_s();
@@ -177,6 +179,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     pc.instructions_max = ps->instructions_max;
     pc.instructions_mean = ps->control_steps ? ps->instructions_sum / static_cast<double>(ps->control_steps) : 0.0;
     pc.instructions_max_at_s = ps->instructions_max_at_s;
+    pc.tick_instructions_max = ps->tick_instructions_max;
     for (const FlightPhaseStats& ph : out.phases) {
       if (ps->instructions_max_at_s >= ph.start_s - 1e-9 && ps->instructions_max_at_s < ph.end_s + 1e-9) {
         pc.instructions_max_phase = ph.name;
@@ -189,7 +192,10 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     out.pil = pc;
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  if (!out.plant_failure.empty()) return error("the plant stopped at t = " + fmt::format("{:.3f}", sitl->time_s()) + " s: " + out.plant_failure);
+  if (!out.plant_failure.empty()) {
+    return error(fmt::format("the {} stopped at t = {:.3f} s: {}", out.link_failure ? "flight" : "plant", sitl->time_s(),
+                             out.plant_failure));
+  }
 
   // Verdict: servo margins, the tilt limit where it applies, and no bad pulse ever.
   bool pass = true;
@@ -218,7 +224,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
       out.governing.consider("pil", "pulses differ from the host build", -1.0);
       pass = false;
     }
-    const double cpu_margin = out.pil->budget_instructions / std::max(out.pil->instructions_max, 1.0) - 1.0;
+    const double cpu_margin = out.pil->budget_instructions / std::max(out.pil->tick_instructions_max, 1.0) - 1.0;
     out.governing.consider("cpu", "control step on the Cortex-M7", cpu_margin);
     pass = pass && cpu_margin >= 0.0;
   }
@@ -233,9 +239,10 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
       worst.margin, out.saturation_s, out.simulated_s, out.wall_s, out.simulated_s / std::max(out.wall_s, 1e-9),
       dynamics::plant_name(c.plant));
   if (out.pil) {
-    out.headline += fmt::format("; Cortex-M7: {:.0f} instructions max per control step ({:.2f} % of 5 ms at 600 MHz), "
-                                "{} of {} servo frames differ from the host build",
-                                out.pil->instructions_max, 100.0 * out.pil->instructions_max / out.pil->budget_instructions,
+    out.headline += fmt::format("; Cortex-M7: {:.0f} instructions max per control step, {:.0f} per tick with the IMU "
+                                "reads ({:.2f} % of 5 ms at 600 MHz), {} of {} servo frames differ from the host build",
+                                out.pil->instructions_max, out.pil->tick_instructions_max,
+                                100.0 * out.pil->tick_instructions_max / out.pil->budget_instructions,
                                 out.pil->frames_differing, out.pil->frames_compared);
   }
   return out;

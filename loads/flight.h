@@ -22,6 +22,8 @@ struct FlightCase {
   /// Processor in the loop: the firmware's Cortex-M7 image under QEMU (loads/pil.h) instead of
   /// the host build of the same source.
   bool pil = false;
+  /// Tests only: the image flies this configuration instead of the host build's (SitlConfig).
+  std::optional<control::ControllerConfig> pil_image_controller;
   dynamics::Payload payload;
   dynamics::PlantKind plant = dynamics::PlantKind::kFast;
   uint64_t seed = 1;
@@ -86,14 +88,17 @@ struct FlightJointPeak {
 /// against the Teensy 4.1's budget, and how its pulses compared with the host build's.
 struct PilCost {
   long control_steps = 0;
-  double instructions_max = 0.0, instructions_mean = 0.0;
+  double instructions_max = 0.0, instructions_mean = 0.0;  ///< control_task alone
   double instructions_max_at_s = 0.0;
   std::string instructions_max_phase;
+  /// The most a 1 ms tick with a control step cost: every task due (IMU reads, control,
+  /// servo, log) and the HAL's register model. This is what meets the budget.
+  double tick_instructions_max = 0.0;
   /// 5 ms at 600 MHz at one instruction per cycle (the M7 can dual-issue; caches can stall).
   double budget_instructions = 3.0e6;
   long frames_compared = 0;   ///< servo frames whose three pulses were compared with SITL's
   long frames_differing = 0;  ///< of them, frames with any pulse different
-  double wall_s = 0.0;        ///< of which in QEMU and the link (the rest is the plant)
+  double wall_s = 0.0;        ///< of the flight's wall time, blocked on the link (waiting for QEMU)
 };
 
 /// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
@@ -117,7 +122,8 @@ struct FlightOutcome : Outcome {
   double stall_torque_Nm = 0.0;
   double wall_s = 0.0, simulated_s = 0.0;
   long plant_steps = 0;
-  std::string plant_failure;  ///< the plant could not go on (the flight stops there)
+  std::string plant_failure;  ///< the plant, or the link to the processor in the loop, could not go on (the flight stops there)
+  bool link_failure = false;  ///< it was the link
   std::optional<PilCost> pil;  ///< controller: pil only
 };
 

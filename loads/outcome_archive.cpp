@@ -322,7 +322,7 @@ STEWIE_IO(FlightSample) {
 STEWIE_IO(FlightEvent) { fields(a, x.name, x.t_s, x.source); }
 STEWIE_IO(PilCost) {
   fields(a, x.control_steps, x.instructions_max, x.instructions_mean, x.instructions_max_at_s, x.instructions_max_phase,
-         x.budget_instructions, x.frames_compared, x.frames_differing, x.wall_s);
+         x.tick_instructions_max, x.budget_instructions, x.frames_compared, x.frames_differing, x.wall_s);
 }
 STEWIE_IO(LegGains) { fields(a, x.kp, x.ki, x.kd); }
 STEWIE_IO(LegIdentification) {
@@ -380,7 +380,7 @@ template <class A>
 void io_results(A& a, FlightOutcome& x) {
   fields(a, x.duration_s, x.max_load_g, x.max_load_at_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.tilt_worst_phase,
          x.phases, x.saturation_s, x.servos, x.joints, x.counters, x.bus_errors, x.safety, x.samples, x.events, x.notes,
-         x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.pil);
+         x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.link_failure, x.pil);
 }
 template <class A>
 void io_results(A& a, TuningOutcome& x) {

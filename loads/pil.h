@@ -15,7 +15,7 @@
 #include <sys/types.h>
 
 #include <cstdint>
-#include <deque>
+#include <stdexcept>
 #include <string>
 
 #include "control/flight_controller.h"
@@ -35,13 +35,15 @@ class PilLink {
   PilLink(const PilLink&) = delete;
   PilLink& operator=(const PilLink&) = delete;
 
-  /// Queues a request (never waits for its reply).
+  /// Queues a request (waits only while the pipe is full).
   void send(const firmware::lockstep::Request& request);
-  /// Waits for every reply still owed and returns the last one; each one's control step cost
-  /// goes to `on_reply` order by order (may be empty). Throws std::runtime_error when QEMU
-  /// stops answering (it exited, or nothing came for 60 s), with QEMU's own output.
+  /// Waits for every reply still owed and returns the last one; each one goes to `on_reply`,
+  /// in order. Throws std::runtime_error when QEMU stops answering (it exited, or nothing came
+  /// for 60 s), with QEMU's own output. After a failure the link is dead: QEMU is gone, and
+  /// every later send() or drain() throws the same error at once.
   template <typename F>
   const firmware::lockstep::Reply& drain(F on_reply) {
+    if (!failure_.empty()) throw std::runtime_error(failure_);
     while (pending_ > 0) {
       receive_one();
       on_reply(last_);
@@ -49,11 +51,18 @@ class PilLink {
     return last_;
   }
   long pending() const { return pending_; }
-  double wall_s() const { return wall_s_; }  ///< time spent waiting for QEMU
+  /// Time the simulator spent blocked on the link (waiting for replies, or for room in the
+  /// pipe). QEMU's work while the simulator computes is not in it.
+  double wall_s() const { return wall_s_; }
 
  private:
+  void start(const control::ControllerConfig& config, const std::string& image);
+  void write_bytes(const void* data, std::size_t n);
   void receive_one();
+  /// Records the failure (QEMU's exit and output appended), stops QEMU, and throws.
   [[noreturn]] void fail(const std::string& why);
+  void stop_qemu();
+  void remove_folder();
   std::string qemu_output() const;
 
   std::string dir_;
@@ -62,6 +71,7 @@ class PilLink {
   long pending_ = 0;
   firmware::lockstep::Reply last_;
   double wall_s_ = 0.0;
+  std::string failure_;
 };
 
 }  // namespace stewie::loads

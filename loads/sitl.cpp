@@ -115,16 +115,16 @@ Sitl::Sitl(const dynamics::Plant& plant, std::shared_ptr<const dynamics::BaseMot
   motion_ = sim_->sample(false);
   imu_every_ = std::max(1, static_cast<int>(std::lround(1000.0 / robot.imu_plate.sample_hz)));
   host_->configure(config_.controller);
-  if (config_.pil) pil_ = std::make_unique<PilLink>(config_.controller);  // throws with what to do
-  // The IMUs' first samples, any fault active from the start, then power.
+  if (config_.pil) pil_ = std::make_unique<PilLink>(config_.pil_image_controller.value_or(config_.controller));  // throws with what to do
+  // The IMUs' first samples (before any fault: a sensor stuck from the start holds them), then
+  // the faults active from the start, then power.
   lockstep::Request first;
+  first.kind = lockstep::kTick;  // unpowered: the registers only
   feed_imus(&first);
-  apply_faults();
-  first.flags |= fault_flags();
-  first.time_us = 0;
-  first.kind = config_.controller_on && powered() ? lockstep::kPowerOn : lockstep::kTick;  // kTick unpowered: registers only
   send(first);
-  firmware_on_ = first.kind == lockstep::kPowerOn;
+  apply_faults();
+  if (config_.controller_on && powered()) power_on(0);
+  if (!sync()) throw std::runtime_error(error_);
 }
 
 Sitl::~Sitl() = default;
@@ -138,22 +138,30 @@ void Sitl::send(const lockstep::Request& request) {
   }
 }
 
-void Sitl::sync() {
-  if (!pil_ || pil_->pending() == 0) return;
+bool Sitl::sync() {
+  if (!pil_) return true;
+  if (!error_.empty()) return false;
+  if (pil_->pending() == 0) return true;
   const double wait0 = pil_->wall_s();
-  // Each reply's control step cost, at the tick of the request it answers.
-  long owed = pil_->pending();
-  *reply_ = pil_->drain([&](const lockstep::Reply& r) {
-    --owed;
-    if (r.control_steps == 0) return;
-    ++pil_stats_.control_steps;
-    pil_stats_.instructions_sum += r.control_instructions;
-    if (r.control_instructions > pil_stats_.instructions_max) {
-      pil_stats_.instructions_max = r.control_instructions;
-      pil_stats_.instructions_max_at_s = time_s() - 1e-3 * static_cast<double>(owed);
-    }
-  });
+  try {
+    // Each reply's control step cost, at the tick of the request it answers.
+    *reply_ = pil_->drain([&](const lockstep::Reply& r) {
+      if (r.control_steps == 0) return;
+      ++pil_stats_.control_steps;
+      pil_stats_.instructions_sum += r.control_instructions;
+      if (r.control_instructions > pil_stats_.instructions_max) {
+        pil_stats_.instructions_max = r.control_instructions;
+        pil_stats_.instructions_max_at_s = t0_s_ + 1e-3 * static_cast<double>(r.tick_ms);
+      }
+      pil_stats_.tick_instructions_max = std::max(pil_stats_.tick_instructions_max, r.tick_instructions);
+    });
+  } catch (const std::exception& e) {
+    error_ = e.what();
+    link_failed_ = true;
+    return false;
+  }
   pil_stats_.wall_s += pil_->wall_s() - wait0;
+  return true;
 }
 
 void Sitl::power_on(uint32_t time_us) {
@@ -172,7 +180,7 @@ void Sitl::power_off() {
   r.kind = lockstep::kPowerOff;
   r.flags = fault_flags();
   send(r);
-  sync();
+  if (!sync()) return;
   add(previous_, reply_->counters);
   for (int i = 0; i < 2; ++i) previous_bus_errors_[i] += reply_->bus_errors[i];
   firmware_on_ = false;
@@ -254,7 +262,7 @@ void Sitl::write_servo_commands() {
   const dynamics::Robot& robot = plant_.robot();
   Vector3d command = sim_->sample(false).command_rad;
   if (firmware_on_ && pil_) {
-    sync();
+    if (!sync()) return;
     ++pil_stats_.frames_compared;
     bool same = true;
     for (int j = 0; j < dynamics::kNumLegs; ++j) same = same && reply_->pulse_ticks[j] == host_reply_->pulse_ticks[j];
@@ -284,13 +292,14 @@ bool Sitl::tick() {
   if (!error_.empty()) return false;
   ++tick_;
   const double t = time_s();
-  apply_faults();
-  if (!sim_->advance_to(t)) {
-    error_ = sim_->error();
-    return false;
-  }
-  motion_ = sim_->sample(false);
   try {
+    apply_faults();
+    if (!error_.empty()) return false;
+    if (!sim_->advance_to(t)) {
+      error_ = sim_->error();
+      return false;
+    }
+    motion_ = sim_->sample(false);
     if (firmware_on_) {
       lockstep::Request r;
       r.kind = lockstep::kTick;
@@ -303,9 +312,9 @@ bool Sitl::tick() {
     if (tick_ % (firmware::kServoPeriodUs / 1000) == 0) write_servo_commands();
   } catch (const std::exception& e) {  // the link to the processor in the loop failed
     error_ = e.what();
-    return false;
+    link_failed_ = true;
   }
-  return true;
+  return error_.empty();
 }
 
 void Sitl::set_manual(int leg, std::optional<double> angle_rad) { manual_[leg] = angle_rad; }
@@ -323,7 +332,7 @@ const control::ControlOutput* Sitl::controller_output() const {
   if (!firmware_on_) return nullptr;
   if (!pil_) return &host_->app()->output();
   // In the loop only the reply's part of the output comes back: the angles and the status.
-  const_cast<Sitl*>(this)->sync();
+  const_cast<Sitl*>(this)->sync();  // on a failure: the last output received
   for (int j = 0; j < dynamics::kNumLegs; ++j) pil_output_.servo_angle_rad[j] = reply_->servo_angle_rad[j];
   pil_output_.status = reply_->status;
   return &pil_output_;

@@ -55,6 +55,9 @@ struct SitlConfig {
   /// Processor in the loop: the firmware's Cortex-M7 image under QEMU flies (loads/pil.h); the
   /// host build runs beside it on the same requests, and every servo frame's pulses are compared.
   bool pil = false;
+  /// Tests only: the image flies this configuration instead of `controller` (the host build
+  /// beside it keeps `controller`), to show that a difference between the two is caught.
+  std::optional<control::ControllerConfig> pil_image_controller;
   dynamics::PlantKind plant = dynamics::PlantKind::kFast;
   dynamics::Payload payload;
   uint64_t seed = 1;
@@ -70,8 +73,9 @@ struct SitlConfig {
 struct PilStats {
   long control_steps = 0;
   double instructions_sum = 0.0;
-  uint32_t instructions_max = 0;
+  uint32_t instructions_max = 0;      ///< control_task alone
   double instructions_max_at_s = 0.0;
+  uint32_t tick_instructions_max = 0;  ///< a whole tick with a control step: every task, the HAL
   long frames_compared = 0;
   long frames_differing = 0;
   double first_difference_s = -1.0;  ///< when a frame first differed (-1: never)
@@ -100,6 +104,9 @@ class Sitl {
   double time_s() const { return t0_s_ + 1e-3 * static_cast<double>(tick_); }
   long tick_count() const { return tick_; }
   const std::string& error() const { return error_; }
+  /// The error is the processor-in-the-loop link's (QEMU stopped, or stopped answering), not
+  /// the plant's.
+  bool link_failed() const { return link_failed_; }
 
   /// Processor in the loop only (null otherwise): what the image cost so far.
   const PilStats* pil_stats() const { return pil_ ? &pil_stats_ : nullptr; }
@@ -115,7 +122,8 @@ class Sitl {
   void set_manual(int leg, std::optional<double> angle_rad);
   /// The controller's ground-test set-point (tuning): every leg tracks z_m; nullopt: the median.
   void set_setpoint_override(std::optional<double> z_m);
-  /// The controller's latest output (null when off or in a brownout).
+  /// The controller's latest output (null when off or in a brownout). In the loop (pil) only
+  /// the reply's part is filled: servo_angle_rad and status; the rest is zero.
   const control::ControlOutput* controller_output() const;
   /// The fault counters: the firmware's, summed over every restart, and the drivers' bus errors.
   control::FaultCounters fault_counters() const;
@@ -133,8 +141,9 @@ class Sitl {
   void write_servo_commands();
   /// To the firmware: the host build at once, and the image when in the loop (queued).
   void send(const firmware::lockstep::Request& request);
-  /// Processor in the loop: waits for the image's replies (reply_ is then its latest).
-  void sync();
+  /// Processor in the loop: waits for the image's replies (reply_ is then its latest). False,
+  /// with error() set, when the link failed; it never throws.
+  bool sync();
   void power_on(uint32_t time_us);
   void power_off();
 
@@ -147,6 +156,7 @@ class Sitl {
   std::unique_ptr<firmware::lockstep::Reply> reply_;       // the flying firmware's latest answer
   std::unique_ptr<firmware::lockstep::Reply> host_reply_;  // the host build's latest answer
   bool firmware_on_ = false;  // an application is running (controller on and powered)
+  bool link_failed_ = false;
   PilStats pil_stats_;
   mutable control::ControlOutput pil_output_;
   dynamics::ImuModel imu_plate_, imu_base_;

@@ -25,15 +25,20 @@ struct CaseDefaults {
 };
 
 /// The files of a report being assembled. A table is shared by all cases (its header once);
-/// a file belongs to one case.
+/// a file belongs to one case. A large file that already exists on disk (an envelope's
+/// results) is named by its path and copied into the report as it is written, never held in
+/// memory.
 class ReportFiles {
  public:
   std::string& table(const std::string& file, const std::string& header);
   void add(const std::string& file, std::string content);
+  void add_copy(const std::string& file, std::string source_path);
   const std::map<std::string, std::string>& files() const { return files_; }
+  const std::map<std::string, std::string>& copies() const { return copies_; }  ///< file -> source path
 
  private:
   std::map<std::string, std::string> files_;
+  std::map<std::string, std::string> copies_;
 };
 
 class CaseKind {

@@ -66,6 +66,7 @@ std::string& ReportFiles::table(const std::string& file, const std::string& head
   return it->second;
 }
 void ReportFiles::add(const std::string& file, std::string content) { files_[file] = std::move(content); }
+void ReportFiles::add_copy(const std::string& file, std::string source_path) { copies_[file] = std::move(source_path); }
 
 StudyReport::Counts StudyReport::counts() const {
   Counts c;
@@ -265,6 +266,11 @@ std::string write_report(const StudyReport& report, const std::string& out_dir) 
     ReportFiles files;
     for (const auto& o : report.cases) kind_of(*o).files(*o, files);
     for (const auto& [file, text] : files.files()) write_file(tmp_dir / file, text);
+    for (const auto& [file, source] : files.copies()) {
+      // The kernel copies it (copy_file_range or sendfile): memory stays flat in its size.
+      fs::copy_file(source, tmp_dir / file, fs::copy_options::overwrite_existing, ec);
+      if (ec) throw std::runtime_error(fmt::format("{}: cannot copy {} into the report: {}", (tmp_dir / file).string(), source, ec.message()));
+    }
   } catch (...) {
     fs::remove_all(tmp_dir, ec);
     throw;

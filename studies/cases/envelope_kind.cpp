@@ -417,17 +417,11 @@ class EnvelopeKind final : public CaseKind {
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {
-    // The rows were streamed to a file during the run. ReportFiles holds contents, not files,
-    // so the compressed bytes are read in whole here (once, without a second copy): the one
-    // place the envelope's memory grows with its cases (docs/envelope.md).
+    // The rows were streamed to a file during the run: copied into the report by the kernel
+    // as it is written, never read into memory (docs/envelope.md).
     const EnvelopeOutcome& c = as_env(o);
     if (!c.ok() || c.results_csv.empty()) return;
-    std::ifstream in(c.results_path, std::ios::binary | std::ios::ate);
-    if (!in) return;
-    std::string bytes(static_cast<std::size_t>(in.tellg()), '\0');
-    in.seekg(0);
-    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    f.add(c.results_csv, std::move(bytes));
+    f.add_copy(c.results_csv, c.results_path);
   }
 };
 }  // namespace

@@ -105,11 +105,12 @@ const char* controller_name(const loads::FlightCase& c) { return !c.controller ?
 std::string pil_text(const loads::PilCost& p) {
   return fmt::format(
       "Processor in the loop (the Cortex-M7 image under QEMU): {} control steps, {:.0f} instructions per step on average "
-      "and {:.0f} at most (at {:.3f} s, {}), {:.2f} % of the Teensy 4.1's 5 ms at 600 MHz at one instruction per cycle. "
-      "{} of {} servo frames differed from the host build. QEMU and the link took {:.2f} s",
+      "and {:.0f} at most (at {:.3f} s, {}); with the IMU reads and the other tasks of its tick, {:.0f} at most, {:.2f} % "
+      "of the Teensy 4.1's 5 ms at 600 MHz at one instruction per cycle. {} of {} servo frames differed from the host "
+      "build. The simulator waited {:.2f} s for QEMU",
       p.control_steps, p.instructions_mean, p.instructions_max, p.instructions_max_at_s,
-      p.instructions_max_phase.empty() ? "?" : p.instructions_max_phase, 100.0 * p.instructions_max / p.budget_instructions,
-      p.frames_differing, p.frames_compared, p.wall_s);
+      p.instructions_max_phase.empty() ? "?" : p.instructions_max_phase, p.tick_instructions_max,
+      100.0 * p.tick_instructions_max / p.budget_instructions, p.frames_differing, p.frames_compared, p.wall_s);
 }
 
 std::string phase_list(const loads::FlightCase& c) {
@@ -281,9 +282,11 @@ class FlightKind final : public CaseKind {
                                                      {"mean", p.instructions_mean},
                                                      {"max_at_s", p.instructions_max_at_s},
                                                      {"max_phase", p.instructions_max_phase}}},
+                  {"instructions_per_tick_max", p.tick_instructions_max},
                   {"budget_instructions", p.budget_instructions},
-                  {"budget_basis", "5 ms control period at 600 MHz, one instruction per cycle"},
-                  {"budget_fraction_max", p.instructions_max / p.budget_instructions},
+                  {"budget_basis", "5 ms control period at 600 MHz, one instruction per cycle; against the most a tick "
+                                   "with a control step cost (IMU reads, control, servo, log, HAL)"},
+                  {"budget_fraction_max", p.tick_instructions_max / p.budget_instructions},
                   {"servo_frames_compared", p.frames_compared},
                   {"servo_frames_differing", p.frames_differing},
                   {"qemu_wall_s", p.wall_s}};

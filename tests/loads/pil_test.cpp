@@ -91,9 +91,32 @@ TEST(Pil, TheCortexM7ImageFliesTheHostBuildsFlightPulseForPulse) {
   EXPECT_GT(p.instructions_mean, 1000.0);
   EXPECT_LT(p.instructions_mean, 30000.0);
   EXPECT_GE(p.instructions_max, p.instructions_mean);
-  EXPECT_LT(p.instructions_max, p.budget_instructions);
+  EXPECT_GE(p.tick_instructions_max, p.instructions_max);  // the tick adds the IMU reads and the HAL
+  EXPECT_LT(p.tick_instructions_max, p.budget_instructions);
   EXPECT_FALSE(p.instructions_max_phase.empty());
-  EXPECT_TRUE(pil.pass() || pil.governing.check != "pil");
+  // The time of the max is a control step's: on the 5 ms grid, inside the flight.
+  EXPECT_GE(p.instructions_max_at_s, 0.0);
+  EXPECT_LE(p.instructions_max_at_s, 5.0);
+  EXPECT_NEAR(std::remainder(p.instructions_max_at_s, 0.005), 0.0, 1e-9) << p.instructions_max_at_s;
+  EXPECT_NE(pil.governing.check, "pil");
+}
+
+// Through the whole harness: an image that flies a configuration unlike the host build's (its
+// leg1 servo trimmed 10 us) is caught at its first servo frame, and the case fails on it.
+TEST(Pil, AFlightWhoseImageDiffersFromTheHostBuildFails) {
+  FlightCase c = short_flight(true);
+  c.faults.clear();
+  c.duration_s = 1.0;
+  control::ControllerConfig trimmed = firmware::stewie_controller_config();
+  trimmed.servo[0].neutral_us += 10.0f;
+  c.pil_image_controller = trimmed;
+  const FlightOutcome o = fly(testing::reference_plant(), c);
+  ASSERT_TRUE(o.ok()) << o.error;
+  ASSERT_TRUE(o.pil.has_value());
+  EXPECT_EQ(o.pil->frames_compared, 50);
+  EXPECT_EQ(o.pil->frames_differing, 50);
+  EXPECT_EQ(o.verdict, Verdict::kFail);
+  EXPECT_EQ(o.governing.check, "pil");
 }
 
 // The comparison is real: an image configured unlike the host build shows it at once. Both

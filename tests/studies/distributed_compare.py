@@ -34,7 +34,7 @@ import subprocess
 import sys
 import tempfile
 
-TIMING_KEYS = {"elapsed_s", "seconds", "cases_per_s", "wall_s", "real_time_factor", "threads"}
+TIMING_KEYS = {"elapsed_s", "seconds", "cases_per_s", "wall_s", "real_time_factor", "threads", "qemu_wall_s"}
 
 TEXT_MASKS = [
     # envelope section: "in 0.01 s on 2 threads (3.26e+05 cases/s)"
@@ -45,6 +45,10 @@ TEXT_MASKS = [
     (re.compile(r"(simulated|flown) in [0-9.e+-]+ s \([0-9.e+-]+x real time"), r"\1 in <s> (<f>x real time"),
     # the real-time factor columns of the HTML transient and flight tables: "<td>98x</td>"
     (re.compile(r"<td>[0-9.]+x</td>"), "<td><f>x</td>"),
+    # the tuning headline's wall time: "the signed E 0.29 deg (0.2 s)"
+    (re.compile(r"the signed E (-?[0-9.]+) deg \([0-9.]+ s\)"), r"the signed E \1 deg (<s> s)"),
+    # a processor-in-the-loop flight's wait for QEMU: "QEMU and the link took 2.12 s"
+    (re.compile(r"The simulator waited [0-9.]+ s for QEMU"), "The simulator waited <s> s for QEMU"),
 ]
 
 

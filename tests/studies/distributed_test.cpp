@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -37,6 +38,10 @@ std::string rendered(const CaseKind& kind, const loads::Outcome& o) {
   ReportFiles files;
   kind.files(o, files);
   for (const auto& [name, content] : files.files()) s += "\n--file " + name + "\n" + content;
+  for (const auto& [name, source] : files.copies()) {
+    std::ifstream in(source, std::ios::binary);
+    s += "\n--copied file " + name + "\n" + std::string(std::istreambuf_iterator<char>(in), {});
+  }
   return s;
 }
 

@@ -74,7 +74,10 @@ TEST_F(FlightStudy, APilCaseReportsTheImagesCostAndThatItFlewTheHostBuildsPulses
   EXPECT_TRUE(i.at("max_at_s").is_number());
   EXPECT_TRUE(i.at("max_phase").is_string());
   EXPECT_EQ(p.at("budget_instructions").get<double>(), 3.0e6);  // 5 ms at 600 MHz
-  EXPECT_NEAR(p.at("budget_fraction_max").get<double>(), i.at("max").get<double>() / 3.0e6, 1e-12);
+  // The budget meets the whole tick (IMU reads, control, servo, log), which costs more than the
+  // control task alone.
+  EXPECT_GE(p.at("instructions_per_tick_max").get<double>(), i.at("max").get<double>());
+  EXPECT_NEAR(p.at("budget_fraction_max").get<double>(), p.at("instructions_per_tick_max").get<double>() / 3.0e6, 1e-12);
   // The flight itself is the host build's, to the bit.
   EXPECT_EQ(pil.at("tilt_deg").at("max").get<double>(), sitl.at("tilt_deg").at("max").get<double>());
   EXPECT_EQ(pil.at("servos")[0].at("peak_torque_Nm").get<double>(), sitl.at("servos")[0].at("peak_torque_Nm").get<double>());

@@ -5,6 +5,13 @@
 
 namespace stewie::firmware::lockstep {
 
+uint32_t config_checksum(const control::ControllerConfig& config) {
+  const unsigned char* p = reinterpret_cast<const unsigned char*>(&config);
+  uint32_t h = 2166136261u;
+  for (unsigned i = 0; i < sizeof config; ++i) h = (h ^ p[i]) * 16777619u;
+  return h;
+}
+
 Target::Target() : tap_{&Target::tap, this} {}
 
 Target::~Target() { power_off(); }
@@ -43,10 +50,13 @@ void Target::power_off() {
 
 void Target::handle(const Request& request, Reply* reply, const ControlProbe* probe) {
   reply->kind = request.kind;
+  reply->tick_ms = request.tick_ms;
   reply->version = kProtocolVersion;
   reply->control_steps = 0;
   reply->control_instructions = 0;
+  reply->tick_instructions = 0;
   reply->config_bytes = sizeof(control::ControllerConfig);
+  reply->config_checksum = config_checksum(config_);
   switch (request.kind) {
     case kPowerOn:
       apply_flags(request.flags);
@@ -68,6 +78,8 @@ void Target::handle(const Request& request, Reply* reply, const ControlProbe* pr
       apply_flags(request.flags);
       power_off();
       reply->alive = 0;
+      reply->status = 0;
+      for (int j = 0; j < 3; ++j) reply->pulse_ticks[j] = 0, reply->servo_angle_rad[j] = 0.0f;
       return;
     case kTick: {
       apply_flags(request.flags);

@@ -6,8 +6,11 @@
 //     Request comes in, and each Reply goes out, as bytes over semihosting pipes.
 // Both run the unchanged FlightApp on the simulator's HAL (SimHal, its register model of the
 // two MPU6050s and their faults), so the only difference between the two is the processor and
-// its compiler. The structs are plain 4-byte fields: their layout is the same on both targets
-// (checked when the link starts: kProtocolVersion and the sizes are exchanged).
+// its compiler. The messages are fixed-size fields with no padding (static_asserts below, on
+// both compilers); control::ControllerConfig, sent once as bytes, lays out the same under the
+// Arm AAPCS and the x86-64 SysV ABI. When the link starts, the image checks the protocol
+// version and the configuration's size before it reads the configuration, and answers with a
+// checksum of the bytes it got.
 //
 // Per tick the simulator sends the IMU registers it encoded (encode_mpu6050) and the faults
 // active on the bus and in the sensors; the target runs the tick's tasks and answers with the
@@ -24,7 +27,7 @@ namespace stewie::firmware::lockstep {
 inline constexpr uint32_t kProtocolVersion = 1;
 
 enum RequestKind : uint32_t {
-  kConfigure = 1,  ///< followed by sizeof(control::ControllerConfig) bytes of configuration
+  kConfigure = 1,  ///< version in tick_ms, size in time_us, then that many bytes of configuration
   kPowerOn = 2,    ///< set the registers flagged new, construct the application and start() it at
                    ///< time_us (power on, or after a brownout)
   kPowerOff = 3,   ///< the application's RAM is gone (a brownout)
@@ -53,21 +56,28 @@ struct Request {
 
 struct Reply {
   uint32_t kind = 0;               ///< the request's
+  uint32_t tick_ms = 0;            ///< the request's (for the time of what it measured)
   uint32_t version = kProtocolVersion;
   uint32_t alive = 0;              ///< 1 while the application runs (powered)
   uint32_t control_steps = 0;      ///< control steps run in this request (0 or 1)
-  uint32_t control_instructions = 0;  ///< filled by the backend that can count (QEMU); 0 on the host
+  uint32_t control_instructions = 0;  ///< control_task alone: filled by the backend that can count (QEMU); 0 on the host
+  uint32_t tick_instructions = 0;     ///< every task of the tick, and the HAL's register model (QEMU)
   uint32_t pulse_ticks[3] = {0, 0, 0};
   float servo_angle_rad[3] = {0, 0, 0};
   uint32_t status = 0;
   uint32_t bus_errors[2] = {0, 0};
   control::FaultCounters counters;
   uint32_t config_bytes = 0;       ///< kConfigure: sizeof(control::ControllerConfig) on this target
+  uint32_t config_checksum = 0;    ///< kConfigure: config_checksum() of the bytes received
 };
+
+/// FNV-1a over the configuration's bytes: both ends compute it, so a configuration that
+/// arrived other than it left is an error, not a different controller.
+uint32_t config_checksum(const control::ControllerConfig& config);
 
 // The same sizes on both targets (both compilers see these): no padding anywhere.
 static_assert(sizeof(Request) == 48, "Request is sent as bytes");
-static_assert(sizeof(Reply) == 120, "Reply is sent as bytes");
+static_assert(sizeof(Reply) == 132, "Reply is sent as bytes");
 
 /// The firmware end. No heap: the application lives in storage inside this object.
 class Target {

@@ -51,58 +51,58 @@ bool write_all(int fd, const void* buffer, uint32_t n) {
 }
 void say(const char* text) { semihost(kSysWrite0, text); }
 
-// SysTick (ARMv7-M ARM, B3.3), free running with interrupts: counts since start.
+// SysTick (ARMv7-M ARM, B3.3) counts down from its 24-bit reload without interrupts; a span
+// is the difference of two reads modulo 2^24, exact for spans under 2^24 counts (671 million
+// instructions, far above a tick's work). Reading the wrap count from an interrupt instead
+// would race the reload by one count at every wrap.
 volatile uint32_t& SYST_CSR = *reinterpret_cast<volatile uint32_t*>(0xE000E010u);
 volatile uint32_t& SYST_RVR = *reinterpret_cast<volatile uint32_t*>(0xE000E014u);
 volatile uint32_t& SYST_CVR = *reinterpret_cast<volatile uint32_t*>(0xE000E018u);
 constexpr uint32_t kReload = 0x00FFFFFFu;
-volatile uint32_t g_wraps = 0;
 
-uint64_t now_counts() {
-  uint32_t w, v;
-  do {
-    w = g_wraps;
-    v = SYST_CVR;
-  } while (w != g_wraps);
-  return static_cast<uint64_t>(w) * (kReload + 1u) + (kReload - v);
-}
+uint32_t counts_between(uint32_t start_cvr, uint32_t end_cvr) { return (start_cvr - end_cvr) & kReload; }
 
 __attribute__((noinline)) void known_loop(uint32_t n) {  // 2 instructions per iteration
   __asm volatile("1: subs %0, %0, #1\n bne 1b" : "+r"(n) : : "cc");
 }
 
 struct StepTimer {
-  uint64_t start = 0, counts = 0;
-  static void before(void* self) { static_cast<StepTimer*>(self)->start = now_counts(); }
+  uint32_t start_cvr = 0, counts = 0;
+  static void before(void* self) { static_cast<StepTimer*>(self)->start_cvr = SYST_CVR; }
   static void after(void* self) {
     StepTimer& t = *static_cast<StepTimer*>(self);
-    t.counts += now_counts() - t.start;
+    t.counts += counts_between(t.start_cvr, SYST_CVR);
   }
 };
+
+uint32_t instructions(float per_count, uint32_t counts) {
+  const float i = per_count * static_cast<float>(counts) + 0.5f;
+  return i >= 4.0e9f ? 4000000000u : static_cast<uint32_t>(i);  // never out of uint32's range
+}
 
 // Static storage, no heap; constructed in main and never destroyed (the run ends in exit),
 // so no destructor is registered with atexit.
 alignas(lockstep::Target) unsigned char g_target_storage[sizeof(lockstep::Target)];
 }  // namespace
 
-extern "C" void SysTick_Handler(void) { g_wraps = g_wraps + 1; }
+extern "C" void SysTick_Handler(void) {}  // in the vector table; its interrupt stays off
 
 int main() {
   SYST_RVR = kReload;
   SYST_CVR = 0;
-  SYST_CSR = 0x7;  // processor clock, interrupt, enable
+  SYST_CSR = 0x5;  // processor clock, enabled, no interrupt
   while (SYST_CVR == 0) {
   }  // the counter loads the reload value on its first count
 
   const uint32_t kLoop = 1000000;
-  const uint64_t c0 = now_counts();
+  const uint32_t c0 = SYST_CVR;
   known_loop(kLoop);
-  const uint64_t c1 = now_counts();
-  if (c1 <= c0) {
+  const uint32_t spent = counts_between(c0, SYST_CVR);
+  if (spent == 0) {
     say("pil: SysTick does not count; run QEMU with -icount shift=0\n");
     return 5;
   }
-  const float instructions_per_count = (2.0f * kLoop) / static_cast<float>(c1 - c0);
+  const float instructions_per_count = (2.0f * kLoop) / static_cast<float>(spent);
 
   const int in = open_file("to_target", 0);
   const int out = open_file("from_target", 4);
@@ -119,14 +119,23 @@ int main() {
     if (!read_all(in, &request, sizeof request)) return 3;  // the simulator went away
     if (request.kind == lockstep::kQuit) return 0;
     if (request.kind == lockstep::kConfigure) {
+      // Refuse another protocol or configuration layout before reading what follows: the
+      // reply says what this image speaks, and the image stops.
+      if (request.tick_ms != lockstep::kProtocolVersion || request.time_us != sizeof(stewie::control::ControllerConfig)) {
+        target.handle(request, &reply);
+        write_all(out, &reply, sizeof reply);
+        return 6;
+      }
       stewie::control::ControllerConfig config;
       if (!read_all(in, &config, sizeof config)) return 3;
       target.configure(config);
     }
     timer.counts = 0;
+    const uint32_t tick0 = SYST_CVR;
     target.handle(request, &reply, &probe);
-    reply.control_instructions =
-        static_cast<uint32_t>(instructions_per_count * static_cast<float>(timer.counts) + 0.5f);
+    const uint32_t tick_counts = counts_between(tick0, SYST_CVR);
+    reply.control_instructions = instructions(instructions_per_count, timer.counts);
+    reply.tick_instructions = instructions(instructions_per_count, tick_counts);
     if (!write_all(out, &reply, sizeof reply)) return 4;
   }
 }

@@ -13,7 +13,13 @@ void SysTick_Handler(void);
 void _init(void) {}
 void _fini(void) {}
 
+/* A fault (HardFault, MemManage, ...) ends the run at once: semihosting SYS_EXIT with
+ * ADP_Stopped_RunTimeErrorUnknown, which QEMU turns into exit code 1, rather than a spin that
+ * the simulator would only notice by its timeout. */
 static void default_handler(void) {
+  register unsigned r0 __asm("r0") = 0x18u;      /* SYS_EXIT */
+  register unsigned r1 __asm("r1") = 0x20023u;   /* ADP_Stopped_RunTimeErrorUnknown */
+  __asm volatile("bkpt 0xAB" : : "r"(r0), "r"(r1) : "memory");
   for (;;) {
   }
 }
