@@ -130,10 +130,10 @@ bool parse_off_header(const std::string& buf, OffHeader* h) {
       skip_space_and_line_end();
     }
   };
-  auto number = [&] {  // leading digits, saturated (assimp's strtoul10 wraps at 2^32)
-    Count n = 0;
-    while (*car >= '0' && *car <= '9') n = saturating_add(saturating_mul(n, 10), static_cast<Count>(*car++ - '0'));
-    return n;
+  auto number = [&] {  // leading digits, wrapping at 2^32 as assimp's strtoul10 does: the value it uses
+    uint32_t n = 0;
+    while (*car >= '0' && *car <= '9') n = n * 10u + static_cast<uint32_t>(*car++ - '0');
+    return static_cast<Count>(n);
   };
   next_token();
   Count extra = 0;

@@ -696,6 +696,9 @@ TEST(BrokenFiles, MeshesThatCrashedAssimpAreClearErrors) {
       {"assimp-ply-huge-list-hang.ply", "line 6 of the PLY data (element face 1 of 4): expected a number, not 'ent'"},
       // both faces have a corner count assimp skips (0, then none at all): SEGV on the empty mesh
       {"assimp-off-every-face-skipped-segv.off", "face 1 of the OFF file (line 4 after the header) has 0 corners: expected 1 to 9"},
+      // "nOFF"'s dimension written as 8888888 and 98 zeros: assimp's strtoul10 wraps it to 0 (10^32
+      // is 0 modulo 2^32), takes the next numbers for 404634779 vertices and asked for 4.9 GB
+      {"assimp-off-wrapped-dimension-oom.off", "the OFF header declares 404634779 vertices (and 54 faces)"},
   };
   for (const auto& [file, expected] : cases) {
     const std::string e = error_text([&] { read_mesh_file((findings / file).string(), LengthUnit::kMillimetre); });
