@@ -109,6 +109,8 @@ struct OffHeader {
   Count vertices = 0, faces = 0;
   Count data_offset = 0;        // first byte after the counts
   Count min_vertex_bytes = 6;   // three coordinates and their separators (plus optional fields)
+  bool dimension_wrapped = false;  // the nOFF dimension is past 2^32
+  uint32_t dimension_as_read = 0;  // what assimp's 32-bit reader makes of it
 };
 
 // Returns false when the header is not one assimp reads (it then reports the file itself).
@@ -130,10 +132,18 @@ bool parse_off_header(const std::string& buf, OffHeader* h) {
       skip_space_and_line_end();
     }
   };
-  auto number = [&] {  // leading digits, wrapping at 2^32 as assimp's strtoul10 does: the value it uses
-    uint32_t n = 0;
-    while (*car >= '0' && *car <= '9') n = n * 10u + static_cast<uint32_t>(*car++ - '0');
-    return static_cast<Count>(n);
+  // Leading digits, saturated; `wrapped` gets the value assimp's 32-bit strtoul10 takes from
+  // them. A count past 2^32 is refused by the size check (saturated, it cannot fit), never
+  // taken as the small number assimp would wrap it to.
+  uint32_t wrapped = 0;
+  auto number = [&] {
+    Count n = 0;
+    wrapped = 0;
+    while (*car >= '0' && *car <= '9') {
+      wrapped = wrapped * 10u + static_cast<uint32_t>(*car - '0');
+      n = saturating_add(saturating_mul(n, 10), static_cast<Count>(*car++ - '0'));
+    }
+    return n;
   };
   next_token();
   Count extra = 0;
@@ -157,7 +167,14 @@ bool parse_off_header(const std::string& buf, OffHeader* h) {
     dims = number();
     next_token();
   }
-  if (dims > 3) return false;
+  if (dims > 0xFFFFFFFFu) {
+    // assimp would wrap it (8888888 and 98 zeros is 0 modulo 2^32) and take the numbers after
+    // it for the counts: refused here, whatever they are.
+    h->dimension_wrapped = true;
+    h->dimension_as_read = wrapped;
+    return true;
+  }
+  if (dims > 3) return false;  // assimp refuses it itself
   next_token();
   h->vertices = number();
   next_token();
@@ -215,6 +232,11 @@ void check_off_counts(const std::string& path, Count size) {
   const std::string buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   OffHeader h;
   if (!parse_off_header(buf, &h)) return;
+  if (h.dimension_wrapped) {
+    throw CadError(fmt::format("{}: the nOFF header's dimension is past 2^32 (assimp would read it as {} and the numbers "
+                               "after it as the counts): expected 3 or 4",
+                               path, h.dimension_as_read));
+  }
   const Count available = size - std::min(size, h.data_offset);
   // Each vertex line holds its coordinates, each face line at least its corner count; every
   // line but the last ends in a line break.

@@ -698,7 +698,7 @@ TEST(BrokenFiles, MeshesThatCrashedAssimpAreClearErrors) {
       {"assimp-off-every-face-skipped-segv.off", "face 1 of the OFF file (line 4 after the header) has 0 corners: expected 1 to 9"},
       // "nOFF"'s dimension written as 8888888 and 98 zeros: assimp's strtoul10 wraps it to 0 (10^32
       // is 0 modulo 2^32), takes the next numbers for 404634779 vertices and asked for 4.9 GB
-      {"assimp-off-wrapped-dimension-oom.off", "the OFF header declares 404634779 vertices (and 54 faces)"},
+      {"assimp-off-wrapped-dimension-oom.off", "the nOFF header's dimension is past 2^32 (assimp would read it as 0"},
   };
   for (const auto& [file, expected] : cases) {
     const std::string e = error_text([&] { read_mesh_file((findings / file).string(), LengthUnit::kMillimetre); });
