@@ -20,6 +20,7 @@
 #include <random>
 
 #include "dynamics/reactions.h"
+#include "loads/quasi_static.h"
 #include "geometry/units.h"
 #include "loads/quasi_static.h"
 
@@ -30,9 +31,6 @@ using dynamics::kNumLegs;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-// The same threshold as the quasi-static case (loads/quasi_static.cpp): below it the locked
-// mechanism is singular and the reactions are unbounded.
-constexpr double kSingularConditioning = 1e-8;
 // The link stress bound holds exactly in arithmetic; this covers the round-off of the
 // evaluations it is compared with (~1e-15 relative), with room to spare.
 constexpr double kBoundSlack = 1e-9;

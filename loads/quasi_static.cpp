@@ -8,10 +8,6 @@ namespace stewie::loads {
 namespace {
 using dynamics::JointType;
 
-// Below this sigma_min/sigma_max the locked mechanism is singular: the plate could move with
-// the servos held and the reactions are unbounded. Well-conditioned poses of STEWIE sit near
-// 0.1; 1e-8 leaves room for poses that are merely poor, which show as large forces.
-constexpr double kSingularConditioning = 1e-8;
 // Loop closure from the kinematics is at round-off (~1e-15 m); 1e-9 m flags a real failure.
 constexpr double kMaxConstraintError_m = 1e-9;
 }  // namespace

@@ -15,6 +15,12 @@
 
 namespace stewie::loads {
 
+/// Below this sigma_min/sigma_max the locked mechanism is singular: the plate could move with
+/// the servos held and the reactions are unbounded. Well-conditioned poses of STEWIE sit near
+/// 0.1; 1e-8 leaves room for poses that are merely poor, which show as large forces. The
+/// quasi-static case and the envelope's kernel both use it.
+inline constexpr double kSingularConditioning = 1e-8;
+
 /// Where the plate is held: by a tilt and heave (solved by inverse kinematics), or by servo
 /// angles (forward kinematics).
 struct PoseSpec {
