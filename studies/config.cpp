@@ -36,6 +36,21 @@ std::string joined(const std::vector<std::string>& items) {
 }
 }  // namespace
 
+std::string printable(const std::string& text, std::size_t max_chars) {
+  std::string out;
+  std::size_t shown = 0;
+  for (const char ch : text) {
+    if (shown == max_chars) {
+      out += fmt::format("... ({} characters)", text.size());
+      break;
+    }
+    const auto u = static_cast<unsigned char>(ch);
+    out += (u < 0x20 || u == 0x7f) ? fmt::format("\\x{:02x}", u) : std::string(1, ch);
+    ++shown;
+  }
+  return out;
+}
+
 ConfigNode ConfigNode::load_file(const std::string& path) {
   YAML::Node root;
   try {
@@ -126,7 +141,7 @@ std::string ConfigNode::where(const YAML::Node& n) const {
 std::string ConfigNode::describe(const YAML::Node& n) {
   switch (n.Type()) {
     case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Scalar: return fmt::format("'{}'", n.Scalar());
+    case YAML::NodeType::Scalar: return "'" + printable(n.Scalar()) + "'";
     case YAML::NodeType::Sequence: return fmt::format("a list of {} items", n.size());
     case YAML::NodeType::Map: return "a mapping";
     default: return "an undefined value";

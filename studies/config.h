@@ -22,6 +22,11 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// `text` as it may appear in a message: control bytes as \xNN (UTF-8 kept), and at
+/// most `max_chars` of it, then "... (N characters)". An error never echoes raw control bytes
+/// to a terminal.
+std::string printable(const std::string& text, std::size_t max_chars = 80);
+
 class ConfigNode {
  public:
   /// Parses a YAML file whose top level is a mapping. Throws InputError when the file cannot

@@ -2,6 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <map>
+
 #include "dynamics/mjcf_export.h"
 #include "dynamics/simbody_model.h"
 #include "geometry/units.h"
@@ -31,13 +33,27 @@ constexpr int kExitBadInput = 2;
 int run_command(const std::vector<std::string>& studies_in, const std::string& out_dir, bool strict,
                 studies::Communicator* processes = nullptr) {
   const bool writes = !processes || processes->rank() == 0;
+  if (!processes || processes->size() == 1) {
+    // Every study's name and destination first, so that no case runs for a report that could
+    // not be written (each is checked again before its cases run, and again when it is written).
+    std::map<std::string, std::string> names;  // study name -> its file
+    for (const auto& path : studies_in) {
+      const studies::Study s = studies::load_study(path);
+      if (const auto [it, fresh] = names.emplace(s.name, path); !fresh) {
+        throw studies::InputError(fmt::format("{}: study '{}' has the name of {}: both would write {}/{}; give one "
+                                              "another `study:` name",
+                                              path, s.name, it->second, out_dir, s.name));
+      }
+      studies::check_report_destination(out_dir, s.name);
+    }
+  }
   int failed_total = 0;
   for (const auto& path : studies_in) {
     if (writes) {
       fmt::print(stderr, "study {}{}\n", path,
                  processes && processes->size() > 1 ? fmt::format(" (over {} MPI ranks)", processes->size()) : "");
     }
-    const studies::StudyReport report = studies::run_study(path, stderr, processes);
+    const studies::StudyReport report = studies::run_study(path, stderr, processes, writes ? out_dir : std::string());
     if (!writes) continue;
     const std::string dir = studies::write_report(report, out_dir);
     const auto n = report.counts();

@@ -16,6 +16,7 @@
 
 #include "geometry/units.h"
 #include "studies/case_kind.h"
+#include "studies/config.h"
 #include "studies/report_format.h"
 #include "studies/svg_plot.h"
 
@@ -249,9 +250,46 @@ std::string unique_tag() {
 }
 }  // namespace
 
+namespace {
+// A report folder that stewie wrote: it holds the marker, or is from before the marker and holds
+// a report.json of stewie's schema.
+bool is_stewie_report(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::is_regular_file(fs::symlink_status(dir / kReportMarker, ec))) return true;
+  const fs::path legacy = dir / "report.json";
+  if (!fs::is_regular_file(fs::symlink_status(legacy, ec))) return false;
+  std::ifstream f(legacy, std::ios::binary);
+  const json j = json::parse(f, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.value("schema", "") == "stewie-report/1";
+}
+}  // namespace
+
+void check_report_destination(const std::string& out_dir, const std::string& study_name) {
+  if (const std::string why = name_problem(study_name); !why.empty()) {
+    throw InputError(fmt::format("study name '{}': {}", printable(study_name), why));  // the study reader checks first
+  }
+  const fs::path root(out_dir.empty() ? "." : out_dir);
+  std::error_code ec;
+  const fs::file_status rs = fs::status(root, ec);
+  if (fs::exists(rs) && !fs::is_directory(rs)) {
+    throw InputError(fmt::format("--out {}: exists and is not a folder", root.string()));
+  }
+  const fs::path dir = root / study_name;
+  const fs::file_status ds = fs::symlink_status(dir, ec);
+  if (!fs::exists(ds)) return;
+  const char* what = fs::is_symlink(ds) ? "is a symbolic link" : !fs::is_directory(ds) ? "is not a folder" : nullptr;
+  if (!what && !is_stewie_report(dir)) what = "is a folder that stewie did not write (it has no .stewie-report marker)";
+  if (what) {
+    throw InputError(fmt::format("{}: {}. stewie replaces only a report folder that it wrote itself; move it away, or "
+                                 "choose another --out or study name",
+                                 dir.string(), what));
+  }
+}
+
 std::string write_report(const StudyReport& report, const std::string& out_dir) {
   const fs::path root(out_dir);
   const std::string& name = report.study.name;
+  check_report_destination(out_dir, name);
   const fs::path final_dir = root / name;
   const std::string tag = unique_tag();
   const fs::path tmp_dir = root / fmt::format(".{}.tmp-{}", name, tag);
@@ -260,6 +298,7 @@ std::string write_report(const StudyReport& report, const std::string& out_dir) 
   if (ec) throw std::runtime_error(fmt::format("{}: cannot create the directory: {}", tmp_dir.string(), ec.message()));
 
   try {
+    write_file(tmp_dir / kReportMarker, "stewie-report/1\n");
     write_file(tmp_dir / "report.json", report_json(report).dump(2) + "\n");
     write_file(tmp_dir / "report.md", report_markdown(report));
     write_file(tmp_dir / "report.html", report_html(report));
@@ -283,6 +322,13 @@ std::string write_report(const StudyReport& report, const std::string& out_dir) 
   fs::path old_dir;
   {
     const SwapLock lock(root / fmt::format(".{}.lock", name));
+    try {
+      check_report_destination(out_dir, name);  // again: another process may have put something there
+    } catch (...) {
+      std::error_code ignored;
+      fs::remove_all(tmp_dir, ignored);
+      throw;
+    }
     const bool had_old = fs::exists(fs::symlink_status(final_dir, ec));
     bool swapped = false;
     if (had_old && ::renameat2(AT_FDCWD, tmp_dir.c_str(), AT_FDCWD, final_dir.c_str(), RENAME_EXCHANGE) == 0) {

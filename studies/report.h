@@ -56,8 +56,20 @@ std::string report_markdown(const StudyReport& report);
 /// report.html: the same for a browser, with plots (inline SVG: opens offline).
 std::string report_html(const StudyReport& report);
 
-/// Writes DIR/<study>/ atomically and returns the directory. Throws std::runtime_error when
-/// the directory cannot be written.
+/// The file that marks a folder as a report stewie wrote: DIR/<study>/.stewie-report. Only a
+/// folder that holds it (or, from before it existed, a report.json of schema stewie-report/1)
+/// is ever replaced.
+inline constexpr const char* kReportMarker = ".stewie-report";
+
+/// Checks, before any case runs, that DIR/<study>/ may be written: DIR is a folder or absent,
+/// and DIR/<study> is absent or a report folder that stewie wrote. Never a symbolic link, a
+/// file, or a folder of the user's. Throws InputError saying what is there and what to do.
+void check_report_destination(const std::string& out_dir, const std::string& study_name);
+
+/// Writes DIR/<study>/ atomically and returns the directory. The previous report there, if
+/// any, is replaced only when check_report_destination() passes (checked again under the
+/// writers' lock). Throws InputError for a destination it must not replace, std::runtime_error
+/// when the directory cannot be written.
 std::string write_report(const StudyReport& report, const std::string& out_dir);
 
 }  // namespace stewie::studies

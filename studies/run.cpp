@@ -54,8 +54,10 @@ class CurrentProgress final : public loads::Progress {
 };
 
 // Loads the study and its robot and builds the plant. Throws InputError.
-std::shared_ptr<const dynamics::Plant> load_all(const std::string& study_path, StudyReport& report, dynamics::Robot& robot) {
+std::shared_ptr<const dynamics::Plant> load_all(const std::string& study_path, const std::string& out_dir, StudyReport& report,
+                                                dynamics::Robot& robot) {
   report.study = load_study(study_path);
+  if (!out_dir.empty()) check_report_destination(out_dir, report.study.name);
   robot = load_robot(report.study.robot_path);
   try {
     return std::make_shared<const dynamics::Plant>(robot);
@@ -248,7 +250,7 @@ std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, 
 }
 }  // namespace
 
-StudyReport run_study(const std::string& study_path, std::FILE* progress, Communicator* processes) {
+StudyReport run_study(const std::string& study_path, std::FILE* progress, Communicator* processes, const std::string& out_dir) {
   const auto t0 = std::chrono::steady_clock::now();
   StudyReport report;
   dynamics::Robot robot;
@@ -259,7 +261,7 @@ StudyReport run_study(const std::string& study_path, std::FILE* progress, Commun
     // them, its message printed once.
     std::string why;
     try {
-      plant = load_all(study_path, report, robot);
+      plant = load_all(study_path, processes->rank() == 0 ? out_dir : std::string(), report, robot);
     } catch (const std::exception& e) {
       why = e.what();
       if (why.empty()) why = "the study could not be loaded";
@@ -268,7 +270,7 @@ StudyReport run_study(const std::string& study_path, std::FILE* progress, Commun
       if (!w.empty()) throw AgreedInputError(w);
     }
   } else {
-    plant = load_all(study_path, report, robot);
+    plant = load_all(study_path, out_dir, report, robot);
   }
   report.plant = plant;
   report.robot_name = robot.name;

@@ -19,7 +19,12 @@ class Communicator;
 /// results merged on rank 0, whose report is the one a single process makes (timings apart).
 /// The other ranks return a report without cases and write nothing. A bad file on any process
 /// throws AgreedInputError on every one.
-StudyReport run_study(const std::string& study_path, std::FILE* progress, Communicator* processes = nullptr);
+///
+/// With `out_dir` set, the report's destination DIR/<study>/ is checked (check_report_destination)
+/// after the study is read and before any case runs, so a destination that must not be replaced
+/// is an InputError, not a lost run.
+StudyReport run_study(const std::string& study_path, std::FILE* progress, Communicator* processes = nullptr,
+                      const std::string& out_dir = "");
 
 /// Bad input that every process of a distributed run agreed on before any case ran (the
 /// lowest rank's message): rank 0 prints it, every process exits 2.

@@ -12,6 +12,22 @@
 
 namespace stewie::studies {
 
+std::string name_problem(const std::string& name) {
+  if (name.empty()) return "the name is empty";
+  if (name == "." || name == "..") return fmt::format("'{}' names a folder, not a study or case", name);
+  if (name.size() > kMaxNameLength) return fmt::format("the name has {} characters; at most {}", name.size(), kMaxNameLength);
+  for (const char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '/' || ch == '\\') return "the name holds a path separator: it must be one name, not a path";
+    if (u < 0x20 || u == 0x7f) return "the name holds a control character";
+    if (!std::isalnum(u) && ch != '-' && ch != '_' && ch != '.') {
+      return fmt::format("the name holds '{}'; only letters, digits, '-', '_' and '.' may name files", printable(std::string(1, ch)));
+    }
+  }
+  if (!std::isalnum(static_cast<unsigned char>(name[0]))) return "the name must start with a letter or a digit";
+  return "";
+}
+
 std::string reference_study_path() { return std::string(STEWIE_SOURCE_DIR) + "/studies/examples/altair-loads.yaml"; }
 
 std::vector<const MapSpec*> study_file_schema() {
@@ -33,7 +49,21 @@ Study load_study(const std::string& path) {
   root.expect(*study_file_schema().front());
   Study study;
   study.file = path;
-  study.name = root.string("study", std::filesystem::path(path).stem().string());
+  // The study's name names its folder, DIR/<study>/: one name, never a path (it is checked
+  // before any case runs; studies/report.cpp replaces only folders that stewie wrote).
+  if (root.has("study")) {
+    study.name = root.string("study");
+    if (const std::string why = name_problem(study.name); !why.empty()) {
+      root.fail_message("study", fmt::format("'{}' cannot name the output folder: {}", printable(study.name), why));
+    }
+  } else {
+    study.name = std::filesystem::path(path).stem().string();
+    if (const std::string why = name_problem(study.name); !why.empty()) {
+      throw InputError(fmt::format("{}: the file's name '{}' cannot name the output folder ({}): give the study a name "
+                                   "with `study: NAME`",
+                                   path, printable(study.name), why));
+    }
+  }
   study.description = root.string("description", "");
   const std::string dir = std::filesystem::path(path).parent_path().string();
   study.robot_path = resolve_robot(root.string("robot"), dir.empty() ? "." : dir);
@@ -49,10 +79,11 @@ Study load_study(const std::string& path) {
     const CaseKind* kind = find_case_kind(type);
     c.expect(*kind->schema().front());
     const std::string name = c.string("name");
-    const bool safe = !name.empty() && std::isalnum(static_cast<unsigned char>(name[0])) &&
-                      name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.") ==
-                          std::string::npos;
-    if (!safe) c.fail("name", "a case name of letters, digits, '-', '_' and '.', starting with a letter or digit (it names files)");
+    if (const std::string why = name_problem(name); !why.empty()) {
+      c.fail("name", fmt::format("a case name of letters, digits, '-', '_' and '.', starting with a letter or digit, at "
+                                 "most {} characters (it names files): {}",
+                                 kMaxNameLength, why));
+    }
     if (!names.insert(name).second) c.fail("name", "a case name not used before in this study");
     study.cases.push_back(kind->read(c, name, defaults));
     c.finish();

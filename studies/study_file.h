@@ -1,6 +1,7 @@
 #pragma once
 // Reads a study file: which robot, and the cases to run on it (each read by its CaseKind).
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,6 +22,16 @@ struct Study {
 /// ultimate factor for flight hardware (NASA-STD-5001B, metallic structures) and the one the
 /// paper uses.
 inline constexpr double kDefaultFactorOfSafety = 1.5;
+
+/// Longest study or case name: it names a folder and files, with room for the temporary
+/// names stewie derives from it within the file system's 255 bytes.
+inline constexpr std::size_t kMaxNameLength = 100;
+
+/// Why `name` cannot name a study's folder or a case's files, or empty when it can. A name is
+/// one path component of letters, digits, '-', '_' and '.', starting with a letter or digit,
+/// at most kMaxNameLength long: so never "", ".", "..", an absolute path, a path with '/' or
+/// '\\', control bytes or markup.
+std::string name_problem(const std::string& name);
 
 struct MapSpec;
 /// The study file's top-level schema (each case type's is its CaseKind's).

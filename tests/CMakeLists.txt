@@ -41,6 +41,12 @@ add_test(NAME distributed_two_ranks
                  --work ${CMAKE_CURRENT_BINARY_DIR}/distributed_two_ranks)
 set_tests_properties(distributed_two_ranks PROPERTIES TIMEOUT 300)
 
+# Robustness (tests/robustness/README.md): hostile and careless inputs, each run through the
+# binary as a user would, with its expected exit code, message and what is left on disk.
+stewie_test(robustness_test robustness/run_support.cpp robustness/output_names_test.cpp)
+target_compile_definitions(robustness_test PRIVATE STEWIE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/robustness_work")
+add_dependencies(robustness_test stewie)
+
 add_executable(stewie_bench benchmarks/quasi_static_bench.cpp benchmarks/plant_bench.cpp benchmarks/flight_bench.cpp
                benchmarks/envelope_bench.cpp benchmarks/mujoco_bench.cpp)
 target_link_libraries(stewie_bench PRIVATE stewie_studies benchmark::benchmark stewie_mujoco_support)
