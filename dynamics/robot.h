@@ -175,6 +175,7 @@ struct Robot {
   /// ("crank") or a body's part ("rod.ball_joint"). Leg bodies pair within one leg.
   std::vector<std::string> clearance_ignore;
   std::vector<std::string> notes;  ///< how CAD was read: units used, repairs made
+  std::vector<std::string> warnings;  ///< values of its file that read but look wrong (file:line: why)
 
   geometry::Body base;   ///< fixed: base and middle plates, servo bodies (reporting only)
   geometry::Body crank;  ///< in frame C; the same for every leg

@@ -7,6 +7,7 @@ find_package(assimp REQUIRED)
 find_package(CGAL REQUIRED)
 
 add_library(stewie_geometry
+  input_file.cpp
   mass_properties.cpp
   section.cpp
   shapes.cpp

@@ -14,6 +14,7 @@
 #include <map>
 #include <sstream>
 
+#include "geometry/input_file.h"
 #include "geometry/cad_import.h"
 
 namespace stewie::geometry {
@@ -613,7 +614,11 @@ std::optional<LengthUnit> parse_unit(const std::string& s) {
 }
 
 CadFile read_mesh_file(const std::string& path, LengthUnit units_if_unstated) {
-  if (!std::filesystem::exists(path)) throw CadError(fmt::format("{}: no such file", path));
+  try {
+    check_input_file(path, kMaxCadBytes, "mesh file");
+  } catch (const InputFileError& e) {
+    throw CadError(e.what());
+  }
   if (std::filesystem::file_size(path) == 0) throw CadError(fmt::format("{}: the file is empty", path));
   const std::string ext = extension(path);
   CadFile out;

@@ -27,6 +27,7 @@
 #include <fmt/format.h>
 #include <map>
 
+#include "geometry/input_file.h"
 #include "geometry/cad_import.h"
 
 namespace stewie::geometry {
@@ -116,7 +117,11 @@ MassProperties exact_properties(const TopoDS_Shape& shape) {
 }  // namespace
 
 CadFile read_step(const std::string& path, const Tessellation& tol) {
-  if (!std::filesystem::exists(path)) throw CadError(fmt::format("{}: no such file", path));
+  try {
+    check_input_file(path, kMaxCadBytes, "STEP file");
+  } catch (const InputFileError& e) {
+    throw CadError(e.what());
+  }
   if (std::filesystem::file_size(path) == 0) throw CadError(fmt::format("{}: the file is empty", path));
   quiet_occt();
   Handle(TDocStd_Document) doc;

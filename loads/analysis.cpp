@@ -1,15 +1,28 @@
 #include "loads/analysis.h"
 
+#include <atomic>
+#include <csignal>
+
 #include "loads/clearance_sweep.h"
 
 namespace stewie::loads {
 namespace {
+// Lock-free on every platform stewie builds for, so a signal handler may store to it.
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
 class SilentProgress final : public Progress {
  public:
-  void update(double) override {}
+  void update(double) override { throw_if_stopped(); }
 };
 SilentProgress g_silent;
 }  // namespace
+
+void request_stop(int signal) noexcept { g_stop_signal.store(signal, std::memory_order_relaxed); }
+int stop_requested() noexcept { return g_stop_signal.load(std::memory_order_relaxed); }
+void throw_if_stopped() {
+  if (const int s = stop_requested()) throw Interrupted{s};
+}
 
 const char* verdict_label(Verdict v) {
   switch (v) {

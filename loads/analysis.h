@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dynamics/plant.h"
 
@@ -21,14 +22,23 @@ class ClearanceChecker;
 enum class Verdict { kPass, kFail, kError };
 const char* verdict_label(Verdict v);  ///< "pass", "FAIL", "ERROR"
 
-/// The check with the smallest margin in a case: e.g. {"servo", "leg2", -0.53}.
+/// One failing check of a case: e.g. {"servo", "leg2", -0.53}.
+struct Failure {
+  std::string check, name;
+  double margin = 0.0;
+};
+
+/// The check with the smallest margin in a case: e.g. {"servo", "leg2", -0.53}, and every
+/// check that fails (margin < 0), in the order the case considered them.
 struct Governing {
   std::string check;  ///< "servo", "capacity", "clearance", ...
   std::string name;   ///< what within it: "leg2", "plate", "leg1.rod.link2/plate.top_plate"
   double margin = std::numeric_limits<double>::infinity();
-  /// Keeps the smaller of this and another.
+  std::vector<Failure> failures;
+  /// Keeps the smaller of this and another; records it among the failures when negative.
   void consider(const std::string& c, const std::string& n, double m) {
     if (check.empty() || m < margin) check = c, name = n, margin = m;
+    if (m < 0.0) failures.push_back({c, n, m});
   }
 };
 
@@ -56,6 +66,33 @@ struct Outcome {
   bool ok() const { return verdict != Verdict::kError; }
   bool pass() const { return verdict == Verdict::kPass; }
 };
+
+/// What a case will cost, known before it runs (from its grid and the benchmarks' rates). The
+/// runner prints it for large cases and refuses a case past its limits unless forced.
+struct SizeEstimate {
+  double cases = 0.0;         ///< evaluations of the grid (an envelope's cases, a sweep's poses)
+  double seconds = 0.0;       ///< on `threads` cores, at the rate the benchmarks measured
+  double memory_bytes = 0.0;  ///< what it holds at once, beyond the plant
+  double disk_bytes = 0.0;    ///< files it writes (an envelope's rows), 0 when none
+  std::string grid;           ///< how the count is made: "8000000 poses x 100 payloads x ..."
+  std::string rate;           ///< the rate the time is from: "650,000 cases/s a core (docs/envelope.md)"
+};
+
+/// Raised from inside a running case when the user asked stewie to stop (SIGINT, SIGTERM): not
+/// a std::exception, so no case's error handling turns it into an ERROR outcome. The runner
+/// removes its temporary files and exits 128 + signal.
+struct Interrupted {
+  int signal = 0;
+  std::string case_name;  ///< the case it stopped, when known (the runner fills it in)
+};
+
+/// Asks every running case to stop at its next progress report or case boundary. Async-signal
+/// safe: a signal handler calls it.
+void request_stop(int signal) noexcept;
+/// The signal that asked to stop, 0 when none did.
+int stop_requested() noexcept;
+/// Throws Interrupted when a stop was asked for. Long loops call it (through Progress::update).
+void throw_if_stopped();
 
 /// Reports how far a long case has got (a terminal shows a bar; elsewhere nothing).
 class Progress {
@@ -95,6 +132,9 @@ class Analysis {
   /// (loads/outcome_archive.h), so what the outcome holds of the study (profiles, PSDs, the
   /// robot) is re-attached here rather than shipped. Null: the kind cannot be shipped.
   virtual std::unique_ptr<Outcome> blank_outcome(const RunContext&) const { return nullptr; }
+  /// Its cost before it runs, on `threads` cores, for a case whose cost grows with its input
+  /// (grids, sweeps); empty for a case of bounded cost.
+  virtual std::optional<SizeEstimate> estimate(const dynamics::Plant&, int /*threads*/) const { return std::nullopt; }
 };
 
 /// For blank_outcome(): an outcome O of case `c` (a case type with a `name`), input set.

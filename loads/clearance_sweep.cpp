@@ -73,7 +73,17 @@ ClearanceChecker::ClearanceChecker(const dynamics::Kinematics& kinematics) : kin
 
 ClearanceChecker::~ClearanceChecker() = default;
 
-ClearanceOutcome ClearanceChecker::sweep(const ClearanceSweepCase& c) const {
+std::optional<SizeEstimate> ClearanceSweepAnalysis::estimate(const dynamics::Plant&, int) const {
+  SizeEstimate e;
+  e.cases = static_cast<double>(case_.roll_rad.steps) * case_.pitch_rad.steps * case_.heave_m.steps;
+  e.grid = fmt::format("{} rolls x {} pitches x {} heaves", case_.roll_rad.steps, case_.pitch_rad.steps, case_.heave_m.steps);
+  e.seconds = e.cases / kClearancePosesPerSecond;  // one core
+  e.rate = fmt::format("{:.3g} poses/s, one core, tests/benchmarks", kClearancePosesPerSecond);
+  e.memory_bytes = 1e6;  // per pose only the parts' placements: the meshes are the robot's
+  return e;
+}
+
+ClearanceOutcome ClearanceChecker::sweep(const ClearanceSweepCase& c, Progress* progress) const {
   ClearanceOutcome out;
   out.name = c.name;
   out.type = "clearance_sweep";
@@ -84,6 +94,7 @@ ClearanceOutcome ClearanceChecker::sweep(const ClearanceSweepCase& c) const {
   std::vector<std::pair<double, const Pair*>> order;
   order.reserve(pairs_.size());
   for (int i = 0; i < c.roll_rad.steps; ++i) {
+    if (progress) progress->update(static_cast<double>(i) / c.roll_rad.steps);
     for (int j = 0; j < c.pitch_rad.steps; ++j) {
       for (int k = 0; k < c.heave_m.steps; ++k) {
         const dynamics::KinematicsResult pose = kin_.inverse(c.roll_rad.at(i), c.pitch_rad.at(j), c.heave_m.at(k));

@@ -53,8 +53,9 @@ class ClearanceChecker {
   explicit ClearanceChecker(const dynamics::Kinematics& kinematics);
   ~ClearanceChecker();
 
-  /// Never throws for the case's own problems: they come back as Verdict::kError.
-  ClearanceOutcome sweep(const ClearanceSweepCase& c) const;
+  /// Never throws for the case's own problems: they come back as Verdict::kError. Reports to
+  /// `progress` after each roll step (which may throw Interrupted).
+  ClearanceOutcome sweep(const ClearanceSweepCase& c, Progress* progress = nullptr) const;
 
  private:
   struct Instance;
@@ -65,6 +66,11 @@ class ClearanceChecker {
   std::vector<Pair> pairs_;
 };
 
+/// Grid poses a second that a clearance sweep of the reference robot checks on one core (it
+/// runs on one): 405 poses (155 reachable) in 0.82 s with the part meshes built, measured with
+/// `stewie run` while other builds shared the machine; rounded down.
+inline constexpr double kClearancePosesPerSecond = 300.0;
+
 class ClearanceSweepAnalysis final : public Analysis {
  public:
   explicit ClearanceSweepAnalysis(ClearanceSweepCase c) : case_(std::move(c)) {}
@@ -74,8 +80,10 @@ class ClearanceSweepAnalysis final : public Analysis {
     return make_blank_outcome<ClearanceOutcome>(case_, type());
   }
   std::unique_ptr<Outcome> run(const RunContext& context) const override {
-    return std::make_unique<ClearanceOutcome>(context.clearance().sweep(case_));
+    return std::make_unique<ClearanceOutcome>(context.clearance().sweep(case_, &context.progress()));
   }
+  /// Poses of the grid, at the rate tests/benchmarks measured (kClearancePosesPerSecond).
+  std::optional<SizeEstimate> estimate(const dynamics::Plant&, int threads) const override;
 
  private:
   ClearanceSweepCase case_;

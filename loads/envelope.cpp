@@ -10,10 +10,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
 #include <mutex>
@@ -295,6 +297,7 @@ class EnvelopeRunner {
       csv_ = std::fopen(share_.csv_path.c_str(), "wb");
       if (!csv_) {
         write_failed_ = true;
+        write_errno_ = errno;
         end_ = first_;
       } else {
         if (share_.csv_header) {
@@ -312,9 +315,10 @@ class EnvelopeRunner {
     out_.threads = arena.max_concurrency();
     arena.execute([&] { first_pass(); });
     if (s_.links) arena.execute([&] { link_pass(); });
-    if (csv_ && std::fclose(csv_) != 0) write_failed_ = true;
+    if (csv_ && std::fclose(csv_) != 0 && !write_failed_) write_failed_ = true, write_errno_ = errno;
     csv_ = nullptr;
-    if (write_failed_) return fmt::format("cannot write the results file {}", share_.csv_path);
+    // The reason as the system gives it: "No space left on device" when the disk is full.
+    if (write_failed_) return fmt::format("cannot write the results file {}: {}", share_.csv_path, std::strerror(write_errno_));
     return {};
   }
 
@@ -340,7 +344,7 @@ class EnvelopeRunner {
 
   void write(const std::string& bytes) {
     if (bytes.empty() || write_failed_) return;
-    if (std::fwrite(bytes.data(), 1, bytes.size(), csv_) != bytes.size()) write_failed_ = true;
+    if (std::fwrite(bytes.data(), 1, bytes.size(), csv_) != bytes.size()) write_failed_ = true, write_errno_ = errno;
   }
 
   // Pass 1, every case: servo torques, joint forces, the rows, and the link stress seeds.
@@ -529,6 +533,7 @@ class EnvelopeRunner {
   std::atomic<long long> evaluations_{0};
   std::FILE* csv_ = nullptr;
   bool write_failed_ = false;
+  int write_errno_ = 0;
   std::vector<std::string> load_text_, payload_text_;
   std::mutex progress_mutex_;
   double progress_reported_ = -1.0;
@@ -635,6 +640,27 @@ EnvelopePoint envelope_point(const EnvelopeCase& c, long long index) {
   return p;
 }
 
+SizeEstimate estimate_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, int threads) {
+  const dynamics::Robot& robot = plant.robot();
+  // In double: a grid at every key's limit has 1.6e15 cases, past a 32-bit count.
+  const double poses = static_cast<double>(c.roll_rad.steps) * c.pitch_rad.steps * c.heave_m.steps;
+  const double P = static_cast<double>(c.payloads_kg.size()), D = static_cast<double>(c.directions.size());
+  const double M = c.magnitude_g.steps;
+  const bool links = c.link_stress && (robot.structure.crank.has_value() || robot.structure.rod.has_value());
+  SizeEstimate e;
+  e.cases = poses * P * D * M;
+  e.grid = fmt::format("{:.0f} poses x {:.0f} payloads x {:.0f} directions x {:.0f} magnitudes", poses, P, D, M);
+  const double per_core = c.write_csv ? 650e3 : 3.8e6;  // docs/envelope.md, "Speed"
+  e.rate = fmt::format("{:.3g} cases/s a core{}, docs/envelope.md", per_core, c.write_csv ? " with the rows" : "");
+  e.seconds = e.cases / (per_core * std::max(1, threads));
+  // What the sweep holds: two margins per pose (the maps), link seeds per pose and payload, the
+  // gravity table and, with rows, their formatted load texts per direction and magnitude.
+  e.memory_bytes = poses * 2 * sizeof(double) + (links ? poses * P * sizeof(LinkSeed) : 0.0) +
+                   D * M * (sizeof(Vector3d) + (c.write_csv ? 96.0 : 0.0)) + P * 64.0;
+  e.disk_bytes = c.write_csv ? e.cases * 41.0 : 0.0;  // 41 bytes a case compressed (docs/envelope.md)
+  return e;
+}
+
 EnvelopeOutcome start_envelope(const dynamics::Plant& plant, const EnvelopeCase& c) {
   EnvelopeOutcome out;
   out.name = c.name;
@@ -651,7 +677,7 @@ EnvelopeOutcome start_envelope(const dynamics::Plant& plant, const EnvelopeCase&
     return out;
   }
   if (c.write_csv) {
-    out.results_csv = c.name + ".csv.gz";
+    out.results_csv = "results.csv.gz";
     if (c.csv_path.empty()) {
       out.results_path = temporary_csv_path(c.name);
       out.temporary_file = std::shared_ptr<const std::string>(new std::string(out.results_path), [](const std::string* p) {

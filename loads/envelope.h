@@ -127,7 +127,7 @@ struct EnvelopeOutcome final : Outcome {
   double seconds = 0.0;  ///< the sweep (kernel, link stress, CSV); not the self-check
   double self_check_seconds = 0.0;
   int threads = 0;  ///< TBB threads (over several processes: their sum)
-  std::string results_csv;   ///< the file name in the report: "<case>.csv.gz" (empty: none)
+  std::string results_csv;   ///< the file name in the case's folder of the report: "results.csv.gz" (empty: none)
   std::string results_path;  ///< where the rows are now
   std::shared_ptr<const std::string> temporary_file;  ///< removes results_path when the last copy goes
   double cases_per_s() const { return seconds > 0.0 ? cases_evaluated / seconds : 0.0; }
@@ -191,6 +191,11 @@ EnvelopePartial run_envelope_share(const dynamics::Plant& plant, const EnvelopeC
 void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const std::vector<EnvelopePartial>& shares,
                      double sweep_seconds, int threads, Progress* progress, EnvelopeOutcome& out);
 
+/// The envelope's cost before it runs: its cases, the time at the rates docs/envelope.md
+/// measured (with rows: 650,000 cases/s a core; without: 3.8 million), the memory of its
+/// per-pose and per-case tables, and the rows' file at 41 bytes a case.
+SizeEstimate estimate_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, int threads);
+
 class EnvelopeAnalysis final : public Analysis {
  public:
   explicit EnvelopeAnalysis(EnvelopeCase c) : case_(std::move(c)) {}
@@ -203,6 +208,9 @@ class EnvelopeAnalysis final : public Analysis {
     return std::make_unique<EnvelopeOutcome>(run_envelope(context.plant(), case_, &context.progress()));
   }
   const EnvelopeCase& spec() const { return case_; }
+  std::optional<SizeEstimate> estimate(const dynamics::Plant& plant, int threads) const override {
+    return estimate_envelope(plant, case_, threads);
+  }
 
  private:
   EnvelopeCase case_;

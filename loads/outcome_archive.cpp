@@ -96,6 +96,7 @@ void io(A& a, std::shared_ptr<const geometry::TriangleMesh>& mesh);
 #define STEWIE_IO(T) \
   template <class A> \
   void io(A& a, T& x)
+STEWIE_IO(Failure);
 STEWIE_IO(Governing);
 STEWIE_IO(Sizing);
 STEWIE_IO(dynamics::PlatePose);
@@ -243,7 +244,8 @@ void io(A& a, std::shared_ptr<const geometry::TriangleMesh>& mesh) {
 
 // ---- The structs: every field, in declaration order ------------------------------------
 
-STEWIE_IO(Governing) { fields(a, x.check, x.name, x.margin); }
+STEWIE_IO(Failure) { fields(a, x.check, x.name, x.margin); }
+STEWIE_IO(Governing) { fields(a, x.check, x.name, x.margin, x.failures); }
 STEWIE_IO(Sizing) { fields(a, x.servo_torque_needed_Nm, x.max_payload_kg, x.max_payload_limited_by); }
 STEWIE_IO(dynamics::PlatePose) { fields(a, x.p_BP_B, x.R_BP); }
 STEWIE_IO(dynamics::Configuration) { fields(a, x.servo_rad, x.elbow_rad, x.plate); }

@@ -307,7 +307,11 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
   for (const JointCheck& jc : out.joint_checks) limit(jc.allowable_N, jc.applied_N, jc.name + " (" + jc.check + ")");
   cap.model_limited_N = std::isfinite(lambda) ? lambda * on_plate.norm() : std::numeric_limits<double>::infinity();
   out.verdict = pass ? Verdict::kPass : Verdict::kFail;
-  if (eq && !eq->ok) out.governing = {"compliant_equilibrium", "plate", out.governing.margin};
+  if (eq && !eq->ok) {  // no equilibrium on the compliant servos: that check governs, and fails
+    out.governing.check = "compliant_equilibrium";
+    out.governing.name = "plate";
+    out.governing.failures.push_back({"compliant_equilibrium", "plate", out.governing.margin});
+  }
   const ServoMargin& w = out.weakest_servo();
   const bool other = out.governing.check != "servo" && out.governing.check != "capacity";
   out.headline = fmt::format("worst servo {} {:.4f} N m (margin {:+.2f}), plate load {:.2f} N (margin {:+.2f}){}{}", w.name,

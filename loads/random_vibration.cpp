@@ -15,7 +15,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDominantFraction = 0.1;
 }  // namespace
 
-RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const RandomVibrationCase& c) {
+RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const RandomVibrationCase& c, Progress* progress) {
   RandomVibrationOutcome out;
   out.name = c.name;
   out.type = "random_vibration";
@@ -42,6 +42,7 @@ RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const Rand
   double prev_f = 0.0;
   double plate_along_var = 0.0, prev_along = 0.0;
   for (std::size_t k = 0; k < out.f_Hz.size(); ++k) {
+    if (progress && k % 64 == 0) progress->update(static_cast<double>(k) / out.f_Hz.size());
     const double f = out.f_Hz[k];
     const double S_in = c.psd.at(f);  // g^2/Hz
     const Eigen::VectorXcd H = frequency_response(model, e, f) * g0;  // per g of base acceleration
@@ -107,7 +108,7 @@ RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const Rand
 }
 
 std::unique_ptr<Outcome> RandomVibrationAnalysis::run(const RunContext& context) const {
-  return std::make_unique<RandomVibrationOutcome>(random_vibration(context.plant(), case_));
+  return std::make_unique<RandomVibrationOutcome>(random_vibration(context.plant(), case_, &context.progress()));
 }
 
 }  // namespace stewie::loads

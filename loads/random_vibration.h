@@ -69,11 +69,15 @@ class RandomVibrationAnalysis final : public Analysis {
     return make_blank_outcome<RandomVibrationOutcome>(case_, type());
   }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
+  std::optional<SizeEstimate> estimate(const dynamics::Plant&, int) const override {
+    // Per point: the input and the response spectra of the plate, servos and joints.
+    return estimate_frequency_grid(case_.psd.f_min(), case_.psd.f_max(), case_.points_per_decade, 40);
+  }
 
  private:
   RandomVibrationCase case_;
 };
 
-RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const RandomVibrationCase& c);
+RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const RandomVibrationCase& c, Progress* progress = nullptr);
 
 }  // namespace stewie::loads

@@ -22,7 +22,7 @@ double sweep_amplitude_g(const std::vector<std::pair<double, double>>& t, double
   return t.back().second;
 }
 
-SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c) {
+SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c, Progress* progress) {
   SineSweepOutcome out;
   out.name = c.name;
   out.type = "sine_sweep";
@@ -43,6 +43,7 @@ SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c
   for (int j = 0; j < dynamics::kNumJoints; ++j) out.joint_peak_loads[j].name = dynamics::joint_name(j);
   for (int i = 0; i < dynamics::kNumLegs; ++i) out.static_servo_torque_Nm.push_back(model.y0[lo::kServoTorque + i]);
   for (const double f : out.f_Hz) {
+    if (progress && out.input_g.size() % 64 == 0) progress->update(static_cast<double>(out.input_g.size()) / out.f_Hz.size());
     const double a_g = sweep_amplitude_g(c.amplitude_g, f);
     const Eigen::VectorXcd y = frequency_response(model, e, f) * (a_g * g0);
     out.input_g.push_back(a_g);
@@ -92,7 +93,7 @@ SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c
 }
 
 std::unique_ptr<Outcome> SineSweepAnalysis::run(const RunContext& context) const {
-  return std::make_unique<SineSweepOutcome>(sine_sweep(context.plant(), case_));
+  return std::make_unique<SineSweepOutcome>(sine_sweep(context.plant(), case_, &context.progress()));
 }
 
 }  // namespace stewie::loads

@@ -50,11 +50,15 @@ class SineSweepAnalysis final : public Analysis {
     return make_blank_outcome<SineSweepOutcome>(case_, type());
   }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
+  std::optional<SizeEstimate> estimate(const dynamics::Plant&, int) const override {
+    // Per point: the input, the plate, 3 servo torques, 9 joint forces and their phases.
+    return estimate_frequency_grid(case_.f_min_Hz, case_.f_max_Hz, case_.points_per_decade, 40);
+  }
 
  private:
   SineSweepCase case_;
 };
 
-SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c);
+SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c, Progress* progress = nullptr);
 
 }  // namespace stewie::loads

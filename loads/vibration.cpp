@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 
 namespace stewie::loads {
 namespace {
@@ -46,6 +47,18 @@ Eigen::VectorXcd frequency_response(const dynamics::LinearModel& m, const Excita
   const Eigen::VectorXcd rhs = -(m.Gamma * e.a).cast<std::complex<double>>();
   const Eigen::VectorXcd x = D.partialPivLu().solve(rhs);
   return (m.Yx.cast<std::complex<double>>() + (i * w) * m.Yv) * x + (m.Yb * e.a).cast<std::complex<double>>();
+}
+
+SizeEstimate estimate_frequency_grid(double f0, double f1, int per_decade, int series) {
+  constexpr int kModesBound = 60;  // 20 bodies' worth of modes: more than a 3-RRS has
+  SizeEstimate e;
+  const double base = std::max(2.0, std::ceil(per_decade * std::log10(f1 / f0)) + 1);
+  e.cases = base + 25.0 * kModesBound;
+  e.grid = fmt::format("{:.0f} points over {:g}-{:g} Hz at {} a decade, and up to 25 around each mode", base, f0, f1, per_decade);
+  e.seconds = e.cases / kFrequencyPointsPerSecond;
+  e.rate = fmt::format("{:.3g} points/s, one core", kFrequencyPointsPerSecond);
+  e.memory_bytes = e.cases * series * sizeof(double);
+  return e;
 }
 
 std::vector<double> frequency_grid(double f0, double f1, int per_decade, const std::vector<Mode>& modes) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dynamics/linear_model.h"
+#include "loads/analysis.h"
 
 namespace stewie::loads {
 
@@ -34,6 +35,16 @@ struct Excitation {
 
 /// Every output's complex amplitude per unit base acceleration (m/s^2) at frequency f.
 Eigen::VectorXcd frequency_response(const dynamics::LinearModel& model, const Excitation& e, double f_Hz);
+
+/// Frequency points a second that the sine and random cases solve on the reference robot, its
+/// linearisation included: 5,724 points in 1.31 s (sine) and 10,507 in 1.48 s (random),
+/// measured with `stewie run` while other builds shared the machine; rounded down.
+inline constexpr double kFrequencyPointsPerSecond = 4000.0;
+
+/// The cost of a frequency grid before it is made: its points (as frequency_grid() makes
+/// them, at most 25 more per mode in the range, taken as `modes_bound` modes), the time at
+/// kFrequencyPointsPerSecond and the memory of `series` values per point.
+SizeEstimate estimate_frequency_grid(double f0_Hz, double f1_Hz, int per_decade, int series);
 
 /// A frequency grid from f0 to f1: `per_decade` points per decade, with extra points around
 /// every mode in the range (+-3 half-power bandwidths) so no resonance is missed.

@@ -15,6 +15,7 @@ add_library(stewie_studies
   cases/tuning_kind.cpp
   cases/envelope_kind.cpp
   study_file.cpp
+  scratch_dir.cpp
   report.cpp
   svg_plot.cpp
   robot_svg.cpp

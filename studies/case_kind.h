@@ -24,6 +24,11 @@ struct CaseDefaults {
   std::string study_dir;  ///< files a case names (a base-motion CSV) are relative to it
 };
 
+/// Where a case's own file lives in its report: cases/<case>/<file>. Study-level files
+/// (report.*, joints.csv, servos.csv) stay at the top, so no case name can collide with them
+/// or with another case's files (case names are unique and one path component).
+std::string case_file(const std::string& case_name, const std::string& file);
+
 /// The files of a report being assembled. A table is shared by all cases (its header once);
 /// a file belongs to one case. A large file that already exists on disk (an envelope's
 /// results) is named by its path and copied into the report as it is written, never held in

@@ -1,5 +1,7 @@
 #include "studies/case_reading.h"
 
+#include "geometry/input_file.h"
+
 #include <Eigen/Eigenvalues>
 #include <cctype>
 #include <cmath>
@@ -118,9 +120,13 @@ loads::Range read_range(const ConfigNode& c, const std::string& key, double lo, 
 }
 
 Eigen::Vector3d read_load_factor(const ConfigNode& c, const std::string& key) {
-  // Load factors beyond 100 g are almost certainly a units mistake (m/s^2 typed as g).
+  // Past 1000 g no quasi-static load is real: m/s^2 typed as g (16 g is 157 m/s^2). Past
+  // 100 g it runs (a pyrotechnic shock's peak can), with a warning.
   const Eigen::Vector3d n_g = c.vec3(key);
-  if (n_g.cwiseAbs().maxCoeff() > 100.0) c.fail(key, "load factors within +-100 g");
+  if (n_g.cwiseAbs().maxCoeff() > 1000.0) c.fail(key, "load factors within +-1000 g (in g, not m/s^2)");
+  if (n_g.norm() > 100.0) {
+    c.warn(key, fmt::format("a load factor of {:.4g} g: past 100 g, check it is in g and not m/s^2", n_g.norm()));
+  }
   return n_g * units::kStandardGravity_mps2;
 }
 
@@ -153,8 +159,18 @@ dynamics::Payload read_payload(const ConfigNode& c) {
   p.expect(payload_spec());
   dynamics::Payload out;
   out.mass_kg = p.number_in("mass_kg", 0.0, 100.0);
-  out.p_PQ_P = p.vec3("com_mm", Eigen::Vector3d::Zero()) * 1e-3;
+  const Eigen::Vector3d com_mm = p.vec3("com_mm", Eigen::Vector3d::Zero());
+  out.p_PQ_P = com_mm * 1e-3;
   if (out.p_PQ_P.cwiseAbs().maxCoeff() > 1.0) p.fail("com_mm", "a centre of mass within 1000 mm of the plate point");
+  // A payload's centre of mass is millimetres to centimetres from the plate: under 1 mm, but
+  // not at it, is metres typed in the mm key ([0, 0, 0.04] for 40 mm), which would put a tall
+  // payload's lever arm 1000 times too short.
+  if (const double largest = com_mm.cwiseAbs().maxCoeff(); largest > 0.0 && largest < 1.0) {
+    p.fail_message("com_mm", fmt::format("[{:g}, {:g}, {:g}] mm is within 1 mm of the plate point: is it in metres? This "
+                                         "key is in mm ([{:g}, {:g}, {:g}] m is written [{:g}, {:g}, {:g}])",
+                                         com_mm.x(), com_mm.y(), com_mm.z(), com_mm.x(), com_mm.y(), com_mm.z(),
+                                         com_mm.x() * 1e3, com_mm.y() * 1e3, com_mm.z() * 1e3));
+  }
   if (p.has("inertia_kgm2")) {
     const std::vector<double> I = p.numbers("inertia_kgm2", 6);
     out.I_Q_P << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
@@ -175,6 +191,11 @@ dynamics::Payload read_payload(const ConfigNode& c) {
 }
 
 std::shared_ptr<const dynamics::BaseMotion> read_base_motion_csv(const std::string& path) {
+  try {
+    geometry::check_text_file(path, geometry::kMaxTableBytes, "base-motion CSV");
+  } catch (const geometry::InputFileError& e) {
+    throw InputError(e.what());
+  }
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open the base-motion file", path));
   std::vector<dynamics::BaseSample> samples;
@@ -191,6 +212,12 @@ std::shared_ptr<const dynamics::BaseMotion> read_base_motion_csv(const std::stri
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
     double v[7];
     int bad_column = -1;
+    if (cells.size() == 1 && line.find(';') != std::string::npos) {
+      throw InputError(fmt::format("{}:{}: the values are separated by ';' (a spreadsheet's export in a locale with decimal "
+                                   "commas?): stewie reads comma-separated values with a decimal point, 7 columns (t_s, ax, "
+                                   "ay, az, wx, wy, wz)",
+                                   path, line_no));
+    }
     if (cells.size() != 7) {
       if (header_allowed && !std::isdigit(static_cast<unsigned char>(line[first])) && line[first] != '-' && line[first] != '.') {
         header_allowed = false;  // a header line: names, not numbers
@@ -220,6 +247,17 @@ std::shared_ptr<const dynamics::BaseMotion> read_base_motion_csv(const std::stri
     s.t_s = v[0];
     s.f_B_mps2 = {v[1], v[2], v[3]};
     s.w_B_radps = {v[4], v[5], v[6]};
+    // Past 1000 g, or 100 rad/s (16 turns a second), no rocket flies: a unit slip (mm/s^2,
+    // deg/s) or a corrupt row.
+    if (s.f_B_mps2.norm() > 1000.0 * units::kStandardGravity_mps2) {
+      throw InputError(fmt::format("{}:{}: columns 2-4 (ax, ay, az): |f| = {:.4g} m/s^2 is past 1000 g: they are in m/s^2",
+                                   path, line_no, s.f_B_mps2.norm()));
+    }
+    if (s.w_B_radps.norm() > 100.0) {
+      throw InputError(fmt::format("{}:{}: columns 5-7 (wx, wy, wz): |w| = {:.4g} rad/s is past 100 rad/s: they are in rad/s, "
+                                   "not deg/s",
+                                   path, line_no, s.w_B_radps.norm()));
+    }
     if (!samples.empty() && s.t_s < samples.back().t_s) {
       throw InputError(fmt::format("{}:{}: column 1 (t_s): time {} s goes back from {} s", path, line_no, s.t_s,
                                    samples.back().t_s));

@@ -37,6 +37,10 @@ bool launched_in_parallel();
 /// launched_in_parallel(), else returns null and MPI is never initialised, so a normal run is
 /// untouched. Throws std::runtime_error when the launcher started several tasks but MPI sees
 /// only one (srun without a PMI plugin: each task would run the whole study).
-std::unique_ptr<Communicator> join_mpi_job(int* argc, char*** argv);
+///
+/// Each message waits at most `rank_timeout_s` for its peer; past that the job ends (exit 3)
+/// with a line naming the silent rank. It must exceed the longest time one rank may compute
+/// while another waits for it (the imbalance of the split, not the whole run).
+std::unique_ptr<Communicator> join_mpi_job(int* argc, char*** argv, double rank_timeout_s = 600.0);
 
 }  // namespace stewie::studies

@@ -1,5 +1,7 @@
 #include "studies/config.h"
 
+#include "geometry/input_file.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -51,12 +53,31 @@ std::string printable(const std::string& text, std::size_t max_chars) {
   return out;
 }
 
+namespace {
+// YAML aliases share a node, so a few hundred bytes of aliases of aliases (a "billion laughs")
+// parse at once but expand to 10^9 nodes for anything that walks them. Walking the tree with
+// the aliases expanded, but stopping at a budget, tells such a file from a real one: the
+// reference study has about 400 nodes.
+constexpr long kMaxExpandedNodes = 1000000;
+bool within_budget(const YAML::Node& n, long& left) {
+  if (--left < 0) return false;
+  if (n.IsMap()) {
+    for (const auto& kv : n)
+      if (!within_budget(kv.first, left) || !within_budget(kv.second, left)) return false;
+  } else if (n.IsSequence()) {
+    for (const auto& v : n)
+      if (!within_budget(v, left)) return false;
+  }
+  return true;
+}
+}  // namespace
+
 ConfigNode ConfigNode::load_file(const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(fmt::format("{}: cannot open the file", path));
+    root = YAML::Load(geometry::read_text_file(path, geometry::kMaxConfigBytes, "YAML file"));
+  } catch (const geometry::InputFileError& e) {
+    throw InputError(e.what());
   } catch (const YAML::ParserException& e) {
     throw InputError(fmt::format("{}:{}:{}: not valid YAML: {}", path, e.mark.line + 1,
                                  e.mark.column + 1, e.msg));
@@ -64,6 +85,11 @@ ConfigNode ConfigNode::load_file(const std::string& path) {
   if (!root.IsMap()) {
     throw InputError(fmt::format("{}: expected a YAML mapping at the top level, found {}", path,
                                  describe(root)));
+  }
+  if (long left = kMaxExpandedNodes; !within_budget(root, left)) {
+    throw InputError(fmt::format("{}: its aliases (*name) expand to more than {} values; stewie reads at most that many "
+                                 "(write the repeated parts out, or use fewer nested aliases)",
+                                 path, kMaxExpandedNodes));
   }
   reject_duplicates(root, path, "");
   return ConfigNode(root, path, "");
@@ -154,6 +180,11 @@ void ConfigNode::fail(const std::string& key, const std::string& expected) const
                                expected, n ? describe(n) : "no such key"));
 }
 
+void ConfigNode::warn(const std::string& key, const std::string& message) const {
+  const YAML::Node n = key.empty() ? node_ : node_[key];
+  warnings_->push_back(fmt::format("{}: {}: {}", where(n ? n : node_), key_path(key), message));
+}
+
 void ConfigNode::fail_message(const std::string& key, const std::string& message) const {
   const YAML::Node n = key.empty() ? node_ : node_[key];
   throw InputError(fmt::format("{}: {}: {}", where(n ? n : node_), key_path(key), message));
@@ -210,6 +241,26 @@ double ConfigNode::number_in(const std::string& key, double lo, double hi, doubl
   }
   touch(key);
   check_number(key, lo, hi, &fallback);
+  return fallback;
+}
+
+long long ConfigNode::integer_in(const std::string& key, long long lo, long long hi) const {
+  const double v = number(key);
+  check_number(key, static_cast<double>(lo), static_cast<double>(hi), nullptr);
+  if (!(v >= static_cast<double>(lo) && v <= static_cast<double>(hi)) || v != std::floor(v)) {
+    fail(key, fmt::format("a whole number from {} to {}", lo, hi));
+  }
+  return static_cast<long long>(v);
+}
+
+long long ConfigNode::integer_in(const std::string& key, long long lo, long long hi, long long fallback) const {
+  const double f = static_cast<double>(fallback);
+  if (has(key)) {
+    check_number(key, static_cast<double>(lo), static_cast<double>(hi), &f);
+    return integer_in(key, lo, hi);
+  }
+  touch(key);
+  check_number(key, static_cast<double>(lo), static_cast<double>(hi), &f);
   return fallback;
 }
 
@@ -307,7 +358,9 @@ std::optional<ConfigNode> ConfigNode::optional_map(const std::string& key) const
 ConfigNode ConfigNode::map(const std::string& key) const {
   const YAML::Node n = get(key);
   if (!n.IsMap()) fail(key, "a mapping");
-  return ConfigNode(n, file_, key_path(key));
+  ConfigNode child(n, file_, key_path(key));
+  child.warnings_ = warnings_;
+  return child;
 }
 
 std::vector<ConfigNode> ConfigNode::list(const std::string& key) const {
@@ -321,6 +374,7 @@ std::vector<ConfigNode> ConfigNode::list(const std::string& key) const {
                                    describe(n[i])));
     }
     out.emplace_back(n[i], file_, p);
+    out.back().warnings_ = warnings_;
   }
   return out;
 }

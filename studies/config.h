@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -47,6 +48,9 @@ class ConfigNode {
   /// A number checked against [lo, hi]; `what` describes the range in the message.
   double number_in(const std::string& key, double lo, double hi) const;
   double number_in(const std::string& key, double lo, double hi, double fallback) const;
+  /// A whole number checked against [lo, hi]: 2.5 is refused, not truncated.
+  long long integer_in(const std::string& key, long long lo, long long hi) const;
+  long long integer_in(const std::string& key, long long lo, long long hi, long long fallback) const;
   std::string string(const std::string& key) const;
   std::string string(const std::string& key, const std::string& fallback) const;
   /// A string that must be one of `choices`.
@@ -85,6 +89,11 @@ class ConfigNode {
   [[noreturn]] void fail(const std::string& key, const std::string& expected) const;
   /// Throws InputError at this node's key with a free-form message.
   [[noreturn]] void fail_message(const std::string& key, const std::string& message) const;
+  /// Records a warning at this node's key ("file:line:col: key.path: message"): a value that
+  /// runs but is unusual. Every node of one file shares the list.
+  void warn(const std::string& key, const std::string& message) const;
+  /// The warnings recorded so far on any node of this file, in the order they were made.
+  const std::vector<std::string>& warnings() const { return *warnings_; }
 
  private:
   YAML::Node get(const std::string& key) const;  // marks the key as read; throws if missing
@@ -99,6 +108,7 @@ class ConfigNode {
   std::string path_;
   mutable std::set<std::string> read_;
   mutable const MapSpec* spec_ = nullptr;
+  std::shared_ptr<std::vector<std::string>> warnings_ = std::make_shared<std::vector<std::string>>();
 };
 
 }  // namespace stewie::studies

@@ -2,11 +2,14 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <csignal>
 #include <map>
+#include <optional>
 
 #include "dynamics/mjcf_export.h"
 #include "dynamics/simbody_model.h"
 #include "geometry/units.h"
+#include "loads/analysis.h"
 #include "studies/communicator.h"
 #include "studies/config.h"
 #include "studies/firmware_params.h"
@@ -14,6 +17,7 @@
 #include "studies/robot_file.h"
 #include "studies/run.h"
 #include "studies/schema.h"
+#include "studies/scratch_dir.h"
 #include "studies/starter_files.h"
 #include "studies/study_file.h"
 
@@ -29,10 +33,30 @@ constexpr int kExitOk = 0;
 constexpr int kExitCaseFailed = 1;  // only with --strict: a case failed or could not be evaluated
 constexpr int kExitBadInput = 2;
 
+// A stop asked for by SIGINT or SIGTERM: the running case ends at its next progress report or
+// case boundary (loads::Interrupted), the run's temporary folder is removed, and stewie exits
+// 128 + the signal. A second signal ends it at once (the next run removes what it left).
+extern "C" void on_stop_signal(int sig) {
+  if (loads::stop_requested()) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  loads::request_stop(sig);
+}
+void catch_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
 // `processes`: the ranks of an MPI job (null: this process alone). Rank 0 writes the reports.
-int run_command(const std::vector<std::string>& studies_in, const std::string& out_dir, bool strict,
+int run_command(const std::vector<std::string>& studies_in, const studies::RunOptions& options, bool strict,
                 studies::Communicator* processes = nullptr) {
   const bool writes = !processes || processes->rank() == 0;
+  const std::string& out_dir = options.out_dir;
   if (!processes || processes->size() == 1) {
     // Every study's name and destination first, so that no case runs for a report that could
     // not be written (each is checked again before its cases run, and again when it is written).
@@ -47,31 +71,58 @@ int run_command(const std::vector<std::string>& studies_in, const std::string& o
       studies::check_report_destination(out_dir, s.name);
     }
   }
-  int failed_total = 0;
-  for (const auto& path : studies_in) {
-    if (writes) {
-      fmt::print(stderr, "study {}{}\n", path,
-                 processes && processes->size() > 1 ? fmt::format(" (over {} MPI ranks)", processes->size()) : "");
+  // The run's temporary files live under --out, removed when the run ends however it ends.
+  std::optional<studies::ScratchDir> scratch;
+  if (writes) {
+    scratch.emplace(out_dir);
+    if (scratch->stale_removed() > 0) {
+      fmt::print(stderr, "removed {} temporary folder(s) that killed runs left in {}\n", scratch->stale_removed(), out_dir);
     }
-    const studies::StudyReport report = studies::run_study(path, stderr, processes, writes ? out_dir : std::string());
-    if (!writes) continue;
-    const std::string dir = studies::write_report(report, out_dir);
-    const auto n = report.counts();
-    failed_total += n.fail + n.error;
-    fmt::print("{}: {}, {:.1f} ms; report in {}/report.{{json,md,html}}\n", report.study.name, report.verdict_line(),
-               report.elapsed_s * 1e3, dir);
+  }
+  catch_stop_signals();
+  int failed_total = 0;
+  std::vector<std::string> written;
+  std::string current;
+  try {
+    for (const auto& path : studies_in) {
+      current = path;
+      if (writes) {
+        fmt::print(stderr, "study {}{}\n", path,
+                   processes && processes->size() > 1 ? fmt::format(" (over {} MPI ranks)", processes->size()) : "");
+      }
+      studies::RunOptions mine = options;
+      if (!writes) mine.out_dir.clear();
+      const studies::StudyReport report = studies::run_study(path, stderr, processes, mine);
+      if (!writes) continue;
+      loads::throw_if_stopped();  // not after the report: a report, once begun, is written whole
+      const std::string dir = studies::write_report(report, out_dir);
+      written.push_back(dir);
+      const auto n = report.counts();
+      failed_total += n.fail + n.error;
+      fmt::print("{}: {}, {:.1f} ms; report in {}/report.{{json,md,html}}\n", report.study.name, report.verdict_line(),
+                 report.elapsed_s * 1e3, dir);
+    }
+  } catch (const loads::Interrupted& stop) {
+    std::string kept = written.empty() ? "No other report was written." : "Kept the reports already written:";
+    for (const auto& d : written) kept += " " + d;
+    fmt::print(stderr,
+               "stewie: stopped by {} during {}{}: no report was written for it (a previous one is untouched) and its "
+               "temporary files were removed. {}\n",
+               stop.signal == SIGINT ? "SIGINT" : stop.signal == SIGTERM ? "SIGTERM" : fmt::format("signal {}", stop.signal),
+               current, stop.case_name.empty() ? "" : fmt::format(" (case '{}')", stop.case_name), kept);
+    return 128 + stop.signal;
   }
   return strict && failed_total > 0 ? kExitCaseFailed : kExitOk;
 }
 
 // `run` under mpirun or srun: every rank comes here (docs/distributed.md). Started any other
 // way this is run_command, and MPI is never initialised.
-int run_distributable(const std::vector<std::string>& studies_in, const std::string& out_dir, bool strict, int* argc,
-                      char*** argv) {
-  const std::unique_ptr<studies::Communicator> processes = studies::join_mpi_job(argc, argv);
-  if (!processes || processes->size() == 1) return run_command(studies_in, out_dir, strict, processes.get());
+int run_distributable(const std::vector<std::string>& studies_in, const studies::RunOptions& options, bool strict,
+                      double rank_timeout_s, int* argc, char*** argv) {
+  const std::unique_ptr<studies::Communicator> processes = studies::join_mpi_job(argc, argv, rank_timeout_s);
+  if (!processes || processes->size() == 1) return run_command(studies_in, options, strict, processes.get());
   try {
-    return run_command(studies_in, out_dir, strict, processes.get());
+    return run_command(studies_in, options, strict, processes.get());
   } catch (const studies::AgreedInputError& e) {
     if (processes->rank() == 0) fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;
@@ -205,11 +256,21 @@ int main(int argc, char** argv) {
   std::vector<std::string> study_files;
   std::string out_dir = "out";
   bool strict = false;
+  studies::RunOptions run_options;
   auto* run = app.add_subcommand("run", "Run load-case studies and write their reports");
   run->add_option("studies", study_files, "Study files (YAML); default: the reference study, studies/examples/altair-loads.yaml")
       ->check(CLI::ExistingFile);
   run->add_option("--out", out_dir, "Output directory; each study writes DIR/<study>/")->capture_default_str();
   run->add_flag("--strict", strict, "Exit 1 when any case fails its margins or cannot be evaluated");
+  double rank_timeout_s = 600.0;
+  run->add_option("--rank-timeout", rank_timeout_s,
+                  "Under mpirun: end the job when a rank has not answered for this many seconds")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  run->add_flag("--force", run_options.force, "Run cases past the size limits (evaluations, memory) anyway");
+  run->add_option("--max-cases", run_options.max_cases, "Refuse a case whose grid has more evaluations than this")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
 
   std::string robot_arg = "stewie";
   auto* describe = app.add_subcommand("describe", "Print a robot's topology, mobility, bodies and limits");
@@ -290,7 +351,8 @@ int main(int argc, char** argv) {
     if (*init) return studies::write_starter_file(init_kind, init_file, init_robot);
     if (*run) {
       if (study_files.empty()) study_files.push_back(studies::reference_study_path());
-      return run_distributable(study_files, out_dir, strict, &argc, &argv);
+      run_options.out_dir = out_dir;
+      return run_distributable(study_files, run_options, strict, rank_timeout_s, &argc, &argv);
     }
     if (*describe) return describe_command(robot_arg);
     if (*params) return export_firmware_params(params_robot, params_out);

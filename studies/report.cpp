@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <vector>
 
 #include "geometry/units.h"
 #include "studies/case_kind.h"
@@ -26,10 +27,51 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-  f.close();
-  if (!f) throw std::runtime_error(fmt::format("{}: cannot write the file", p.string()));
+  std::error_code ec;
+  fs::create_directories(p.parent_path(), ec);  // cases/<case>/
+  // stdio, not a stream: its errno says why (ENOSPC: "No space left on device").
+  std::FILE* f = std::fopen(p.c_str(), "wb");
+  if (!f) throw std::runtime_error(fmt::format("{}: cannot write the file: {}", p.string(), std::strerror(errno)));
+  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const int write_errno = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!wrote || !closed) {
+    throw std::runtime_error(fmt::format("{}: cannot write the file: {}", p.string(), std::strerror(wrote ? errno : write_errno)));
+  }
+}
+
+// Copies a large file in pieces (memory stays flat in its size). By hand rather than
+// std::filesystem::copy_file, whose sendfile path reports a full disk as "Input/output error":
+// here a failed write says why, "No space left on device", with the path.
+void copy_into(const std::string& source, const fs::path& dest) {
+  const int in = ::open(source.c_str(), O_RDONLY | O_CLOEXEC);
+  if (in < 0) throw std::runtime_error(fmt::format("{}: cannot read it to copy into the report: {}", source, std::strerror(errno)));
+  const int out = ::open(dest.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out < 0) {
+    const int err = errno;
+    ::close(in);
+    throw std::runtime_error(fmt::format("{}: cannot write the file: {}", dest.string(), std::strerror(err)));
+  }
+  std::vector<char> buf(1 << 20);
+  int err = 0;
+  for (;;) {
+    const ssize_t n = ::read(in, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n < 0) err = errno;
+      break;
+    }
+    for (ssize_t done = 0; done < n && !err;) {
+      const ssize_t w = ::write(out, buf.data() + done, static_cast<std::size_t>(n - done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) err = errno;
+      else done += w;
+    }
+    if (err) break;
+  }
+  if (::close(out) != 0 && !err) err = errno;
+  ::close(in);
+  if (err) throw std::runtime_error(fmt::format("{}: cannot write the file: {}", dest.string(), std::strerror(err)));
 }
 
 const CaseKind& kind_of(const loads::Outcome& o) {
@@ -49,6 +91,11 @@ std::vector<std::pair<const CaseKind*, std::vector<const loads::Outcome*>>> by_k
   }
   return out;
 }
+std::size_t failure_count(const StudyReport& r) {
+  std::size_t n = 0;
+  for (const auto& o : r.cases) n += o->governing.failures.size();
+  return n;
+}
 }  // namespace
 
 std::string format_margin(double m) { return std::isfinite(m) ? fmt::format("{:+.2f}", m) : "inf"; }
@@ -66,8 +113,17 @@ std::string& ReportFiles::table(const std::string& file, const std::string& head
   if (it == files_.end()) it = files_.emplace(file, header).first;
   return it->second;
 }
-void ReportFiles::add(const std::string& file, std::string content) { files_[file] = std::move(content); }
-void ReportFiles::add_copy(const std::string& file, std::string source_path) { copies_[file] = std::move(source_path); }
+std::string case_file(const std::string& case_name, const std::string& file) { return "cases/" + case_name + "/" + file; }
+
+// Two writers of one name would lose a file silently: a broken invariant of the layout above.
+void ReportFiles::add(const std::string& file, std::string content) {
+  if (files_.count(file) || copies_.count(file)) throw std::logic_error("two report files named " + file);
+  files_[file] = std::move(content);
+}
+void ReportFiles::add_copy(const std::string& file, std::string source_path) {
+  if (files_.count(file) || copies_.count(file)) throw std::logic_error("two report files named " + file);
+  copies_[file] = std::move(source_path);
+}
 
 StudyReport::Counts StudyReport::counts() const {
   Counts c;
@@ -89,6 +145,7 @@ json report_json(const StudyReport& report) {
   j["schema"] = "stewie-report/1";
   j["study"] = report.study.name;
   j["study_file"] = report.study.file;
+  j["warnings"] = report.study.warnings;
   j["robot"] = {{"name", report.robot_name},
                 {"file", report.study.robot_path},
                 {"moving_mass_kg", report.moving_mass_kg},
@@ -105,6 +162,11 @@ json report_json(const StudyReport& report) {
     if (!o->governing.check.empty()) {
       c["governing"] = {{"check", o->governing.check}, {"name", o->governing.name}, {"margin", json_number(o->governing.margin)}};
     }
+    json failures = json::array();
+    for (const loads::Failure& f : o->governing.failures) {
+      failures.push_back({{"check", f.check}, {"name", f.name}, {"margin", json_number(f.margin)}});
+    }
+    c["failures"] = failures;
     c.update(kind_of(*o).to_json(*o));
     if (o->sizing) {
       const loads::Sizing& z = *o->sizing;
@@ -120,6 +182,14 @@ json report_json(const StudyReport& report) {
   const StudyReport::Counts n = report.counts();
   j["summary"] = {{"cases", report.cases.size()}, {"passed", n.pass}, {"failed", n.fail},
                   {"errors", n.error},            {"pass", n.fail + n.error == 0}};
+  // Every failing check of the study, each with its case: not only each case's governing one.
+  json all_failures = json::array();
+  for (const auto& o : report.cases) {
+    for (const loads::Failure& f : o->governing.failures) {
+      all_failures.push_back({{"case", o->name}, {"check", f.check}, {"name", f.name}, {"margin", json_number(f.margin)}});
+    }
+  }
+  j["summary"]["failures"] = all_failures;
   if (const auto w = study_sizing(report)) {
     j["summary"]["sizing"] = {{"servo_torque_needed_Nm", w->servo_torque_needed_Nm},
                               {"servo_case", w->servo_case},
@@ -172,6 +242,20 @@ std::string report_markdown(const StudyReport& report) {
       report.robot_name, report.study.robot_path, units::kg_to_g(report.moving_mass_kg), report.topology.dof,
       report.topology.gruebler_dof);
   if (const auto w = study_sizing(report)) md += "**Sizing.** " + w->text(report.stall_torque_Nm) + "\n\n";
+  if (const std::size_t nf = failure_count(report); nf > 0) {
+    md += fmt::format("**Every failing check** ({}):\n\n| case | check | name | margin |\n|---|---|---|---|\n", nf);
+    for (const auto& o : report.cases) {
+      for (const loads::Failure& f : o->governing.failures) {
+        md += fmt::format("| {} | {} | {} | {} |\n", o->name, f.check, f.name, md_margin(f.margin));
+      }
+    }
+    md += "\n";
+  }
+  if (!report.study.warnings.empty()) {
+    md += "**Warnings** (values that ran but look wrong):\n\n";
+    for (const auto& w : report.study.warnings) md += "- " + w + "\n";
+    md += "\n";
+  }
   const auto groups = by_kind(report);
   for (const auto& [kind, cases] : groups) md += kind->markdown_summary(cases);
   for (const auto& o : report.cases) md += kind_of(*o).markdown_section(*o);
@@ -196,6 +280,21 @@ td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#eee}
                    escape_html(report.robot_name), escape_html(report.study.robot_path),
                    units::kg_to_g(report.moving_mass_kg), report.topology.dof, report.topology.gruebler_dof);
   if (const auto w = study_sizing(report)) h += "<p><b>Sizing.</b> " + escape_html(w->text(report.stall_torque_Nm)) + "</p>";
+  if (const std::size_t nf = failure_count(report); nf > 0) {
+    h += fmt::format("<p><b>Every failing check</b> ({}):</p><table><tr><th>case</th><th>check</th><th>name</th><th>margin</th></tr>", nf);
+    for (const auto& o : report.cases) {
+      for (const loads::Failure& f : o->governing.failures) {
+        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", escape_html(o->name), escape_html(f.check),
+                         escape_html(f.name), html_margin(f.margin));
+      }
+    }
+    h += "</table>";
+  }
+  if (!report.study.warnings.empty()) {
+    h += "<p><b>Warnings</b> (values that ran but look wrong):</p><ul>";
+    for (const auto& w : report.study.warnings) h += "<li>" + escape_html(w) + "</li>";
+    h += "</ul>";
+  }
   const auto groups = by_kind(report);
   for (const auto& [kind, cases] : groups) h += kind->html_summary(cases);
   for (const auto& o : report.cases) h += kind_of(*o).html_section(*o);
@@ -306,9 +405,8 @@ std::string write_report(const StudyReport& report, const std::string& out_dir) 
     for (const auto& o : report.cases) kind_of(*o).files(*o, files);
     for (const auto& [file, text] : files.files()) write_file(tmp_dir / file, text);
     for (const auto& [file, source] : files.copies()) {
-      // The kernel copies it (copy_file_range or sendfile): memory stays flat in its size.
-      fs::copy_file(source, tmp_dir / file, fs::copy_options::overwrite_existing, ec);
-      if (ec) throw std::runtime_error(fmt::format("{}: cannot copy {} into the report: {}", (tmp_dir / file).string(), source, ec.message()));
+      fs::create_directories((tmp_dir / file).parent_path(), ec);
+      copy_into(source, tmp_dir / file);
     }
   } catch (...) {
     fs::remove_all(tmp_dir, ec);

@@ -224,6 +224,38 @@ std::optional<dynamics::LinkBeam> read_link_beam(const ConfigNode& b, const geom
   return out;
 }
 
+// A length of a few micrometres in a _mm key, where the parts are millimetres to centimetres,
+// is metres typed in the wrong key: 0.068 for 68 mm. Zero is exact (the default), not a slip.
+void check_mm_position(const ConfigNode& n, const std::string& key, const Vector3d& v_mm, double scale_mm) {
+  const double largest = v_mm.cwiseAbs().maxCoeff();
+  if (largest > 0.0 && largest < 1.0 && scale_mm >= 5.0) {
+    n.fail_message(key, fmt::format("[{:g}, {:g}, {:g}] mm is less than 1 mm from the origin, where the parts are {:.0f} mm "
+                                    "across: is it in metres? This key is in mm ([{:g}, {:g}, {:g}] m is written [{:g}, {:g}, {:g}])",
+                                    v_mm.x(), v_mm.y(), v_mm.z(), scale_mm, v_mm.x(), v_mm.y(), v_mm.z(), v_mm.x() * 1e3,
+                                    v_mm.y() * 1e3, v_mm.z() * 1e3));
+  }
+}
+
+// A part's declared mass against its shape and material: a factor near 1000 is kilograms in
+// the g key (or the shape in the wrong unit); past 3x either way it runs, with a warning, since
+// a printed part's infill can be a third of solid.
+void check_part_mass(const ConfigNode& p, const geometry::Part& part) {
+  if (!part.declared_mass_kg) return;
+  const double geometric_kg = geometry::part_geometric_mass_kg(part);
+  if (!(geometric_kg > 0.0)) return;
+  const double ratio = *part.declared_mass_kg / geometric_kg;
+  const double declared_g = units::kg_to_g(*part.declared_mass_kg), geometric_g = units::kg_to_g(geometric_kg);
+  if (std::abs(std::log10(ratio)) > 2.0) {
+    const char* likely = ratio < 1.0 ? " (the mass in kg in a g key?)" : " (the mass in mg, or the shape in metres read as mm?)";
+    p.fail_message("mass_g", fmt::format("{:g} g, but the shape in {} weighs {:.4g} g: {:.3g} times that{}", declared_g,
+                                         part.material, geometric_g, ratio, ratio < 1e-2 || ratio > 1e2 ? likely : ""));
+  }
+  if (ratio > 3.0 || ratio < 1.0 / 3.0) {
+    p.warn("mass_g", fmt::format("{:g} g is {:.2g} times what the shape weighs in {} ({:.4g} g): check the mass and the shape",
+                                 declared_g, ratio, part.material, geometric_g));
+  }
+}
+
 geometry::Body read_body(const ConfigNode& bodies, const std::string& name, ShapeReader& shapes,
                          std::optional<dynamics::LinkBeam>* beam = nullptr) {
   const ConfigNode b = bodies.map(name);
@@ -246,6 +278,11 @@ geometry::Body read_body(const ConfigNode& bodies, const std::string& name, Shap
     part.density_kgpm3 = material_or_fail(p, "material", part.material).density_kgpm3;
     if (p.has("mass_g")) part.declared_mass_kg = units::g_to_kg(p.number_in("mass_g", 1e-6, 1e6));
     else p.number("mass_g", 0.0);  // mark as known for the unknown-key check
+    check_part_mass(p, part);
+    const geometry::TriangleMesh mesh = geometry::tessellate(part.shape);
+    Eigen::AlignedBox3d box;
+    for (const Vector3d& v : mesh.vertices) box.extend(v);
+    check_mm_position(p, "position_mm", pos, box.isEmpty() ? 0.0 : units::m_to_mm(box.sizes().maxCoeff()));
     p.finish();
     body.parts.push_back(std::move(part));
   }
@@ -272,6 +309,8 @@ dynamics::ImuSpec read_imu(const ConfigNode& imus, const std::string& key) {
   n->expect(robot_schema::imu());
   if (n->has("position_mm")) {
     const std::vector<double> p = n->numbers("position_mm", 3);
+    // Any robot is centimetres across: a mount within 1 mm of the origin but not at it is metres.
+    check_mm_position(*n, "position_mm", Eigen::Vector3d(p[0], p[1], p[2]), 10.0);
     s.p_mount_m = Eigen::Vector3d(p[0], p[1], p[2]) * 1e-3;
   }
   s.gyro_noise_radps_per_rthz = deg_to_rad(n->number_in("gyro_noise_dps_per_rthz", 0.0, 10.0, rad_to_deg(s.gyro_noise_radps_per_rthz)));
@@ -525,7 +564,9 @@ dynamics::Robot load_robot(const std::string& path) {
   }
   root.finish();
   try {
-    return builder.build();
+    dynamics::Robot robot = builder.build();
+    robot.warnings = root.warnings();
+    return robot;
   } catch (const std::invalid_argument& e) {
     throw InputError(fmt::format("{}: {}", path, e.what()));
   } catch (const std::runtime_error& e) {  // the legs cannot be assembled: names the file already

@@ -73,6 +73,12 @@ KeySpec number(std::string key, std::string unit, double lo, double hi, double d
   return k;
 }
 
+KeySpec integer(std::string key, double lo, double hi, double def, std::string meaning) {
+  KeySpec k = number(std::move(key), "", lo, hi, def, std::move(meaning));
+  k.type = "whole number";
+  return k;
+}
+
 KeySpec number_computed(std::string key, std::string unit, double lo, double hi, std::string def_text, std::string meaning) {
   KeySpec k{std::move(key), false, "number", std::move(unit), range_text(lo, hi), std::move(def_text), std::move(meaning)};
   k.lo = lo;

@@ -31,6 +31,8 @@ struct KeySpec {
 KeySpec required_number(std::string key, std::string unit, double lo, double hi, std::string meaning);
 /// A number from lo to hi, default def.
 KeySpec number(std::string key, std::string unit, double lo, double hi, double def, std::string meaning);
+/// A whole number from lo to hi (ConfigNode::integer_in refuses 2.5).
+KeySpec integer(std::string key, double lo, double hi, double def, std::string meaning);
 /// A number from lo to hi whose default is computed (described in def_text).
 KeySpec number_computed(std::string key, std::string unit, double lo, double hi, std::string def_text, std::string meaning);
 /// Anything else.

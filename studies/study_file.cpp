@@ -89,6 +89,7 @@ Study load_study(const std::string& path) {
     c.finish();
   }
   root.finish();
+  study.warnings = root.warnings();
   return study;
 }
 

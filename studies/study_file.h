@@ -16,6 +16,9 @@ struct Study {
   std::string description;
   std::string robot_path;  ///< resolved: "stewie" or a path relative to the study file
   std::vector<std::unique_ptr<loads::Analysis>> cases;
+  /// Values that run but look wrong ("file:line:col: key.path: why"), from the study file and
+  /// its robot's: in report.json `warnings`, report.md and report.html, and the run's log.
+  std::vector<std::string> warnings;
 };
 
 /// Default factor of safety when neither the case nor the study sets one: 1.5, the usual

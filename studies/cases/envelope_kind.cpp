@@ -199,8 +199,8 @@ class EnvelopeKind final : public CaseKind {
               optional_key("link_stress", "true | false", "", "true",
                            "find the worst link stress too (when the robot file gives the links' sections)"),
               number("self_check_samples", "", 0.0, 1000.0, 20.0, "cases re-solved with Simbody to check the kernel"),
-              number("seed", "", 0.0, 4294967295.0, 1.0, "which cases the self-check samples"),
-              optional_key("results_csv", "true | false", "", "true", "stream every case to <case>.csv.gz beside the report")};
+              integer("seed", 0.0, 4294967295.0, 1.0, "which cases the self-check samples"),
+              optional_key("results_csv", "true | false", "", "false", "stream every case to cases/<case>/results.csv.gz in the report (41 bytes a case: the run prints the rows and the size first)")};
           return k;
         }());
     static const MapSpec load{
@@ -249,8 +249,8 @@ class EnvelopeKind final : public CaseKind {
     const double samples = c.number_in("self_check_samples", 0.0, 1000.0, 20.0);
     if (samples != std::floor(samples)) c.fail("self_check_samples", "a whole number from 0 to 1000");
     e.self_check_samples = static_cast<int>(samples);
-    e.seed = static_cast<std::uint64_t>(c.number_in("seed", 0.0, 4294967295.0, 1.0));
-    e.write_csv = c.boolean("results_csv", true);
+    e.seed = static_cast<std::uint64_t>(c.integer_in("seed", 0, 4294967295, 1));
+    e.write_csv = c.boolean("results_csv", false);
     return std::make_unique<loads::EnvelopeAnalysis>(e);
   }
 
@@ -306,7 +306,7 @@ class EnvelopeKind final : public CaseKind {
                        {"seconds", r.self_check_seconds}};
     if (!r.self_check.error.empty()) c["self_check"]["error"] = r.self_check.error;
     c["timing"] = {{"seconds", r.seconds}, {"cases_per_s", r.cases_per_s()}, {"threads", r.threads}};
-    c["results_csv"] = r.results_csv.empty() ? json(nullptr) : json(r.results_csv);
+    c["results_csv"] = r.results_csv.empty() ? json(nullptr) : json(case_file(r.name, r.results_csv));
     return c;
   }
 
@@ -340,7 +340,7 @@ class EnvelopeKind final : public CaseKind {
                       c.poses_total, c.input.payloads_kg.size(), c.input.directions.size(), c.input.magnitude_g.steps,
                       c.cases_evaluated, c.poses_skipped, c.skipped_beyond_travel, c.skipped_unreachable, c.skipped_singular,
                       c.seconds, c.threads, c.cases_per_s(),
-                      c.results_csv.empty() ? "" : fmt::format(" Every case: `{}`.", c.results_csv));
+                      c.results_csv.empty() ? "" : fmt::format(" Every case: `{}`.", case_file(c.name, c.results_csv)));
     md += "| worst | value | margin | case |\n|---|---|---|---|\n";
     for (const auto& s : c.servos) {
       md += fmt::format("| servo {} | {:.4f} N m | {} | {} |\n", s.name, s.torque_Nm, md_margin(s.margin), case_text(s.at));
@@ -421,7 +421,7 @@ class EnvelopeKind final : public CaseKind {
     // as it is written, never read into memory (docs/envelope.md).
     const EnvelopeOutcome& c = as_env(o);
     if (!c.ok() || c.results_csv.empty()) return;
-    f.add_copy(c.results_csv, c.results_path);
+    f.add_copy(case_file(c.name, c.results_csv), c.results_path);
   }
 };
 }  // namespace

@@ -21,7 +21,7 @@ using nlohmann::json;
 using units::rad_to_deg;
 
 const FlightOutcome& as_fl(const loads::Outcome& o) { return static_cast<const FlightOutcome&>(o); }
-std::string csv_name(const loads::Outcome& o) { return o.name + ".csv"; }
+std::string csv_name(const loads::Outcome& o) { return case_file(o.name, "samples.csv"); }
 
 // The built-in profile is a few hundred milliseconds to make: once per pad time per run.
 std::shared_ptr<const loads::FlightProfile> altair(double pad_s) {
@@ -62,6 +62,16 @@ std::shared_ptr<const loads::FlightProfile> read_profile(const ConfigNode& c, co
         out = std::make_shared<const loads::FlightProfile>(loads::read_openrocket_csv(path).with_pad(pad));
       } else {
         const auto base = read_base_motion_csv(path);
+        // from_base_samples() levels the attitude on the first row's specific force: the
+        // profile must start at rest on the pad, |f| = g and no rotation (docs/flight.md).
+        const dynamics::BaseSample& first = base->samples().front();
+        const double g0 = units::kStandardGravity_mps2;
+        if (std::abs(first.f_B_mps2.norm() - g0) > 0.05 * g0 || first.w_B_radps.norm() > 0.05) {
+          p.fail_message(key, fmt::format("{}: its first row (t = {:g} s) must be the rocket at rest on the pad, |f| = g = "
+                                          "9.807 m/s^2 within 5 % and |w| under 0.05 rad/s; it has |f| = {:.4g} m/s^2 and "
+                                          "|w| = {:.3g} rad/s",
+                                          path, first.t_s, first.f_B_mps2.norm(), first.w_B_radps.norm()));
+        }
         out = std::make_shared<const loads::FlightProfile>(
             loads::FlightProfile::from_base_samples("csv", path, base->samples()).with_pad(pad));
       }
@@ -88,8 +98,7 @@ std::vector<loads::FaultSpec> read_faults(const ConfigNode& c, double duration_s
     if (f.has("duration_s")) s.duration_s = f.number_in("duration_s", 1e-3, 1e6);
     const bool servo = s.kind == loads::FaultKind::kServoStall || s.kind == loads::FaultKind::kServoJam;
     if (servo) {
-      s.target = static_cast<int>(f.number_in("leg", 1, dynamics::kNumLegs)) - 1;
-      if (f.number("leg") != std::floor(f.number("leg"))) f.fail("leg", "a leg number: 1, 2 or 3");
+      s.target = static_cast<int>(f.integer_in("leg", 1, dynamics::kNumLegs)) - 1;
     } else if (f.has("leg")) {
       f.fail("leg", "no leg: only servo_stall and servo_jam act on one servo");
     }
@@ -133,7 +142,7 @@ class FlightKind final : public CaseKind {
                            "the firmware in the loop (host build), its Cortex-M7 image under QEMU, or the servos holding home")};
           for (auto& p : payload_keys()) k.push_back(p);
           k.push_back(optional_key("plant", "fast | simbody", "", "fast", "which plant flies it"));
-          k.push_back(number("seed", "", 0.0, 4294967295.0, 1.0, "sensor noise and biases"));
+          k.push_back(integer("seed", 0.0, 4294967295.0, 1.0, "sensor noise and biases"));
           k.push_back(optional_key("error_mode", "signed | paper", "", "signed", "the PID error: signed, or the paper's |E|"));
           k.push_back(optional_key("reference", "gravity | rocket", "", "gravity", "level to the local vertical, or square to the rocket"));
           k.push_back(optional_key("duration_s", "number", "s", "the whole profile", "fly only this much (from 0.001 s)"));
@@ -178,7 +187,7 @@ class FlightKind final : public CaseKind {
     f.pil = controller == "pil";
     f.payload = read_payload(c);
     f.plant = c.choice("plant", {"fast", "simbody"}, "fast") == "fast" ? dynamics::PlantKind::kFast : dynamics::PlantKind::kSimbody;
-    f.seed = static_cast<uint64_t>(c.number_in("seed", 0.0, 4294967295.0, 1.0));
+    f.seed = static_cast<uint64_t>(c.integer_in("seed", 0, 4294967295, 1));
     f.error_mode = c.choice("error_mode", {"signed", "paper"}, "signed") == "signed" ? control::ErrorMode::kSigned
                                                                                      : control::ErrorMode::kPaper;
     f.reference = c.choice("reference", {"gravity", "rocket"}, "gravity") == "gravity" ? control::LevelReference::kGravity

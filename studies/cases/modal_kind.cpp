@@ -18,7 +18,8 @@ using loads::ModalOutcome;
 using nlohmann::json;
 
 const ModalOutcome& as_modal(const loads::Outcome& o) { return static_cast<const ModalOutcome&>(o); }
-std::string gltf_name(const loads::Outcome& o) { return o.name + "-modes.gltf"; }
+std::string gltf_name(const loads::Outcome& o) { return case_file(o.name, "modes.gltf"); }
+std::string csv_name(const loads::Outcome& o) { return case_file(o.name, "modes.csv"); }
 
 // The robot's skeleton seen from the front (x-z) and from the side (y-z): at rest in grey and
 // in the mode's shape (exaggerated) in colour.
@@ -71,7 +72,7 @@ class ModalKind final : public CaseKind {
           std::vector<KeySpec> k = {load_factor_key(false), rocket_accel_key()};
           for (auto& p : payload_keys()) k.push_back(p);
           k.push_back(pose_key("the pose"));
-          k.push_back(number("count", "", 1, 500, 12, "modes reported"));
+          k.push_back(integer("count", 1, 500, 12, "modes reported"));
           k.push_back(optional_key("avoid_band_Hz", "[low, high]", "Hz", "", "a mode inside fails the case"));
           return k;
         }());
@@ -84,7 +85,7 @@ class ModalKind final : public CaseKind {
     m.base.gravity_B_mps2 = read_apparent_gravity(c, false);
     m.base.payload = read_payload(c);
     m.base.pose = read_pose(c);
-    m.count = static_cast<int>(c.number_in("count", 1, 500, 12));
+    m.count = static_cast<int>(c.integer_in("count", 1, 500, 12));
     if (c.has("avoid_band_Hz")) {
       const std::vector<double> b = c.numbers("avoid_band_Hz", 2);
       if (!(b[0] > 0 && b[0] < b[1])) c.fail("avoid_band_Hz", "[low, high] with 0 < low < high");
@@ -251,7 +252,7 @@ class ModalKind final : public CaseKind {
                          m.effective_mass[0], m.effective_mass[1], m.effective_mass[2], m.effective_mass[3], m.effective_mass[4],
                          m.effective_mass[5], m.in_band ? "true" : "false");
     }
-    f.add(o.name + "-modes.csv", csv);
+    f.add(csv_name(o), csv);
   }
 };
 }  // namespace

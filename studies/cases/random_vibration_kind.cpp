@@ -14,7 +14,7 @@ using loads::RandomVibrationOutcome;
 using nlohmann::json;
 
 const RandomVibrationOutcome& as_random(const loads::Outcome& o) { return static_cast<const RandomVibrationOutcome&>(o); }
-std::string csv_name(const loads::Outcome& o) { return o.name + ".csv"; }
+std::string csv_name(const loads::Outcome& o) { return case_file(o.name, "spectra.csv"); }
 
 loads::Psd read_psd(const ConfigNode& c) {
   const std::vector<std::string> named = {"gevs_qualification", "gevs_acceptance", "gevs_workmanship"};
@@ -42,7 +42,7 @@ class RandomVibrationKind final : public CaseKind {
           k.push_back(required_key("direction", "[x, y, z]", "", "base excitation direction, base frame"));
           k.push_back(required_key("psd", "gevs_qualification | gevs_acceptance | gevs_workmanship | [[Hz, g^2/Hz], ...]", "",
                                    "the input spectrum (GSFC-STD-7000 levels built in)"));
-          k.push_back(number("points_per_decade", "", 20, 5000, 200, "frequency resolution"));
+          k.push_back(integer("points_per_decade", 20, 5000, 200, "frequency resolution"));
           return k;
         }());
     return {&m, &pose_spec(), &payload_spec()};
@@ -57,7 +57,14 @@ class RandomVibrationKind final : public CaseKind {
     r.base.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
     r.direction_B = read_direction(c, "direction");
     r.psd = read_psd(c);
-    r.points_per_decade = static_cast<int>(c.number_in("points_per_decade", 20, 5000, 200));
+    // GEVS qualification is 14.1 Grms; past 50 Grms a spectrum is rarely real (g^2/Hz typed for
+    // (m/s^2)^2/Hz is 96 times too large).
+    if (r.psd.grms() > 50.0) {
+      c.warn("psd", fmt::format("{:.3g} Grms of input: past 50 Grms (GEVS qualification is 14.1), check the spectrum's "
+                                "units are g^2/Hz",
+                                r.psd.grms()));
+    }
+    r.points_per_decade = static_cast<int>(c.integer_in("points_per_decade", 20, 5000, 200));
     return std::make_unique<loads::RandomVibrationAnalysis>(r);
   }
 

@@ -14,7 +14,7 @@ using loads::SineSweepOutcome;
 using nlohmann::json;
 
 const SineSweepOutcome& as_sine(const loads::Outcome& o) { return static_cast<const SineSweepOutcome&>(o); }
-std::string csv_name(const loads::Outcome& o) { return o.name + ".csv"; }
+std::string csv_name(const loads::Outcome& o) { return case_file(o.name, "curves.csv"); }
 
 class SineSweepKind final : public CaseKind {
  public:
@@ -31,7 +31,7 @@ class SineSweepKind final : public CaseKind {
           k.push_back(required_key("direction", "[x, y, z]", "", "base excitation direction, base frame"));
           k.push_back(required_key("amplitude_g", "[[Hz, g], ...]", "Hz, g", "base acceleration amplitude, log-log between points"));
           k.push_back(required_key("range_Hz", "[low, high]", "Hz", "the sweep (0 < low < high <= 100000)"));
-          k.push_back(number("points_per_decade", "", 10, 2000, 100, "frequency resolution"));
+          k.push_back(integer("points_per_decade", 10, 2000, 100, "frequency resolution"));
           return k;
         }());
     return {&m, &pose_spec(), &payload_spec()};
@@ -49,7 +49,7 @@ class SineSweepKind final : public CaseKind {
     const std::vector<double> r = c.numbers("range_Hz", 2);
     if (!(r[0] > 0 && r[0] < r[1] && r[1] <= 1e5)) c.fail("range_Hz", "[low, high] with 0 < low < high <= 100000");
     s.f_min_Hz = r[0], s.f_max_Hz = r[1];
-    s.points_per_decade = static_cast<int>(c.number_in("points_per_decade", 10, 2000, 100));
+    s.points_per_decade = static_cast<int>(c.integer_in("points_per_decade", 10, 2000, 100));
     return std::make_unique<loads::SineSweepAnalysis>(s);
   }
 

@@ -22,7 +22,7 @@ constexpr double kMaxSamples = 5e6;
 
 const TransientOutcome& as_tr(const loads::Outcome& o) { return static_cast<const TransientOutcome&>(o); }
 
-std::string csv_name(const loads::Outcome& o) { return o.name + ".csv"; }
+std::string csv_name(const loads::Outcome& o) { return case_file(o.name, "samples.csv"); }
 
 json pose_json(const loads::PoseSpec& p) {
   if (p.kind == loads::PoseSpec::Kind::kServoAngles) return {{"servo_angles_rad", json_vec(p.servo_rad)}};

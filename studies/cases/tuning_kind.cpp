@@ -1,6 +1,7 @@
 // type: tuning: reading the case, and its sections of every report: the paper's tables with
 // ours beside them, the closed-loop step of each gain set, the paper's |E| against the signed
 // error.
+#include <algorithm>
 #include <fmt/format.h>
 
 #include <cmath>
@@ -54,7 +55,7 @@ class TuningKind final : public CaseKind {
                                                  "which methods to run")};
           for (auto& p : payload_keys()) k.push_back(p);
           k.push_back(optional_key("plant", "fast | simbody", "", "fast", "which plant"));
-          k.push_back(number("seed", "", 0.0, 4294967295.0, 1.0, "sensor noise and biases"));
+          k.push_back(integer("seed", 0.0, 4294967295.0, 1.0, "sensor noise and biases"));
           k.push_back(number("step_deg", "deg", 0.1, 10.0, 2.0, "the closed-loop check: the base tilts by this"));
           k.push_back(number("settle_band", "", 0.01, 0.5, 0.05, "settled within this fraction of the step"));
           k.push_back(factor_of_safety_key());
@@ -70,13 +71,16 @@ class TuningKind final : public CaseKind {
       t.methods.clear();
       for (const std::string& m : c.strings("methods")) {
         if (m != "ziegler_nichols" && m != "cohen_coon" && m != "custom") c.fail("methods", "ziegler_nichols, cohen_coon or custom");
+        if (std::find(t.methods.begin(), t.methods.end(), m) != t.methods.end()) {
+          c.fail("methods", fmt::format("each method once ('{}' is listed twice)", m));
+        }
         t.methods.push_back(m);
       }
       if (t.methods.empty()) c.fail("methods", "at least one of ziegler_nichols, cohen_coon, custom");
     }
     t.payload = read_payload(c);
     t.plant = c.choice("plant", {"fast", "simbody"}, "fast") == "fast" ? dynamics::PlantKind::kFast : dynamics::PlantKind::kSimbody;
-    t.seed = static_cast<uint64_t>(c.number_in("seed", 0.0, 4294967295.0, 1.0));
+    t.seed = static_cast<uint64_t>(c.integer_in("seed", 0, 4294967295, 1));
     t.step_deg = c.number_in("step_deg", 0.1, 10.0, 2.0);
     t.settle_band = c.number_in("settle_band", 0.01, 0.5, 0.05);
     t.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);

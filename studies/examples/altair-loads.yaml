@@ -226,3 +226,14 @@ cases:
     pitch_deg: [-10, 10, 5]
     heave_mm: [-6, 6, 3]
     min_clearance_mm: 0.5
+
+  # The worst case over the workspace: every pose of a grid, 200 load directions from 1 to 16 g,
+  # with the paper's payload. The fast kernel runs it in well under a second; 20 of its cases
+  # are re-solved with Simbody (self_check). The larger sweep is studies/examples/envelope.yaml.
+  - name: workspace-envelope
+    type: envelope
+    roll_deg: [-10, 10, 7]
+    pitch_deg: [-10, 10, 7]
+    heave_mm: [-7, 7, 5]
+    load_factor_g: {magnitude: [1, 16, 16], directions: 200}
+    payload_kg: 0.612

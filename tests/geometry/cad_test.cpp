@@ -266,7 +266,7 @@ TEST(BrokenFiles, ClearErrorsAndNoCrash) {
   // Empty and missing.
   std::ofstream(dir / "empty.step").close();
   EXPECT_NE(error_of([&] { read_step((dir / "empty.step").string()); }).find("the file is empty"), std::string::npos);
-  EXPECT_NE(error_of([&] { read_cad((dir / "none.stl").string(), LengthUnit::kMillimetre); }).find("no such file"), std::string::npos);
+  EXPECT_NE(error_of([&] { read_cad((dir / "none.stl").string(), LengthUnit::kMillimetre); }).find("none.stl: cannot open the mesh file: No such file or directory"), std::string::npos);
   // Truncated STEP: the first third of a real file.
   {
     const fs::path src = fs::path(STEWIE_SOURCE_DIR) / "studies/robots/cad/stewie.step";

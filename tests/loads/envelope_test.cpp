@@ -287,7 +287,7 @@ TEST(Envelope, AStudyCaseReportsEveryFieldAndWritesItsCsv) {
                                        "  - name: env\n    type: envelope\n"
                                        "    roll_deg: [-10, 10, 5]\n    pitch_deg: [-10, 10, 5]\n    heave_mm: [-7, 7, 3]\n"
                                        "    load_factor_g: {magnitude: [1, 16, 4], directions: 12}\n"
-                                       "    payload_kg: [0, 0.612]\n");
+                                       "    payload_kg: [0, 0.612]\n    results_csv: true\n");
   const studies::StudyReport report = studies::run_study(path, nullptr);
   ASSERT_EQ(report.cases.size(), 1u);
   ASSERT_TRUE(report.cases[0]->ok()) << report.cases[0]->error;
@@ -295,7 +295,7 @@ TEST(Envelope, AStudyCaseReportsEveryFieldAndWritesItsCsv) {
   for (const char* k : {"cases_evaluated", "poses_skipped", "worst", "self_check", "timing", "pass", "results_csv"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
-  EXPECT_EQ(j["results_csv"], "env.csv.gz");
+  EXPECT_EQ(j["results_csv"], "cases/env/results.csv.gz");
   const auto& s = j["worst"]["servo_torque"];
   for (const char* k : {"value_Nm", "margin", "name", "case"}) EXPECT_TRUE(s.contains(k)) << k;
   for (const char* k : {"roll_deg", "pitch_deg", "heave_mm"}) EXPECT_TRUE(s["case"]["pose"].contains(k)) << k;
@@ -312,7 +312,7 @@ TEST(Envelope, AStudyCaseReportsEveryFieldAndWritesItsCsv) {
 
   const auto out = scratch_dir() / "out";
   const std::string dir = studies::write_report(report, out.string());
-  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / "env.csv.gz"));
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / "cases/env/results.csv.gz"));
   const std::string html = read_bytes((std::filesystem::path(dir) / "report.html").string());
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("heave -7.00 mm: every load"), std::string::npos);

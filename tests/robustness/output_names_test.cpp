@@ -159,7 +159,7 @@ TEST(ReportDestination, TwoStudiesOfOneName) {
 // Case names obey the same rule (they name files).
 TEST(CaseName, SameRuleAsTheStudy) {
   const std::string work = fresh_dir("case_name_rule");
-  for (const std::string bad : {"../x", "a/b", "'..'", k300}) {
+  for (const std::string& bad : std::vector<std::string>{"../x", "a/b", "'..'", k300}) {
     write_text(work + "/study.yaml", small_study("study: ok\n", bad));
     const Result r = run_stewie({"run", "study.yaml", "--out", "out"}, work);
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;

@@ -16,7 +16,21 @@
 namespace stewie::robustness {
 namespace fs = std::filesystem;
 
+namespace {
+bool output_holds(const std::string& log, const std::string& text) {
+  std::ifstream f(log, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str().find(text) != std::string::npos;
+}
+}  // namespace
+
 Result run_stewie(const std::vector<std::string>& args, const std::string& dir, double timeout_s) {
+  return run_stewie_and_signal(args, dir, 0, "", 0.0, timeout_s);
+}
+
+Result run_stewie_and_signal(const std::vector<std::string>& args, const std::string& dir, int signal,
+                             const std::string& ready, double delay_s, double timeout_s) {
   const std::string log = dir + "/.run-output";
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed");
@@ -41,9 +55,21 @@ Result run_stewie(const std::vector<std::string>& args, const std::string& dir, 
   Result r;
   int status = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  std::chrono::steady_clock::time_point fire{};
+  bool sent = signal == 0;
   for (;;) {
     const pid_t done = ::waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
+    if (!sent) {
+      const auto now = std::chrono::steady_clock::now();
+      if (fire == std::chrono::steady_clock::time_point{} && output_holds(log, ready)) {
+        fire = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(delay_s));
+      }
+      if (fire != std::chrono::steady_clock::time_point{} && now >= fire) {
+        ::kill(pid, signal);  // stewie alone, as a terminal's Ctrl-C or a scheduler would
+        sent = true;
+      }
+    }
     if (std::chrono::steady_clock::now() > deadline) {
       ::kill(-pid, SIGKILL);
       ::waitpid(pid, &status, 0);

@@ -16,6 +16,11 @@ struct Result {
 /// Runs `stewie args...` with `dir` as its working directory, killed after `timeout_s`.
 Result run_stewie(const std::vector<std::string>& args, const std::string& dir, double timeout_s = 60.0);
 
+/// The same, sending `signal` to stewie once its output holds `ready` and `delay_s` more has
+/// passed: a user's Ctrl-C, a scheduler's SIGTERM, or a SIGKILL.
+Result run_stewie_and_signal(const std::vector<std::string>& args, const std::string& dir, int signal,
+                             const std::string& ready, double delay_s, double timeout_s = 120.0);
+
 /// A new empty folder under the build tree for one test (removed first if a previous run left it).
 std::string fresh_dir(const std::string& test_name);
 

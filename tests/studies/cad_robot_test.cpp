@@ -166,7 +166,7 @@ TEST(UserCad, MeshPartsGiveTheirVolumeOrAClearError) {
   EXPECT_NE(e.find("robot.yaml:"), std::string::npos) << e;
   // Missing file, and a STEP product that is not there.
   e = error_of([&] { load_robot(robot_with_plate_mesh(dir, "{file: nope.stl}")); });
-  EXPECT_NE(e.find("no such file"), std::string::npos) << e;
+  EXPECT_NE(e.find("nope.stl: cannot open the mesh file: No such file or directory"), std::string::npos) << e;
   std::string robot = slurp(reference_robot_path());
   robot = std::regex_replace(robot, std::regex("product: top_plate"), "product: lid");
   robot = std::regex_replace(robot, std::regex("file: cad/"), "file: " + std::string(STEWIE_SOURCE_DIR) + "/studies/robots/cad/");

@@ -76,9 +76,15 @@ TEST_F(ConfigErrors, OutOfRange) {
   const std::string f = study("    load_factor_g: [0, 0, -1]\n    payload_kg: -2\n");
   const std::string e = error_of([&] { load_study(f); });
   EXPECT_NE(e.find(f + ":7:17: cases[0].payload_kg: expected a number from 0 to 100, found '-2'"), std::string::npos) << e;
-  const std::string f2 = study("    load_factor_g: [0, 0, -981]\n");
+  // 9810 g: m/s^2 typed as g, refused; 150 g runs, with a warning at its line.
+  const std::string f2 = study("    load_factor_g: [0, 0, -9810]\n");
   const std::string e2 = error_of([&] { load_study(f2); });
-  EXPECT_NE(e2.find("cases[0].load_factor_g: expected load factors within +-100 g"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("cases[0].load_factor_g: expected load factors within +-1000 g (in g, not m/s^2)"), std::string::npos) << e2;
+  const Study s3 = load_study(study("    load_factor_g: [0, 0, -150]\n"));
+  ASSERT_EQ(s3.warnings.size(), 1u);
+  EXPECT_NE(s3.warnings[0].find(":6:20: cases[0].load_factor_g: a load factor of 150 g: past 100 g"), std::string::npos)
+      << s3.warnings[0];
+  EXPECT_TRUE(load_study(study("    load_factor_g: [0, 0, -99]\n")).warnings.empty());
 }
 
 TEST_F(ConfigErrors, WrongChoiceAndDuplicateName) {
@@ -106,7 +112,7 @@ TEST_F(ConfigErrors, NotYamlAndMissingFile) {
   EXPECT_NE(e.find(f + ":"), std::string::npos) << e;
   EXPECT_NE(e.find("not valid YAML"), std::string::npos) << e;
   const std::string e2 = error_of([&] { load_study((dir_ / "nope.yaml").string()); });
-  EXPECT_NE(e2.find("nope.yaml: cannot open the file"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("nope.yaml: cannot open the YAML file: No such file or directory"), std::string::npos) << e2;
 }
 
 TEST_F(ConfigErrors, RobotPathIsRelativeToTheStudyAndItsErrorsNameTheRobotFile) {

@@ -94,10 +94,15 @@ def mask_text(text):
     return re.sub(r"<table.*?</table>", html_table, text, flags=re.S)
 
 
+def files_under(d):
+    """Every file under d (cases/<case>/... included), relative to d."""
+    return [os.path.relpath(os.path.join(root, f), d) for root, _, fs in os.walk(d) for f in fs]
+
+
 def compare(a, b):
     """The differences between report folders a and b (empty: the same)."""
     diffs = []
-    names_a, names_b = set(os.listdir(a)), set(os.listdir(b))
+    names_a, names_b = set(files_under(a)), set(files_under(b))
     for n in sorted(names_a ^ names_b):
         diffs.append(f"{n}: only in {'the first' if n in names_a else 'the second'}")
     for n in sorted(names_a & names_b):
@@ -146,7 +151,7 @@ def self_test(report):
             open(p, "w").write("\n".join(lines))
 
         def gz_row(d):
-            p = next(os.path.join(d, n) for n in os.listdir(d) if n.endswith(".gz"))
+            p = next(os.path.join(d, n) for n in files_under(d) if n.endswith(".gz"))
             rows = gzip.open(p).read().split(b"\n")
             rows[-2] = rows[-2].replace(b",", b",9", 1)
             with gzip.open(p, "wb") as f:
@@ -229,7 +234,7 @@ def main():
             print("DIFFERS", d)
         if diffs:
             sys.exit(f"{len(diffs)} file(s) differ between 1 process and {ranks} rank(s)")
-        print(f"identical (timings apart): {len(os.listdir(a))} files, 1 process vs {ranks} rank(s) under mpirun")
+        print(f"identical (timings apart): {len(files_under(a))} files, 1 process vs {ranks} rank(s) under mpirun")
     check_bad_input(args)
 
 

@@ -185,7 +185,7 @@ TEST_F(FlightStudy, BadFlightCasesNameTheKeyAndWhatWasExpected) {
 
   f = study("    faults: [{kind: servo_stall, at_s: 1, leg: 1.5}]\n");
   e = error_of([&] { load_study(f); });
-  EXPECT_NE(e.find("cases[0].faults[0].leg: expected a leg number"), std::string::npos) << e;
+  EXPECT_NE(e.find("cases[0].faults[0].leg: expected a whole number from 1 to 3, found '1.5'"), std::string::npos) << e;
 
   f = study("    faults: [{kind: brownout, at_s: 99}]\n");  // the flight is 30 s (plus 60 s on the pad)
   e = error_of([&] { load_study(f); });

@@ -37,6 +37,7 @@ TEST(Report, JsonHasTheContractFields) {
     }
     if (c.at("type") == "modal" || c.at("type") == "sine_sweep" || c.at("type") == "random_vibration") continue;  // vibration_study_test
     if (c.at("type") == "flight" || c.at("type") == "tuning") continue;  // flight_study_test
+    if (c.at("type") == "envelope") continue;                                // loads/envelope_test
     if (c.at("type") == "transient") {
       ++transient;
       for (const char* k : {"pose", "servos"}) EXPECT_TRUE(c.at("final").contains(k)) << k;
@@ -72,7 +73,9 @@ TEST(Report, JsonHasTheContractFields) {
 TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
   const StudyReport report = run_study(kStudy, nullptr);
   const fs::path out = fs::temp_directory_path() / ("stewie-report-test-" + std::to_string(::getpid()));
+  // An earlier report of stewie's (it has the marker), with a file this one does not write.
   fs::create_directories(out / "altair-loads");
+  std::ofstream(out / "altair-loads" / kReportMarker) << "stewie-report/1\n";
   std::ofstream(out / "altair-loads" / "stale.txt") << "from an earlier run";
   const std::string dir = write_report(report, out.string());
   for (const char* f : {"report.json", "report.md", "report.html", "joints.csv", "servos.csv"}) EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;

@@ -61,11 +61,11 @@ TEST_F(TransientStudy, ABaseMotionFileOfConstantSpecificForceIsThatLoadFactor) {
   EXPECT_LT(a.at("final").at("pose").at("plate_origin_m")[2].get<double>(), 0.072 - 1e-3);
   // The report's fields, and its samples file: one row per output time.
   for (const char* k : {"final", "peak", "samples_csv", "self_check", "timing"}) EXPECT_TRUE(a.contains(k)) << k;
-  EXPECT_EQ(a.at("samples_csv"), "by-factor.csv");
+  EXPECT_EQ(a.at("samples_csv"), "cases/by-factor/samples.csv");
   EXPECT_EQ(a.at("peak").at("joints").size(), 9u);
   EXPECT_EQ(a.at("peak").at("servos")[0].count("saturated_s"), 1u);
   const std::string dir = write_report(r, (dir_ / "out").string());
-  std::ifstream csv(fs::path(dir) / "by-factor.csv");
+  std::ifstream csv(fs::path(dir) / "cases/by-factor/samples.csv");
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header.rfind("t_s,plate_x_m,plate_y_m,plate_z_m,roll_rad,pitch_rad,yaw_rad,servo1_angle_rad", 0), 0u);

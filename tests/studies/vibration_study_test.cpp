@@ -48,9 +48,11 @@ cases:
   EXPECT_NEAR(j.at("cases")[3].at("input_grms").get<double>(), std::sqrt(0.01 * 1980.0), 1e-9);
 
   const std::string out = write_report(r, (dir / "out").string());
-  for (const char* f : {"modes-modes.gltf", "modes-modes.csv", "sine.csv", "random.csv"}) EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  for (const char* f : {"cases/modes/modes.gltf", "cases/modes/modes.csv", "cases/sine/curves.csv", "cases/random/spectra.csv"}) {
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  }
   // The glTF: one looping animation per reported mode, under the y-up root.
-  std::ifstream in(fs::path(out) / "modes-modes.gltf");
+  std::ifstream in(fs::path(out) / "cases/modes/modes.gltf");
   std::stringstream ss;
   ss << in.rdbuf();
   const nlohmann::json g = nlohmann::json::parse(ss.str());

@@ -21,6 +21,7 @@ cases:
     load_factor_g: {magnitude: [1, 16, 4], directions: 24}
     payload_kg: [0, 0.612]
     self_check_samples: 5
+    results_csv: true            # the rows are compared too, decompressed
   - name: settle-6g
     type: transient
     duration_s: 0.1
