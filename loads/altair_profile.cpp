@@ -10,7 +10,9 @@
 //   canted fins spin the rocket in proportion to its airspeed;
 //   a drogue at apogee, the main at 457 m, each a drag area that inflates, with a shock-cord
 //   snatch after the drogue opens; under each canopy the body hangs at an angle and swings;
-//   ground hit is an impact pulse, after which the rocket lies on its side.
+//   ground hit is an impact pulse, after which the rocket lies on its side. Both pulses are
+//   half-sines derived from a speed and a stopping distance (half_sine_stop), so that the
+//   ground hit takes out exactly the landing speed the flight arrives with.
 // The specific force the payload sees is the model's own acceleration less gravity (never a
 // derivative of positions), so it is exact for this model.
 
@@ -45,8 +47,15 @@ constexpr double kSpinAtMaxSpeed_revps = 1.5;  // canted fins: roll rate proport
 constexpr double kWeathercockLag_s = 0.05;   // at 100 m/s; scales as 1 / v^2 (restoring moment ~ q)
 constexpr double kDrogueTerminal_mps = 25.0;
 constexpr double kDrogueInflation_s = 0.3;
-constexpr double kSnatchPeak_g = 15.0;       // shock cord snatch 0.4 s after the drogue opens:
-constexpr double kSnatchWidth_s = 0.025;     //   a 25 ms half-sine along the body axis
+// Shock-cord snatch 0.4 s after the drogue opens: the ejection has pushed the nose section
+// ahead along the axis; at line stretch the cord takes up their relative speed while it
+// stretches, pulling the body forward along its axis. ASSUMPTIONS: 5 m/s of relative speed at
+// line stretch (a black-powder separation), all of it taken by the body (the other end held by
+// the drogue's drag: the worst case), over 0.15 m of cord stretch. The pulse follows
+// (half_sine_stop): 60 ms, 13.3 g.
+constexpr double kSnatchDelay_s = 0.4;
+constexpr double kSnatchRelativeSpeed_mps = 5.0;
+constexpr double kSnatchStretch_m = 0.15;
 constexpr double kMainAltitude_m = 457.0;    // 1500 ft AGL
 constexpr double kMainTerminal_mps = 6.0;
 constexpr double kMainInflation_s = 1.0;
@@ -54,8 +63,10 @@ constexpr double kHangDrogue_deg = 60.0;     // body axis from vertical under th
 constexpr double kSwingDrogue_deg = 15.0;    //   +-15 deg at 0.25 Hz
 constexpr double kHangMain_deg = 80.0;       // under the main: +-10 deg at 0.2 Hz
 constexpr double kSwingMain_deg = 10.0;
-constexpr double kImpactPeak_g = 20.0;       // ground hit at ~6 m/s into soil: a 15 ms half-sine
-constexpr double kImpactWidth_s = 0.015;     //   (6 m/s stopped over ~6 cm)
+// Ground hit: the landing speed (the model's own, about 5.3 m/s) is stopped over 6 cm of soil
+// and airframe crush (ASSUMPTION), by a half-sine deceleration against the velocity
+// (half_sine_stop): about 23 ms, 38 g.
+constexpr double kImpactStop_m = 0.06;
 constexpr double kLanded_s = 3.0;            // lying on its side afterwards
 constexpr double kStep_s = 1e-3;             // integration step
 constexpr int kOutputEvery = 2;              // samples every 2 ms
@@ -68,6 +79,18 @@ double thrust_shape(double t) {  // 0..1, t from ignition
   const double tail = kBurn_s - 0.2;
   if (t > tail) return 0.7 * (kBurn_s - t) / 0.2;
   return 1.0 - 0.3 * (t - 0.1) / (tail - 0.1);
+}
+
+// A half-sine deceleration a(s) = A sin(pi s / T), 0 <= s <= T, that takes a speed v to 0
+// over a distance d. Its speed change is 2 A T / pi = v; the distance covered while it acts is
+// the integral of v(s) = v - (A T / pi)(1 - cos(pi s / T)) over [0, T], that is v T - A T^2 / pi
+// = v T / 2 = d. So T = 2 d / v and A = pi v^2 / (4 d).
+struct HalfSinePulse {
+  double peak_mps2 = 0.0, width_s = 0.0;
+};
+HalfSinePulse half_sine_stop(double v_mps, double d_m) {
+  if (!(v_mps > 0.0)) return {};
+  return {units::kPi * v_mps * v_mps / (4.0 * d_m), 2.0 * d_m / v_mps};
 }
 
 double half_sine(double t, double start, double width) {
@@ -85,6 +108,8 @@ struct Trace {
   std::vector<Vector3d> f;
   double max_f_g = 0.0;
   double apogee_m = 0.0, burnout_speed_mps = 0.0, descent_drogue_mps = 0.0, ground_speed_mps = 0.0;
+  Vector3d ground_velocity_mps = Vector3d::Zero();
+  HalfSinePulse impact, snatch;
   std::vector<FlightEvent> events;
 };
 
@@ -98,6 +123,9 @@ Trace fly(double peak_thrust_N, double pad_s, bool to_apogee_only = false) {
   double t = 0.0, t_ign = pad_s;
   double t_burnout = t_ign + kBurn_s, t_rail = -1.0, t_apogee = -1.0, t_main = -1.0, t_ground = -1.0;
   double hang_tilt_at_deploy = 0.0, tilt_at_ground = 0.0;
+  const HalfSinePulse snatch_pulse = half_sine_stop(kSnatchRelativeSpeed_mps, kSnatchStretch_m);
+  HalfSinePulse impact;
+  Vector3d impact_dir = Vector3d::UnitZ();  // the deceleration at ground hit: against the velocity
   bool burnout_logged = false;
   const double drogue_area_cd = kLiftoffMass_kg * kG / (0.5 * air_density(3000) * kDrogueTerminal_mps * kDrogueTerminal_mps);
   const double main_area_cd = kLiftoffMass_kg * kG / (0.5 * air_density(0) * kMainTerminal_mps * kMainTerminal_mps);
@@ -113,7 +141,7 @@ Trace fly(double peak_thrust_N, double pad_s, bool to_apogee_only = false) {
     // Parachutes (after apogee): drag areas that inflate linearly.
     if (t_apogee >= 0.0) {
       force -= q_dyn * drogue_area_cd * std::min((t - t_apogee) / kDrogueInflation_s, 1.0) * v_hat;
-      const double snatch = kSnatchPeak_g * kG * m * half_sine(t, t_apogee + 0.4, kSnatchWidth_s);
+      const double snatch = snatch_pulse.peak_mps2 * m * half_sine(t, t_apogee + kSnatchDelay_s, snatch_pulse.width_s);
       force += snatch * axis;
     }
     if (t_main >= 0.0) force -= q_dyn * main_area_cd * std::min((t - t_main) / kMainInflation_s, 1.0) * v_hat;
@@ -132,7 +160,7 @@ Trace fly(double peak_thrust_N, double pad_s, bool to_apogee_only = false) {
     // Specific force: the non-gravitational acceleration; on the pad and after landing the
     // ground's reaction holds 1 g up.
     Vector3d f = a + Vector3d(0, 0, kG);
-    if (t_ground >= 0.0) f += kImpactPeak_g * kG * half_sine(t, t_ground, kImpactWidth_s) * Vector3d::UnitZ();
+    if (t_ground >= 0.0) f += impact.peak_mps2 * half_sine(t, t_ground, impact.width_s) * impact_dir;
 
     if (k % kOutputEvery == 0) {
       tr.t.push_back(t);
@@ -201,6 +229,11 @@ Trace fly(double peak_thrust_N, double pad_s, bool to_apogee_only = false) {
       t_ground = t;
       tilt_at_ground = tilt;
       tr.ground_speed_mps = v.norm();
+      tr.ground_velocity_mps = v;
+      impact = half_sine_stop(v.norm(), kImpactStop_m);
+      impact_dir = -v.normalized();
+      tr.impact = impact;
+      tr.snatch = snatch_pulse;
       tr.events.push_back({"ground_hit", t, "altair model"});
     }
   }
@@ -227,6 +260,11 @@ FlightProfile altair_profile(double pad_s) {
       "altair model: peak thrust {:.0f} N (for a peak specific force of {:.2f} g in powered flight), burnout at {:.0f} m/s, "
       "apogee {:.0f} m, {:.1f} m/s under the drogue, {:.1f} m/s at ground hit",
       T1, tr.max_f_g, tr.burnout_speed_mps, tr.apogee_m, tr.descent_drogue_mps, tr.ground_speed_mps));
+  p.notes().push_back(fmt::format(
+      "altair model: drogue snatch {:.1f} g for {:.0f} ms ({:g} m/s at line stretch over {:g} m of cord stretch); ground hit "
+      "{:.1f} g for {:.1f} ms (the {:.2f} m/s landing stopped over {:g} m); half-sine pulses",
+      tr.snatch.peak_mps2 / kG, 1e3 * tr.snatch.width_s, kSnatchRelativeSpeed_mps, kSnatchStretch_m, tr.impact.peak_mps2 / kG,
+      1e3 * tr.impact.width_s, tr.ground_speed_mps, kImpactStop_m));
   return p;
 }
 
