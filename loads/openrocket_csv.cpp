@@ -5,7 +5,11 @@
 //     coefficients; a byte-order mark may start the file;
 //   - event lines between data rows: "# Event BURNOUT occurred at t=3.3 seconds";
 //   - NaN where a quantity is undefined (orientation and rates under a parachute, for one);
-//   - irregular time steps, and the same time printed twice around an event.
+//   - irregular time steps, printed rounded: near events OpenRocket steps a few ms at a time
+//     but prints the time to 0.01 s, so consecutive rows often print the same time. The true
+//     step is in the "Simulation time step (s)" column when it is exported: each row's step is
+//     the one taken from it to the next row (RK4SimulationStepper stores a row at the start of
+//     its step; older exports print the times unrounded and show it).
 // Fields are separated by commas, semicolons or tabs (the export's choice).
 //
 // What is built from it (docs/flight.md):
@@ -22,6 +26,16 @@
 // NaN: an orientation holds its last defined value (its first one before it is defined); a
 // roll rate counts as zero; an acceleration is interpolated between its defined neighbours.
 // Each such span is listed in the profile's notes.
+// Times: every row is kept. Rows that print the same time get their true times back from the
+// step column (each step added to the previous row's time, as long as that stays within the
+// printed time's rounding; otherwise the printed time is taken again), or, without it, are
+// spread evenly up to the next printed time.
+// The pad: rows at or before lift-off (the LIFTOFF event, else LAUNCH, else the first row) are
+// the rocket at rest on its rail, whatever they say (OpenRocket writes the rail's reaction
+// badly there: a real export has -4.07 m/s^2 of vertical acceleration in its first row): a
+// specific force of 1 g straight up (the ground's reaction; its component along a 6 deg rail is
+// g cos 6 deg), no rotation, the rail's attitude. The notes say what was replaced.
+// The clock is the file's: t = 0 is its first row (OpenRocket's launch).
 
 #include <fmt/format.h>
 
@@ -150,7 +164,7 @@ struct Column {
 
 // The standard names (and older ones) of the columns used.
 struct Columns {
-  Column time, altitude, vertical_accel, lateral_accel, zenith, azimuth, roll_rate, east, north, gravity;
+  Column time, time_step, altitude, vertical_accel, lateral_accel, zenith, azimuth, roll_rate, east, north, gravity;
 };
 
 double parse_number(const std::string& s, bool* ok) {
@@ -167,7 +181,19 @@ double parse_number(const std::string& s, bool* ok) {
 struct Row {
   std::size_t line = 0;
   std::vector<double> v;
+  double time_half_resolution_s = 0.0;  ///< half the last printed digit of the time
 };
+
+// Half of the last digit a number is printed to, in its own units: "182.51" -> 0.005,
+// "1.5e-3" -> 0.05e-3, "3" -> 0.5.
+double half_resolution(const std::string& s) {
+  const auto e = s.find_first_of("eE");
+  const std::string mantissa = s.substr(0, e);
+  const int exponent = e == std::string::npos ? 0 : std::atoi(s.c_str() + e + 1);
+  const auto dot = mantissa.find('.');
+  const int decimals = dot == std::string::npos ? 0 : static_cast<int>(mantissa.size() - dot - 1);
+  return 0.5 * std::pow(10.0, exponent - decimals);
+}
 
 // Fills NaN entries of one column: `hold` keeps the last defined value (the first one before
 // any), otherwise linear interpolation between defined neighbours. Returns the NaN spans.
@@ -193,6 +219,58 @@ std::vector<std::pair<double, double>> fill(std::vector<double>& x, const std::v
     k = e;
   }
   return spans;
+}
+
+struct TimeRebuild {
+  std::size_t reanchored = 0;  ///< rows whose steps left the printed time's rounding
+  bool forward = true;         ///< a row's step is the one to the next row
+};
+
+// The true times of rows whose times are printed rounded (`half`: half the last printed digit),
+// non-decreasing. With steps (`step`, NaN where absent): each row's time is the previous one's
+// plus the step between them, as long as that stays within the printed time's rounding;
+// otherwise the printed time itself. Which row carries the step between two rows is taken from
+// the file: the convention whose steps best match the printed differences (OpenRocket's is the
+// first row's, the step taken from it). Without a step, the rows that print one time are spread
+// evenly from it up to the next printed time (the last time's rows over its last digit).
+TimeRebuild rebuild_times(const std::vector<double>& printed, const std::vector<double>& half,
+                          const std::vector<double>& step, std::vector<double>* t_out) {
+  const std::size_t n = printed.size();
+  TimeRebuild r;
+  double err_forward = 0.0, err_backward = 0.0;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double d = printed[k + 1] - printed[k];
+    if (d > 0.0 && std::isfinite(step[k]) && std::isfinite(step[k + 1])) {
+      err_forward += std::abs(d - step[k]);
+      err_backward += std::abs(d - step[k + 1]);
+    }
+  }
+  r.forward = err_forward <= err_backward;
+  std::vector<double>& t = *t_out;
+  t.assign(n, 0.0);
+  t[0] = printed[0];
+  for (std::size_t k = 1; k < n; ++k) {
+    const double s = r.forward ? step[k - 1] : step[k];
+    if (std::isfinite(s) && s > 0.0) {
+      const double candidate = t[k - 1] + s;
+      const double slack = 1e-9 * (1.0 + std::abs(printed[k]));
+      if (std::abs(candidate - printed[k]) <= half[k] + slack) {
+        t[k] = candidate;
+        continue;
+      }
+      ++r.reanchored;
+    }
+    if (printed[k] > t[k - 1]) {
+      t[k] = printed[k];
+      continue;
+    }
+    // Spread what is left of this printed time's rows evenly up to the next printed time.
+    std::size_t last = k;
+    while (last + 1 < n && printed[last + 1] == printed[k]) ++last;
+    const double next = last + 1 < n ? printed[last + 1] : printed[k] + 2.0 * half[k];
+    t[k] = t[k - 1] + (next - t[k - 1]) / static_cast<double>(last - k + 2);
+  }
+  return r;
 }
 
 std::string spans_text(const std::vector<std::pair<double, double>>& spans) {
@@ -247,6 +325,7 @@ FlightProfile read_openrocket_csv(const std::string& path) {
       }
     };
     find({"Time"}, Quantity::kTime, &c.time);
+    find({"Simulation time step"}, Quantity::kTime, &c.time_step);
     find({"Altitude"}, Quantity::kLength, &c.altitude);
     find({"Vertical acceleration"}, Quantity::kAcceleration, &c.vertical_accel);
     find({"Lateral acceleration"}, Quantity::kAcceleration, &c.lateral_accel);
@@ -303,39 +382,39 @@ FlightProfile read_openrocket_csv(const std::string& path) {
       r.v[k] = parse_number(fields[k], &ok);
       if (!ok) fail(path, line_no, fmt::format("column {} '{}': '{}' is not a number", k + 1, header[k], fields[k]));
     }
+    r.time_half_resolution_s = half_resolution(fields[c.time.index]) * c.time.scale;
     rows.push_back(std::move(r));
   }
   if (!columns_known) fail(path, lines.size(), "no data rows");
 
-  // Time: must not go back; a repeated time keeps the later row (OpenRocket prints the state
-  // after the event second).
+  // Time: must not go back. Every row is kept; rows that print the same time get their true
+  // times back (rebuild_times).
   auto value = [](const Row& r, const Column& col) { return col.present() ? r.v[col.index] * col.scale : std::nan(""); };
-  std::vector<Row> kept;
-  std::size_t merged = 0;
-  for (const Row& r : rows) {
+  const std::vector<Row>& kept = rows;
+  std::size_t repeated = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Row& r = rows[k];
     const double t = value(r, c.time);
     if (!std::isfinite(t)) fail(path, r.line, fmt::format("column {} '{}': the time is not a number", c.time.index + 1, c.time.header));
-    if (!kept.empty()) {
-      const double t_prev = value(kept.back(), c.time);
-      if (t < t_prev) {
-        fail(path, r.line, fmt::format("column {} '{}': time {} s comes before the previous row's {} s (line {})",
-                                       c.time.index + 1, c.time.header, t, t_prev, kept.back().line));
-      }
-      if (t == t_prev) {
-        kept.back() = r;
-        ++merged;
-        continue;
-      }
+    if (k == 0) continue;
+    const double t_prev = value(rows[k - 1], c.time);
+    if (t < t_prev) {
+      fail(path, r.line, fmt::format("column {} '{}': time {} s comes before the previous row's {} s (line {})",
+                                     c.time.index + 1, c.time.header, t, t_prev, rows[k - 1].line));
     }
-    kept.push_back(r);
+    repeated += t == t_prev;
   }
-  if (kept.size() < 2) fail(path, rows.empty() ? lines.size() : rows.back().line, "fewer than two distinct times");
+  if (rows.size() < 2 || value(rows.back(), c.time) == value(rows.front(), c.time)) {
+    fail(path, rows.empty() ? lines.size() : rows.back().line, "fewer than two distinct times");
+  }
 
   const std::size_t n = kept.size();
-  std::vector<double> t(n), az(n), ah(n), zen(n), azi(n), roll(n), east(n), north(n), g(n);
+  std::vector<double> printed(n), half(n), step(n), t(n), az(n), ah(n), zen(n), azi(n), roll(n), east(n), north(n), g(n);
   for (std::size_t k = 0; k < n; ++k) {
     const Row& r = kept[k];
-    t[k] = value(r, c.time);
+    printed[k] = value(r, c.time);
+    half[k] = r.time_half_resolution_s;
+    step[k] = value(r, c.time_step);
     az[k] = value(r, c.vertical_accel);
     ah[k] = c.lateral_accel.present() ? value(r, c.lateral_accel) : 0.0;
     zen[k] = value(r, c.zenith);
@@ -346,8 +425,18 @@ FlightProfile read_openrocket_csv(const std::string& path) {
     g[k] = c.gravity.present() ? value(r, c.gravity) : units::kStandardGravity_mps2;
   }
   std::vector<std::string> notes;
+  const TimeRebuild rebuilt = rebuild_times(printed, half, step, &t);
   notes.push_back(fmt::format("{}: {} rows, {} to {} s", path, n, t.front(), t.back()));
-  if (merged) notes.push_back(fmt::format("{} repeated times: the later row of each kept", merged));
+  if (repeated) {
+    notes.push_back(
+        c.time_step.present()
+            ? fmt::format("{} rows print the same time as the row before (the time is rounded): every row kept, the true "
+                          "times rebuilt from '{}' ({} rows taken at their printed time where the steps left its rounding)",
+                          repeated, c.time_step.header, rebuilt.reanchored)
+            : fmt::format("{} rows print the same time as the row before (the time is rounded) and the file has no "
+                          "'Simulation time step' column: every row kept, spread evenly up to the next printed time",
+                          repeated));
+  }
   auto fill_note = [&](std::vector<double>& x, const Column& col, bool hold, const char* rule) {
     const auto spans = fill(x, t, hold);
     if (spans.size() == 1 && spans[0].first == t.front() && spans[0].second == t.back() && !std::isfinite(x[0])) {
@@ -416,6 +505,32 @@ FlightProfile read_openrocket_csv(const std::string& path) {
     }
     dir_prev = dir;
     f_W[k] = Vector3d(ah[k] * dir.x(), ah[k] * dir.y(), az[k] + g[k]);
+  }
+  // The pad: at rest on the rail up to lift-off, whatever the rows say.
+  {
+    double t_liftoff = printed.front();
+    std::string by = "the first row (no LIFTOFF or LAUNCH event)";
+    for (const char* name : {"LAUNCH", "LIFTOFF"}) {
+      for (const auto& [e, te] : raw_events) {
+        if (e == name) {
+          t_liftoff = te;
+          by = fmt::format("the {} event at {} s", name, te);
+          break;
+        }
+      }
+    }
+    std::size_t last = 0;  // the last pad row (its time, rebuilt, at or before lift-off)
+    while (last + 1 < n && t[last + 1] <= t_liftoff + 1e-9 * (1.0 + std::abs(t_liftoff))) ++last;
+    double az_lo = az[0], az_hi = az[0], ah_max = 0.0;
+    for (std::size_t k = 0; k <= last; ++k) {
+      az_lo = std::min(az_lo, az[k]), az_hi = std::max(az_hi, az[k]), ah_max = std::max(ah_max, std::abs(ah[k]));
+      f_W[k] = Vector3d(0.0, 0.0, g[k]);
+      zen[k] = zen[last], azi[k] = azi[last], roll[k] = 0.0;
+    }
+    notes.push_back(fmt::format(
+        "the pad: {} row{} up to {} ({} to {} s) taken at rest on the rail: 1 g straight up, no rotation, the rail's "
+        "attitude (the file had vertical acceleration {:.4g} to {:.4g} m/s^2 and lateral up to {:.4g} m/s^2 there)",
+        last + 1, last ? "s" : "", by, t.front(), t[last], az_lo, az_hi, ah_max));
   }
   // Attitude: the axis from the orientation; parallel transport plus the integrated roll.
   for (std::size_t k = 0; k < n; ++k) {
