@@ -253,9 +253,15 @@ FlightProfile altair_profile(double pad_s) {
     T1 = T2, e1 = fly(T1, pad_s, true).max_f_g - kPeakSpecificForce_g;
   }
   Trace tr = fly(T1, pad_s);
+  // On the flight's own clock: ignition at t = 0, the pad before it (as an OpenRocket file
+  // with its pad, FlightProfile::with_pad).
+  for (double& t : tr.t) t -= pad_s;
   FlightProfile p = FlightProfile::from_attitude("altair", "built-in altair profile (loads/altair_profile.cpp)", tr.t, tr.q, tr.f);
-  p.add_event({"liftoff", pad_s, "altair model: ignition"});
-  for (const FlightEvent& e : tr.events) p.add_event(e);
+  p.add_event({"liftoff", 0.0, "altair model: ignition"});
+  for (FlightEvent e : tr.events) {
+    e.t_s -= pad_s;
+    p.add_event(e);
+  }
   p.notes().push_back(fmt::format(
       "altair model: peak thrust {:.0f} N (for a peak specific force of {:.2f} g in powered flight), burnout at {:.0f} m/s, "
       "apogee {:.0f} m, {:.1f} m/s under the drogue, {:.1f} m/s at ground hit",

@@ -84,20 +84,16 @@ FlightProfile FlightProfile::from_base_samples(std::string name, std::string sou
 FlightProfile FlightProfile::with_pad(double pad_s) const {
   if (!(pad_s > 0.0)) return *this;
   FlightProfile p = *this;
+  // The profile keeps its own clock: the pad is before its first sample, from start - pad_s.
   RocketState rest = states_.front();
   rest.w_B_radps.setZero();
-  p.states_.clear();
-  rest.t_s = start_s();
-  p.states_.push_back(rest);
-  for (RocketState s : states_) {
-    s.t_s += pad_s;
-    p.states_.push_back(s);
-  }
-  for (FlightEvent& e : p.events_) e.t_s += pad_s;
+  rest.t_s = start_s() - pad_s;
+  p.states_.insert(p.states_.begin(), rest);
   if (std::none_of(p.events_.begin(), p.events_.end(), [](const FlightEvent& e) { return e.name == "liftoff"; })) {
-    p.events_.insert(p.events_.begin(), {"pad_end", start_s() + pad_s, "the end of the pad wait"});
+    p.events_.insert(p.events_.begin(), {"pad_end", start_s(), "the end of the pad wait"});
   }
-  p.notes_.push_back(fmt::format("{:g} s on the pad before the profile's first sample (times shifted by it)", pad_s));
+  p.notes_.push_back(fmt::format("{:g} s on the pad before the profile's first sample, from {:g} s (the profile's own clock)",
+                                 pad_s, start_s() - pad_s));
   p.finish();
   return p;
 }

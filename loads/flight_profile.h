@@ -73,9 +73,11 @@ class FlightProfile {
   void set_phases_from_events();
   /// The same flight after `pad_s` at rest on the pad, in its first sample's attitude and
   /// specific force (the flight computer is on long before ignition; its filters need the
-  /// time to learn their gyro biases). Times and events shift by pad_s.
+  /// time to learn their gyro biases). The profile keeps its clock: the pad runs from
+  /// start_s() - pad_s to start_s() (for an OpenRocket file, from -pad_s to its launch at 0).
   FlightProfile with_pad(double pad_s) const;
-  /// What was done to the input (NaN filled, repeated times merged, events used), for the report.
+  /// What was done to the input (NaN filled, rounded times rebuilt, the pad set to rest, events
+  /// used), for the report.
   std::vector<std::string>& notes() { return notes_; }
   const std::vector<std::string>& notes() const { return notes_; }
 
@@ -96,8 +98,9 @@ class FlightProfile {
 FlightProfile altair_profile(double pad_s = -1.0);
 
 /// Reads an OpenRocket CSV export (any units OpenRocket writes, comments and event lines,
-/// NaN, irregular and repeated times). Throws std::invalid_argument naming the line and the
-/// column on bad input.
+/// NaN, irregular times printed rounded, the pad rows). Every row is kept, on the file's clock
+/// (t = 0 at its first row, OpenRocket's launch); rows up to lift-off are the rocket at rest.
+/// Throws std::invalid_argument naming the line and the column on bad input.
 FlightProfile read_openrocket_csv(const std::string& path);
 
 }  // namespace stewie::loads

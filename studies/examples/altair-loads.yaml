@@ -206,10 +206,10 @@ cases:
     profile: altair
     payload_kg: 0.612
     faults:
-      - {kind: imu_plate_nan, at_s: 30.0, duration_s: 0.2}
-      - {kind: imu_base_dropout, at_s: 70.0, duration_s: 0.5}
-      - {kind: brownout, at_s: 100.0, duration_s: 0.3}
-      - {kind: servo_jam, leg: 2, at_s: 200.0, duration_s: 10.0}
+      - {kind: imu_plate_nan, at_s: -30.0, duration_s: 0.2}  # lift-off at 0
+      - {kind: imu_base_dropout, at_s: 10.0, duration_s: 0.5}
+      - {kind: brownout, at_s: 40.0, duration_s: 0.3}
+      - {kind: servo_jam, leg: 2, at_s: 140.0, duration_s: 10.0}
 
   # The paper's PID tuning methods on the simulated plant (docs/flight.md), each gain set then
   # flown through a 2 deg step of the base; and the paper's |E| error against the signed one.
