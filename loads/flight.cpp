@@ -118,14 +118,14 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     if (ph) {
       if (tilt > ph->tilt_max_rad) ph->tilt_max_rad = tilt, ph->tilt_max_at_s = t;
       ph->base_tilt_max_rad = std::max(ph->base_tilt_max_rad, base_tilt);
-      ph->max_load_g = std::max(ph->max_load_g, load_g);
+      ph->plate_max_load_g = std::max(ph->plate_max_load_g, load_g);
       acc[phase].sum_sq += tilt * tilt;
       ++acc[phase].n;
     }
     all.sum_sq += tilt * tilt;
     ++all.n;
     if (tilt > out.tilt_max_rad) out.tilt_max_rad = tilt, out.tilt_max_at_s = t;
-    if (load_g > out.max_load_g) out.max_load_g = load_g, out.max_load_at_s = t;
+    if (load_g > out.plate_max_load_g) out.plate_max_load_g = load_g, out.plate_max_load_at_s = t;
     const bool saturated = s.saturated[0] || s.saturated[1] || s.saturated[2];
     if (k > 0 && saturated) {
       out.saturation_s += dt;
@@ -167,6 +167,16 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   }
   out.tilt_rms_rad = all.n ? std::sqrt(all.sum_sq / all.n) : 0.0;
   out.simulated_s = sitl->time_s() - profile.start_s();
+  // The base's load: the profile's own samples over what was flown (the loop's 1 ms ticks
+  // would interpolate between them and miss a peak between ticks), each in its phase.
+  for (const RocketState& s : profile.states()) {
+    if (s.t_s > sitl->time_s() + 1e-9) break;
+    const double g = units::mps2_to_gee(s.f_B_mps2.norm());
+    if (g > out.max_load_g) out.max_load_g = g, out.max_load_at_s = s.t_s;
+    for (FlightPhaseStats& ph : out.phases) {
+      if (s.t_s >= ph.start_s && s.t_s <= ph.end_s) ph.max_load_g = std::max(ph.max_load_g, g);
+    }
+  }
   out.duration_s = out.simulated_s;
   out.plant_steps = sitl->simulator().steps();
   out.counters = sitl->fault_counters();
@@ -232,10 +242,11 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   const FlightServoPeak& worst = *std::min_element(out.servos.begin(), out.servos.end(),
                                                    [](const auto& a, const auto& b) { return a.margin < b.margin; });
   out.headline = fmt::format(
-      "controller {}: tilt max {:.2f} deg ({}), rms {:.2f} deg; peak load {:.1f} g at {:.2f} s; peak servo {} {:.3f} N m "
-      "(margin {:+.2f}); saturated {:.2f} s; {:.0f} s flown in {:.2f} s ({:.0f}x real time, {})",
+      "controller {}: tilt max {:.2f} deg ({}), rms {:.2f} deg; peak load {:.1f} g at {:.2f} s (the rocket's; the "
+      "plate's {:.1f} g); peak servo {} {:.3f} N m (margin {:+.2f}); saturated {:.2f} s; {:.0f} s flown in {:.2f} s ({:.0f}x "
+      "real time, {})",
       c.controller ? (c.pil ? "pil" : "on") : "off", units::rad_to_deg(out.tilt_max_rad), out.tilt_worst_phase,
-      units::rad_to_deg(out.tilt_rms_rad), out.max_load_g, out.max_load_at_s, worst.name, worst.peak_torque_Nm,
+      units::rad_to_deg(out.tilt_rms_rad), out.max_load_g, out.max_load_at_s, out.plate_max_load_g, worst.name, worst.peak_torque_Nm,
       worst.margin, out.saturation_s, out.simulated_s, out.wall_s, out.simulated_s / std::max(out.wall_s, 1e-9),
       dynamics::plant_name(c.plant));
   if (out.pil) {

@@ -48,7 +48,7 @@ struct FlightSample {
   double t_s = 0.0;
   double tilt_rad = 0.0;       ///< the plate against its reference
   double base_tilt_rad = 0.0;  ///< the base against the same reference (what the controller corrects)
-  double load_g = 0.0;         ///< |specific force| at the plate point, in g
+  double load_g = 0.0;         ///< |specific force| at the plate's centre, in g
   Eigen::Vector3d servo_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d command_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d torque_Nm = Eigen::Vector3d::Zero();
@@ -63,7 +63,8 @@ struct FlightPhaseStats {
   double start_s = 0.0, end_s = 0.0;
   double tilt_max_rad = 0.0, tilt_rms_rad = 0.0, tilt_max_at_s = 0.0;
   double base_tilt_max_rad = 0.0;  ///< the demand: how far the base leaned from the reference
-  double max_load_g = 0.0;
+  double max_load_g = 0.0;         ///< the base's (the rocket's) peak specific force, from the profile's samples
+  double plate_max_load_g = 0.0;   ///< the plate's, at its centre, from the loop
   double peak_servo_torque_Nm = 0.0;  ///< largest |torque| of any servo
   double saturation_s = 0.0;
   bool limited = false;               ///< the tilt limit applies in this phase
@@ -106,7 +107,11 @@ struct PilCost {
 struct FlightOutcome : Outcome {
   FlightCase input;
   double duration_s = 0.0;
+  /// The base's (the rocket's) peak |specific force| in g: the profile's own samples over what
+  /// was flown (exactly what the OpenRocket file shows), and its time.
   double max_load_g = 0.0, max_load_at_s = 0.0;
+  /// The plate's peak |specific force| at its centre, from the loop (its own motion added).
+  double plate_max_load_g = 0.0, plate_max_load_at_s = 0.0;
   double tilt_max_rad = 0.0, tilt_rms_rad = 0.0, tilt_max_at_s = 0.0;
   std::string tilt_worst_phase;
   std::vector<FlightPhaseStats> phases;

@@ -306,7 +306,7 @@ STEWIE_IO(EnvelopePartial) {
 }
 STEWIE_IO(FlightPhaseStats) {
   fields(a, x.name, x.start_s, x.end_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.base_tilt_max_rad, x.max_load_g,
-         x.peak_servo_torque_Nm, x.saturation_s, x.limited);
+         x.plate_max_load_g, x.peak_servo_torque_Nm, x.saturation_s, x.limited);
 }
 STEWIE_IO(FlightServoPeak) { fields(a, x.name, x.peak_torque_Nm, x.at_s, x.margin, x.saturated_s); }
 STEWIE_IO(FlightJointPeak) { fields(a, x.name, x.peak_force_N, x.at_s); }
@@ -378,7 +378,7 @@ void io_results(A& a, EnvelopeOutcome& x) {
 }
 template <class A>
 void io_results(A& a, FlightOutcome& x) {
-  fields(a, x.duration_s, x.max_load_g, x.max_load_at_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.tilt_worst_phase,
+  fields(a, x.duration_s, x.max_load_g, x.max_load_at_s, x.plate_max_load_g, x.plate_max_load_at_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.tilt_worst_phase,
          x.phases, x.saturation_s, x.servos, x.joints, x.counters, x.bus_errors, x.safety, x.samples, x.events, x.notes,
          x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.link_failure, x.pil);
 }

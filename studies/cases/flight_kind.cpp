@@ -74,7 +74,8 @@ std::shared_ptr<const loads::FlightProfile> read_profile(const ConfigNode& c, co
   return out;
 }
 
-std::vector<loads::FaultSpec> read_faults(const ConfigNode& c, double duration_s) {
+// Fault times are on the profile's clock (the pad at negative times), within what is flown.
+std::vector<loads::FaultSpec> read_faults(const ConfigNode& c, double start_s, double end_s) {
   std::vector<loads::FaultSpec> out;
   if (!c.has("faults")) return out;
   for (const ConfigNode& f : c.list("faults")) {
@@ -84,7 +85,7 @@ std::vector<loads::FaultSpec> read_faults(const ConfigNode& c, double duration_s
     if (!loads::parse_fault_kind(kind, &s.kind, &s.target)) {
       f.fail("kind", std::string("one of ") + loads::fault_kind_names());
     }
-    s.at_s = f.number_in("at_s", 0.0, duration_s);
+    s.at_s = f.number_in("at_s", start_s, end_s);
     if (f.has("duration_s")) s.duration_s = f.number_in("duration_s", 1e-3, 1e6);
     const bool servo = s.kind == loads::FaultKind::kServoStall || s.kind == loads::FaultKind::kServoJam;
     if (servo) {
@@ -156,7 +157,7 @@ class FlightKind final : public CaseKind {
         {required_key("kind", "string", "",
                       "imu_plate_nan, imu_base_nan, imu_plate_stuck, imu_base_stuck, imu_plate_dropout, imu_base_dropout, "
                       "imu_plate_bus_errors, imu_base_bus_errors, servo_stall, servo_jam or brownout"),
-         required_key("at_s", "number", "s", "when it starts, within the flight"),
+         required_key("at_s", "number", "s", "when it starts, on the profile's clock (lift-off at 0, the pad before it)"),
          optional_key("duration_s", "number", "s", "to the end", "how long it lasts (from 0.001 s)"),
          optional_key("leg", "1 | 2 | 3", "", "", "the servo (servo_stall and servo_jam only; required for them)")}};
     static const MapSpec limits{"limits",
@@ -184,7 +185,7 @@ class FlightKind final : public CaseKind {
     f.reference = c.choice("reference", {"gravity", "rocket"}, "gravity") == "gravity" ? control::LevelReference::kGravity
                                                                                        : control::LevelReference::kRocket;
     if (c.has("duration_s")) f.duration_s = c.number_in("duration_s", 1e-3, span);
-    f.faults = read_faults(c, f.duration_s.value_or(span));
+    f.faults = read_faults(c, f.profile->start_s(), f.profile->start_s() + f.duration_s.value_or(span));
     if (const auto lim = c.optional_map("limits")) {
       lim->expect(*schema()[4]);
       if (lim->has("tilt_deg")) f.tilt_limit_rad = units::deg_to_rad(lim->number_in("tilt_deg", 0.0, 90.0));
@@ -228,7 +229,11 @@ class FlightKind final : public CaseKind {
     c["events"] = events;
     c["profile_notes"] = r.notes;
     if (!r.ok()) return c;
-    c["flight"] = {{"duration_s", r.duration_s}, {"max_load_g", r.max_load_g}, {"max_load_at_s", r.max_load_at_s}};
+    c["flight"] = {{"duration_s", r.duration_s},
+                   {"max_load_g", r.max_load_g},
+                   {"max_load_at_s", r.max_load_at_s},
+                   {"plate_max_load_g", r.plate_max_load_g},
+                   {"plate_max_load_at_s", r.plate_max_load_at_s}};
     json phases = json::array();
     for (const auto& p : r.phases) {
       phases.push_back({{"name", p.name},
@@ -239,6 +244,7 @@ class FlightKind final : public CaseKind {
                         {"max_at_s", p.tilt_max_at_s},
                         {"base_max", rad_to_deg(p.base_tilt_max_rad)},
                         {"max_load_g", p.max_load_g},
+                        {"plate_max_load_g", p.plate_max_load_g},
                         {"peak_servo_torque_Nm", p.peak_servo_torque_Nm},
                         {"saturation_s", p.saturation_s},
                         {"limited", p.limited}});
@@ -304,19 +310,20 @@ class FlightKind final : public CaseKind {
         "## Flights\n\nWhole flights with the flight firmware in the loop (`sitl`) or the servos holding home "
         "(`off`). Tilt is the plate against its reference (the local vertical, or the rocket with `reference: "
         "rocket`); the base's own tilt is what the controller had to take out.\n\n";
-    md += "| case | controller | profile | max tilt (deg) | worst phase | rms tilt (deg) | peak load (g) | peak servo "
-          "(N m) | margin | saturated (s) | faults | result |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    md += "| case | controller | profile | max tilt (deg) | worst phase | rms tilt (deg) | peak load, rocket (g) | peak load, "
+          "plate (g) | peak servo (N m) | margin | saturated (s) | faults | result |\n|---|---|---|---|---|---|---|---|---|---|---|"
+          "---|---|\n";
     for (const loads::Outcome* o : cases) {
       const FlightOutcome& c = as_fl(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | {} | {} | | | | | | | | | **ERROR**: {} |\n", c.name, controller_name(c.input),
+        md += fmt::format("| {} | {} | {} | | | | | | | | | | **ERROR**: {} |\n", c.name, controller_name(c.input),
                           c.input.profile_description, c.error);
         continue;
       }
       const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
-      md += fmt::format("| {} | {} | {} | {:.2f} | {} | {:.2f} | {:.1f} | {:.3f} ({}) | {} | {:.2f} | {} | {} |\n", c.name,
-                        controller_name(c.input), c.input.profile_description, rad_to_deg(c.tilt_max_rad),
-                        c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g, ws.peak_torque_Nm, ws.name,
+      md += fmt::format("| {} | {} | {} | {:.2f} | {} | {:.2f} | {:.1f} | {:.1f} | {:.3f} ({}) | {} | {:.2f} | {} | {} |\n",
+                        c.name, controller_name(c.input), c.input.profile_description, rad_to_deg(c.tilt_max_rad),
+                        c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g, c.plate_max_load_g, ws.peak_torque_Nm, ws.name,
                         md_margin(ws.margin), c.saturation_s, c.input.faults.size(), c.pass() ? "pass" : "**FAIL**");
     }
     return md + "\n";
@@ -329,12 +336,13 @@ class FlightKind final : public CaseKind {
     if (!c.notes.empty()) md += "\n";
     if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
     md += c.headline + fmt::format(". Samples: `{}`.\n\n", csv_name(o));
-    md += "| phase | from (s) | to (s) | max tilt (deg) | rms tilt (deg) | base tilt (deg) | max load (g) | peak servo (N m) "
-          "| saturated (s) |\n|---|---|---|---|---|---|---|---|---|\n";
+    md += "| phase | from (s) | to (s) | max tilt (deg) | rms tilt (deg) | base tilt (deg) | max load, rocket (g) | max load, "
+          "plate (g) | peak servo (N m) | saturated (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : c.phases) {
-      md += fmt::format("| {}{} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.3f} | {:.2f} |\n", p.name,
+      md += fmt::format("| {}{} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.3f} | {:.2f} |\n", p.name,
                         p.limited ? " (limited)" : "", p.start_s, p.end_s, rad_to_deg(p.tilt_max_rad), rad_to_deg(p.tilt_rms_rad),
-                        rad_to_deg(p.base_tilt_max_rad), p.max_load_g, p.peak_servo_torque_Nm, p.saturation_s);
+                        rad_to_deg(p.base_tilt_max_rad), p.max_load_g, p.plate_max_load_g, p.peak_servo_torque_Nm,
+                        p.saturation_s);
     }
     md += "\n| servo | peak torque (N m) | at (s) | margin | saturated (s) |\n|---|---|---|---|---|\n";
     for (const auto& s : c.servos) {
@@ -357,21 +365,21 @@ class FlightKind final : public CaseKind {
 
   std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
     std::string h = "<h2>Flights</h2><table><tr><th>case</th><th>controller</th><th>profile</th><th>max tilt (deg)</th>"
-                    "<th>worst phase</th><th>rms tilt (deg)</th><th>peak load (g)</th><th>peak servo (N m)</th><th>margin</th>"
-                    "<th>saturated (s)</th><th>real time</th><th>result</th></tr>";
+                    "<th>worst phase</th><th>rms tilt (deg)</th><th>peak load, rocket (g)</th><th>peak load, plate (g)</th>"
+                    "<th>peak servo (N m)</th><th>margin</th><th>saturated (s)</th><th>real time</th><th>result</th></tr>";
     for (const loads::Outcome* o : cases) {
       const FlightOutcome& c = as_fl(*o);
       if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td>{}</td><td colspan=9>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
+        h += fmt::format("<tr><td>{}</td><td>{}</td><td colspan=10>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
                          controller_name(c.input), escape_html(c.error));
         continue;
       }
       const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
       h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{}</td><td>{:.2f}</td><td>{:.1f}</td>"
-                       "<td>{:.3f} ({})</td><td>{}</td><td>{:.2f}</td><td>{:.0f}x</td><td class={}>{}</td></tr>",
+                       "<td>{:.1f}</td><td>{:.3f} ({})</td><td>{}</td><td>{:.2f}</td><td>{:.0f}x</td><td class={}>{}</td></tr>",
                        escape_html(c.name), controller_name(c.input), escape_html(c.input.profile_description),
                        rad_to_deg(c.tilt_max_rad), c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g,
-                       ws.peak_torque_Nm, ws.name, html_margin(ws.margin), c.saturation_s,
+                       c.plate_max_load_g, ws.peak_torque_Nm, ws.name, html_margin(ws.margin), c.saturation_s,
                        c.simulated_s / std::max(c.wall_s, 1e-9), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
     }
     return h + "</table>";
@@ -388,14 +396,15 @@ class FlightKind final : public CaseKind {
     if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
     h += "<p>" + escape_html(c.headline) + ". Samples: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
     h += "<table><tr><th>phase</th><th>from (s)</th><th>to (s)</th><th>max tilt (deg)</th><th>rms tilt (deg)</th>"
-         "<th>base tilt (deg)</th><th>max load (g)</th><th>peak servo (N m)</th><th>saturated (s)</th></tr>";
+         "<th>base tilt (deg)</th><th>max load, rocket (g)</th><th>max load, plate (g)</th><th>peak servo (N m)</th>"
+         "<th>saturated (s)</th></tr>";
     for (const auto& p : c.phases) {
       const bool over = p.limited && c.input.tilt_limit_rad && p.tilt_max_rad > *c.input.tilt_limit_rad;
       h += fmt::format("<tr><td>{}{}</td><td>{:.2f}</td><td>{:.2f}</td><td{}>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td>"
-                       "<td>{:.2f}</td><td>{:.3f}</td><td>{:.2f}</td></tr>",
+                       "<td>{:.2f}</td><td>{:.2f}</td><td>{:.3f}</td><td>{:.2f}</td></tr>",
                        p.name, p.limited ? " (limited)" : "", p.start_s, p.end_s, over ? " class=err" : "",
                        rad_to_deg(p.tilt_max_rad), rad_to_deg(p.tilt_rms_rad), rad_to_deg(p.base_tilt_max_rad), p.max_load_g,
-                       p.peak_servo_torque_Nm, p.saturation_s);
+                       p.plate_max_load_g, p.peak_servo_torque_Nm, p.saturation_s);
     }
     h += "</table>";
     if (c.pil) h += "<p>" + escape_html(pil_text(*c.pil)) + ".</p>";

@@ -27,7 +27,8 @@ constexpr double kTransientRelative = 1e-5;
 // in one build, and within ~1e-8 across library updates; 1e-6 catches any model change.
 constexpr double kLinearRelative = 1e-6;
 constexpr double kTransient_rad = 1e-6;
-// A flight's load factor is the profile's, computed without the loop: 1e-9. The closed loop is
+// A flight's load factor (the rocket's) is the profile's, computed without the loop: 1e-9. The
+// plate's comes from the closed loop, as the tilts and torques do. The closed loop is
 // deterministic in one build, but its sensors are quantised and its servos have a dead band, so
 // a last-bit change anywhere moves a sample across an LSB and the trajectory departs from the
 // golden one; its statistics do not: within 5 % for the tilts and torques (a different
@@ -75,6 +76,7 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
         json peak = json::array();
         for (const auto& s : c.at("servos")) peak.push_back(s.at("peak_torque_Nm"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"max_load_g", c.at("flight").at("max_load_g")},
+                              {"plate_max_load_g", c.at("flight").at("plate_max_load_g")},
                               {"tilt_max_deg", c.at("tilt_deg").at("max")}, {"tilt_rms_deg", c.at("tilt_deg").at("rms")},
                               {"flight_peak_servo_torque_Nm", peak}});
       } else if (c.at("type") == "tuning") {
@@ -144,6 +146,8 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
     } else if (g.contains("max_load_g")) {
       const double load = g.at("max_load_g").get<double>();
       EXPECT_NEAR(c.at("flight").at("max_load_g").get<double>(), load, kFlightLoadRelative * load);
+      const double plate = g.at("plate_max_load_g").get<double>();  // the plate's, from the loop
+      EXPECT_NEAR(c.at("flight").at("plate_max_load_g").get<double>(), plate, kFlightRelative * plate);
       for (const char* k : {"max", "rms"}) {
         const double v = g.at(std::string("tilt_") + k + "_deg").get<double>();
         EXPECT_NEAR(c.at("tilt_deg").at(k).get<double>(), v, kFlightRelative * v) << k;
