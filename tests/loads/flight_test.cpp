@@ -4,9 +4,11 @@
 // servo sign, tighter tolerances, the other plant, and every fault the controller must survive.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "control/estimator.h"
 #include "dynamics/imu_model.h"
@@ -118,6 +120,83 @@ TEST(FlightProfile, AltairPeaksAtTheTwelveGOfThePaperAndItsAccelerationsAreItsOw
   EXPECT_NEAR(v_before_main, -19.6, 0.6);  // the note: 19.6 m/s under the drogue
 }
 
+TEST(FlightProfile, AltairsGroundHitTakesOutItsLandingSpeedAndTheSnatchItsRelativeSpeed) {
+  // The profile's own velocity: its acceleration (specific force less gravity, in W) integrated
+  // from rest on the pad by trapezoids over its 2 ms samples, never the model's formula. Just
+  // before ground hit that is the landing speed; the ground pulse must take all of it out, so
+  // the rocket lies still afterwards, and it must do so over the stopping distance (6 cm,
+  // ASSUMPTION) while its speed falls from that value to zero.
+  const FlightProfile p = altair_profile(1.0);
+  double t_ground = NAN, t_apogee = NAN, t_liftoff = NAN;
+  for (const FlightEvent& e : p.events()) {
+    if (e.name == "ground_hit") t_ground = e.t_s;
+    if (e.name == "apogee") t_apogee = e.t_s;
+    if (e.name == "liftoff") t_liftoff = e.t_s;
+  }
+  EXPECT_EQ(t_liftoff, 0.0);  // the flight's own clock: ignition at 0, the pad before it
+  EXPECT_NEAR(p.start_s(), -1.0, 1e-9);
+  const auto& st = p.states();
+  auto a_W = [&](std::size_t k) { return Vector3d(st[k].q_WB * st[k].f_B_mps2 - Vector3d(0, 0, kG)); };
+  std::vector<Vector3d> v(st.size(), Vector3d::Zero());
+  for (std::size_t k = 1; k < st.size(); ++k) v[k] = v[k - 1] + 0.5 * (a_W(k - 1) + a_W(k)) * (st[k].t_s - st[k - 1].t_s);
+  auto index_at = [&](double t) {
+    return static_cast<std::size_t>(std::lower_bound(st.begin(), st.end(), t, [](const RocketState& s, double x) { return s.t_s < x; }) -
+                                    st.begin());
+  };
+  const std::size_t before = index_at(t_ground) - 1, after = index_at(t_ground + 0.2);
+  const Vector3d v_land = v[before];
+  // The integral drifts from the model's own velocity by the trapezoids against its 1 ms
+  // semi-implicit Euler steps, about (a jump in acceleration) x 1 ms at each of the flight's
+  // discontinuities; under the main, where the speed is steady, the drift is what the boost
+  // and the deployments left: 0.005 m/s measured, 0.05 allowed.
+  EXPECT_NEAR(v_land.norm(), 5.27, 0.05);  // the note's 5.27 m/s at ground hit
+  // The pulse's own integral takes the landing velocity out: what is left after it is the
+  // trapezoids' error on a 23 ms half-sine sampled at 2 ms (pi^2/12 (2/23)^2 of it, 0.6 %,
+  // 0.03 m/s) on top of the drift above: 0.012 m/s measured, 0.1 allowed. The old 20 g, 15 ms
+  // pulse left 3.4 m/s; a pulse with its sign wrong leaves 10.5, with a factor 2 in A or T, 2.6 or 5.3.
+  EXPECT_LT(v[after].norm(), 0.1) << v[after].transpose();
+  const Vector3d pulse = v[after] - v_land;
+  EXPECT_NEAR(pulse.norm() / v_land.norm(), 1.0, 0.1 / 5.27);
+  EXPECT_LT(pulse.normalized().dot(v_land.normalized()), -0.99);  // against the velocity
+  // The stopping distance: the distance covered while the speed falls from v to 0 is
+  // the integral of (v - speed taken out so far), which is the pulse's first moment about its
+  // start (ground hit), integral of a(t) (t - t_hit) dt: 6 cm (ASSUMPTION) to the 2 ms
+  // sampling of the pulse (its trapezoids: 1 %) and its start between samples (0.5 mm).
+  const Vector3d u = v_land.normalized();
+  double stop_m = 0.0;
+  for (std::size_t k = before + 1; k <= after; ++k) {
+    const double h = st[k].t_s - st[k - 1].t_s;
+    stop_m += 0.5 * (-a_W(k - 1).dot(u) * (st[k - 1].t_s - t_ground) - a_W(k).dot(u) * (st[k].t_s - t_ground)) * h;
+  }
+  EXPECT_NEAR(stop_m, 0.06, 0.003);
+
+  // The drogue snatch, 0.4 s after the drogue opens: the excess of the specific force over a
+  // straight line between 20 ms before and 100 ms after it (the pulse is 60 ms), along the
+  // body axis. Its integral is the relative speed at line stretch (5 m/s, ASSUMPTION); its
+  // first moment about the pulse's start, the cord's stretch (0.15 m, ASSUMPTION). The line
+  // stands for the drogue's drag, which changes with the speed the snatch takes out and is not
+  // straight: 0.9 % and 2.3 % measured, 5 % allowed. A factor 2 in A or T moves either by 50 %
+  // or more.
+  const double t_snatch = t_apogee + 0.4;
+  const std::size_t i0 = index_at(t_snatch - 0.02), i1 = index_at(t_snatch + 0.1);
+  const Vector3d f0 = st[i0].q_WB * st[i0].f_B_mps2, f1 = st[i1].q_WB * st[i1].f_B_mps2;
+  double dv = 0.0, stretch_m = 0.0, peak = 0.0;
+  std::vector<double> excess;
+  for (std::size_t k = i0; k <= i1; ++k) {
+    const double w = (st[k].t_s - st[i0].t_s) / (st[i1].t_s - st[i0].t_s);
+    const Vector3d axis = st[k].q_WB * Vector3d::UnitZ();
+    excess.push_back((st[k].q_WB * st[k].f_B_mps2 - ((1.0 - w) * f0 + w * f1)).dot(axis));
+    peak = std::max(peak, excess.back());
+    if (k == i0) continue;
+    const double h = st[k].t_s - st[k - 1].t_s, e0 = excess[k - i0 - 1], e1 = excess.back();
+    dv += 0.5 * (e0 + e1) * h;
+    stretch_m += 0.5 * (e0 * (st[k - 1].t_s - t_snatch) + e1 * (st[k].t_s - t_snatch)) * h;
+  }
+  EXPECT_NEAR(dv, 5.0, 0.25);
+  EXPECT_NEAR(stretch_m, 0.15, 0.0075);
+  EXPECT_GT(peak / kG, 10.0);  // a pulse, not a drift: pi 5^2 / (4 0.15) = 131 m/s^2 at its peak
+}
+
 TEST(FlightProfile, APlainCsvIntegratesItsRatesFromLevel) {
   // 1 s on the pad, then a 0.5 rad/s roll for 1 s: the attitude is a 0.5 rad roll.
   std::vector<dynamics::BaseSample> b;
@@ -199,8 +278,182 @@ TEST(OpenRocket, AKnownMotionComesBackAsSpecificForceAttitudeAndRates) {
   std::string notes;
   for (const auto& n : p.notes()) notes += n + "\n";
   EXPECT_NE(notes.find("held at the last defined orientation"), std::string::npos) << notes;
-  EXPECT_NE(notes.find("1 repeated times"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("1 rows print the same time as the row before"), std::string::npos) << notes;
   EXPECT_NE(notes.find("BURNOUT at 2 s as burnout"), std::string::npos) << notes;
+}
+
+// ---- OpenRocket files as OpenRocket writes them (tests/loads/data, made by its script) ----
+
+// The data rows of an OpenRocket export, read here on their own (not by the reader under test):
+// the printed time, the columns by position as the script writes them.
+struct ExportRow {
+  std::string time_text;
+  double t_printed = 0, az = 0, ah = 0, g = 0, step = NAN;
+};
+std::vector<ExportRow> export_rows(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<ExportRow> rows;
+  for (std::string l; std::getline(in, l);) {
+    if (l.empty() || l[0] == '#') continue;
+    std::vector<std::string> f;
+    std::stringstream ss(l);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    ExportRow r;
+    r.time_text = f[0];
+    r.t_printed = std::stod(f[0]);
+    r.az = std::stod(f[2]);
+    r.ah = std::stod(f[3]);
+    r.g = std::stod(f[7]);
+    if (f.size() > 8) r.step = std::stod(f[8]);
+    rows.push_back(r);
+  }
+  return rows;
+}
+std::string data_file(const char* name) { return std::string(STEWIE_SOURCE_DIR) + "/tests/loads/data/" + name; }
+constexpr double kLiftoff_s = 0.05;  // the files' LIFTOFF event
+
+TEST(OpenRocket, RoundedTimesKeepEveryRowAndTheFlightsPeakLoad) {
+  // The export prints its time to 0.01 s while it steps 2 ms on the rail and 4.6 ms through the
+  // main's deployment shock: 24 printed times are shared by two or more rows, and the largest
+  // specific force is on the first row of a pair that prints 2.51 s (the later one is 11 % lower).
+  for (const char* name : {"openrocket_steps.csv", "openrocket_no_steps.csv"}) {
+    SCOPED_TRACE(name);
+    const std::vector<ExportRow> rows = export_rows(data_file(name));
+    const bool steps = !std::isnan(rows.front().step);
+    // The file's own peak (after lift-off: the pad rows are the rocket at rest, see below),
+    // and what keeping only the later row of a repeated time would have left of it.
+    double peak = 0.0, later_rows_peak = 0.0;
+    std::size_t peak_row = 0;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (rows[k].t_printed <= kLiftoff_s) continue;
+      const double f = std::hypot(rows[k].ah, rows[k].az + rows[k].g);
+      if (f > peak) peak = f, peak_row = k;
+      if (k + 1 == rows.size() || rows[k + 1].time_text != rows[k].time_text) later_rows_peak = std::max(later_rows_peak, f);
+    }
+    ASSERT_LT(later_rows_peak, 0.95 * peak) << "the file must put its peak where the old rule dropped it";
+
+    const FlightProfile p = read_openrocket_csv(data_file(name));
+    ASSERT_EQ(p.states().size(), rows.size());  // every row kept
+    double profile_peak = 0.0;
+    for (const RocketState& s : p.states()) profile_peak = std::max(profile_peak, s.f_B_mps2.norm());
+    // The same numbers, rotated into the base frame (1e-16 each): 1e-9 relative.
+    EXPECT_NEAR(profile_peak / peak, 1.0, 1e-9);
+    // The true times. With the step column: each row's step is the one to the next row, so
+    // t_k is the sum of the steps before it (from 0, the first row), printed rounded to 0.01 s
+    // (the reader adds the same steps in the same order: 1e-12 leaves room for none). Without
+    // it: rows that print one time are spread evenly up to the next printed time.
+    double t_true = 0.0;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const double t = p.states()[k].t_s;
+      if (steps) {
+        EXPECT_NEAR(t, t_true, 1e-12) << "row " << k;
+        EXPECT_NEAR(t, rows[k].t_printed, 0.005 + 1e-12) << "row " << k;
+        t_true += rows[k].step;
+      } else {
+        std::size_t first = k, last = k;
+        while (first > 0 && rows[first - 1].time_text == rows[k].time_text) --first;
+        while (last + 1 < rows.size() && rows[last + 1].time_text == rows[k].time_text) ++last;
+        const double next = last + 1 < rows.size() ? rows[last + 1].t_printed : rows[k].t_printed + 0.01;
+        const double expected = rows[k].t_printed + (next - rows[k].t_printed) * double(k - first) / double(last - first + 1);
+        EXPECT_NEAR(t, expected, 1e-12) << "row " << k;
+      }
+    }
+    std::string notes;
+    for (const auto& n : p.notes()) notes += n + "\n";
+    EXPECT_NE(notes.find(steps ? "rebuilt from 'Simulation time step (s)'" : "spread evenly"), std::string::npos) << notes;
+
+    // Flown (servos at home: the base's load is the profile's), on the file's clock with 1 s
+    // on the pad before it: the base's peak is the file's, at the row's time.
+    FlightCase c;
+    c.name = "or";
+    c.profile = std::make_shared<const FlightProfile>(p.with_pad(1.0));
+    c.payload = dynamics::Payload::point(0.612);
+    c.controller = false;
+    const FlightOutcome o = fly(testing::reference_plant(), c);
+    ASSERT_TRUE(o.ok()) << o.error;
+    EXPECT_NEAR(o.max_load_g / units::mps2_to_gee(peak), 1.0, 1e-9);
+    EXPECT_NEAR(o.max_load_at_s, p.states()[peak_row].t_s, 1e-12);
+    EXPECT_GT(o.plate_max_load_g, 0.5 * o.max_load_g);  // the plate's own: the same shock through the legs
+    // The clock: the pad from -1 s, the file's events at the file's times, samples from -1 s.
+    EXPECT_NEAR(o.samples.front().t_s, -1.0, 1e-12);
+    ASSERT_FALSE(o.phases.empty());
+    EXPECT_EQ(o.phases.front().name, "pad");
+    EXPECT_NEAR(o.phases.front().start_s, -1.0, 1e-12);
+    EXPECT_NEAR(o.phases.front().end_s, kLiftoff_s, 1e-12);
+    bool main_found = false;
+    for (const FlightEvent& e : o.events) {
+      if (e.name == "main") {
+        main_found = true;
+        EXPECT_NEAR(e.t_s, 2.5, 1e-12);
+      }
+    }
+    EXPECT_TRUE(main_found);
+  }
+}
+
+TEST(OpenRocket, ThePadIsAtRestWhateverItsRowsSay) {
+  // The export's rows up to lift-off read -4.07 m/s^2 and then an acceleration while the rocket
+  // is still held. On the pad the specific force is the ground's reaction, 1 g straight up (the
+  // file's g). The same flight with those rows written at rest must fly the same, to the bit;
+  // and the firmware must align on the pad (it waits for 1 g): at 0.58 g it never would.
+  const std::string path = data_file("openrocket_steps.csv");
+  const FlightProfile p = read_openrocket_csv(path);
+  int pad_rows = 0;
+  for (const RocketState& s : p.states()) {
+    if (s.t_s > kLiftoff_s + 1e-12) break;
+    ++pad_rows;
+    EXPECT_LT((s.q_WB * s.f_B_mps2 - Vector3d(0, 0, 9.7966)).norm(), 1e-12) << s.t_s;
+    EXPECT_LT(s.w_B_radps.norm(), 1e-12);
+    EXPECT_NEAR(std::asin((s.q_WB * Vector3d::UnitZ()).z()), units::deg_to_rad(85.0), 1e-12);  // the rail's elevation
+  }
+  EXPECT_EQ(pad_rows, 6);  // 0 to 0.05 s in 10 ms steps
+  std::string notes;
+  for (const auto& n : p.notes()) notes += n + "\n";
+  EXPECT_NE(notes.find("the pad: 6 rows up to the LIFTOFF event at 0.05 s"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("vertical acceleration -4.07 to 52.02"), std::string::npos) << notes;
+
+  // The same file with the pad rows at rest (no acceleration).
+  std::ifstream in(path);
+  const std::string rest_path = (std::filesystem::temp_directory_path() / "stewie_or_rest.csv").string();
+  std::ofstream out(rest_path);
+  int data_rows = 0;
+  for (std::string l; std::getline(in, l);) {
+    if (!l.empty() && l[0] != '#' && data_rows++ < 6) {  // the six rows up to lift-off (0 to 0.05 s)
+      std::vector<std::string> f;
+      std::stringstream ss(l);
+      for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+      f[2] = f[3] = "0";
+      l.clear();
+      for (std::size_t i = 0; i < f.size(); ++i) l += (i ? "," : "") + f[i];
+    }
+    out << l << "\n";
+  }
+  out.close();
+  auto flown = [](const std::string& file) {
+    FlightCase c;
+    c.name = "or";
+    c.profile = std::make_shared<const FlightProfile>(read_openrocket_csv(file).with_pad(4.0));
+    c.payload = dynamics::Payload::point(0.612);
+    return fly(testing::reference_plant(), c);
+  };
+  const FlightOutcome a = flown(path), b = flown(rest_path);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.error << b.error;
+  ASSERT_EQ(a.phases.size(), b.phases.size());
+  for (std::size_t i = 0; i < a.phases.size(); ++i) {
+    EXPECT_EQ(a.phases[i].tilt_max_rad, b.phases[i].tilt_max_rad) << a.phases[i].name;
+    EXPECT_EQ(a.phases[i].tilt_rms_rad, b.phases[i].tilt_rms_rad) << a.phases[i].name;
+  }
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (std::size_t k = 0; k < a.samples.size(); ++k) ASSERT_EQ(a.samples[k].tilt_rad, b.samples[k].tilt_rad) << k;
+  // Aligned on the pad: the firmware waits 200 ms for a steady 1 g (40 control steps), once.
+  EXPECT_LE(a.counters.unaligned_steps, 45u);
+  EXPECT_EQ(a.counters.resets, 1u);
+  // Levelling on the 5 deg rail before lift-off: the sample at -0.1 s (100 Hz from -4 s), 3.7 s
+  // after alignment, is past half-way to level (the servos' dead band leaves about 0.5 deg).
+  const FlightSample& before = a.samples[390];
+  ASSERT_NEAR(before.t_s, -0.1, 1e-9);
+  EXPECT_LT(units::rad_to_deg(before.tilt_rad), 2.5);
+  EXPECT_NEAR(units::rad_to_deg(before.base_tilt_rad), 5.0, 1e-6);
 }
 
 TEST(OpenRocket, BadFilesNameTheLineAndTheColumn) {
@@ -340,7 +593,7 @@ TEST(Sitl, TheMotionOnlySampleMatchesTheFullSolve) {
   const Vector3d imu = plant.robot().imu_plate.p_mount_m;
   double worst_angle = 0.0, worst_f = 0.0;
   int compared = 0;
-  while (sitl.time_s() < 6.0) {
+  while (sitl.time_s() < 4.0) {  // the profile's clock: 2 s on the pad from -2 s, ignition at 0
     ASSERT_TRUE(sitl.tick());
     if (sitl.tick_count() % 37 != 0) continue;
     const dynamics::SimSample full = sitl.full_sample();

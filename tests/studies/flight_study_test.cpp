@@ -106,7 +106,9 @@ TEST_F(FlightStudy, TheControllerLevelsATiltedPadAndTheServosHoldingHomeDoNot) {
 
   // The contract fields.
   for (const json* k : {&on, &off}) {
-    for (const char* f : {"duration_s", "max_load_g", "max_load_at_s"}) EXPECT_TRUE(k->at("flight").contains(f)) << f;
+    for (const char* f : {"duration_s", "max_load_g", "max_load_at_s", "plate_max_load_g", "plate_max_load_at_s"}) {
+      EXPECT_TRUE(k->at("flight").contains(f)) << f;
+    }
     for (const char* f : {"max", "rms", "phases", "worst_phase"}) EXPECT_TRUE(k->at("tilt_deg").contains(f)) << f;
     EXPECT_TRUE(k->at("saturation_s").is_number());
     ASSERT_EQ(k->at("servos").size(), 3u);
@@ -118,17 +120,23 @@ TEST_F(FlightStudy, TheControllerLevelsATiltedPadAndTheServosHoldingHomeDoNot) {
     EXPECT_TRUE(k->at("pass").is_boolean());
     EXPECT_NEAR(k->at("flight").at("duration_s").get<double>(), 40.0, 1e-9);
   }
-  // Standing still with the servos at home: the load is 1 g, to the plate's own sway (1e-3).
-  // Levelling at start-up moves the plate, which adds its own acceleration, but not 10 %.
-  EXPECT_NEAR(off.at("flight").at("max_load_g").get<double>(), 1.0, 1e-3);
-  EXPECT_GT(on.at("flight").at("max_load_g").get<double>(), 1.0 - 1e-3);
-  EXPECT_LT(on.at("flight").at("max_load_g").get<double>(), 1.1);
+  // The base's load is the file's: 1 g to the six digits it is written with (1e-5). The
+  // plate's, standing still with the servos at home, is 1 g to the plate's own sway (1e-3);
+  // levelling at start-up moves the plate, which adds its own acceleration, but not 10 %.
+  for (const json* k : {&on, &off}) EXPECT_NEAR(k->at("flight").at("max_load_g").get<double>(), 1.0, 1e-5);
+  EXPECT_NEAR(off.at("flight").at("plate_max_load_g").get<double>(), 1.0, 1e-3);
+  EXPECT_GT(on.at("flight").at("plate_max_load_g").get<double>(), 1.0 - 1e-3);
+  EXPECT_LT(on.at("flight").at("plate_max_load_g").get<double>(), 1.1);
   // Phases: 10 s on the pad added before the file's 30 s; the pad's first 10 s would be the
   // start-up (alignment, levelling) but a pad this short is not split.
   ASSERT_EQ(on.at("tilt_deg").at("phases").size(), 2u);
   EXPECT_EQ(on.at("tilt_deg").at("phases")[0].at("name"), "pad");
   const json& held = on.at("tilt_deg").at("phases")[1];
   EXPECT_EQ(held.at("name"), "flight");
+  // On the file's own clock: its first row at 0, the pad before it, from -10 s.
+  EXPECT_EQ(on.at("tilt_deg").at("phases")[0].at("start_s").get<double>(), -10.0);
+  EXPECT_EQ(held.at("start_s").get<double>(), 0.0);
+  EXPECT_EQ(held.at("end_s").get<double>(), 30.0);
   // On: levelled to within the servos' dead band (10 us of pulse, 0.9 deg of crank: about
   // 0.5 deg of plate), far inside the 2 deg limit; the base stays at its 5 deg.
   EXPECT_LT(held.at("max").get<double>(), 1.0);
@@ -152,7 +160,11 @@ TEST_F(FlightStudy, TheControllerLevelsATiltedPadAndTheServosHoldingHomeDoNot) {
   std::getline(csv, header);
   EXPECT_EQ(header.rfind("t_s,tilt_rad,base_tilt_rad,load_g,", 0), 0u) << header;
   int rows = 0;
-  for (std::string l; std::getline(csv, l);) ++rows;
+  for (std::string l; std::getline(csv, l);) {
+    if (rows++ == 0) {
+      EXPECT_EQ(l.rfind("-10.000,", 0), 0u) << l;  // the samples on the same clock
+    }
+  }
   EXPECT_NEAR(rows, 40 * 100, 2);  // 100 Hz output over 40 s
   // With their signs, at the end of the held run: a flight that took the file's specific force
   // for an acceleration (gravity upside down) would flip them.
@@ -187,9 +199,9 @@ TEST_F(FlightStudy, BadFlightCasesNameTheKeyAndWhatWasExpected) {
   e = error_of([&] { load_study(f); });
   EXPECT_NE(e.find("cases[0].faults[0].leg: expected a leg number"), std::string::npos) << e;
 
-  f = study("    faults: [{kind: brownout, at_s: 99}]\n");  // the flight is 30 s (plus 60 s on the pad)
+  f = study("    faults: [{kind: brownout, at_s: 99}]\n");  // the flight is 30 s, after 60 s on the pad
   e = error_of([&] { load_study(f); });
-  EXPECT_NE(e.find("cases[0].faults[0].at_s: expected a number from 0 to 90"), std::string::npos) << e;
+  EXPECT_NE(e.find("cases[0].faults[0].at_s: expected a number from -60 to 30"), std::string::npos) << e;
 
   f = study("    limits: {tilt_deg: 2, phases: [boost]}\n");  // a csv flight has no boost
   e = error_of([&] { load_study(f); });

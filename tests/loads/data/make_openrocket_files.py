@@ -9,8 +9,9 @@ through the deployment shock), so consecutive rows print the same time; the true
 `Simulation time step (s)` (each row's step is the one taken from it to the next row).
 The pad rows (up to LIFTOFF at 0.05 s) are unphysical as in a real export: -4.07 m/s^2 in the
 first row, then accelerating while the rocket is still held.
-The flight's largest specific force (the deployment shock) is on the first of two rows that
-print 2.53 s.
+The flight's largest specific force (the deployment shock, a fast rise and a slower decay) is
+on the first of two rows that print the same time, and the later row is lower: keeping only
+the later row of each printed time loses the peak (the old reader's rule).
 
   python3 tests/loads/data/make_openrocket_files.py
 """
@@ -40,7 +41,8 @@ def steps():
     return rows
 
 
-SHOCK_START, SHOCK_WIDTH, SHOCK_PEAK = 2.5, 0.06, 150.0
+# The opening shock: a fast rise and a slower decay, A (s / tau) exp(1 - s / tau), peak at tau.
+SHOCK_START, SHOCK_TAU, SHOCK_PEAK = 2.5, 0.008, 150.0
 ROW_PEAK_OFFSET = 0.0  # set below so that the peak falls on the first of a printed pair
 
 
@@ -55,7 +57,7 @@ def motion(t):
     if t < 2.5:
         return -9.9 - 0.4 * (2.5 - t), 0.5, 90.0, 85.0 - 10.0 * (t - 1.0), 30.0
     s = t - SHOCK_START - ROW_PEAK_OFFSET
-    shock = SHOCK_PEAK * math.sin(math.pi * s / SHOCK_WIDTH) if 0.0 <= s <= SHOCK_WIDTH else 0.0
+    shock = SHOCK_PEAK * (s / SHOCK_TAU) * math.exp(1.0 - s / SHOCK_TAU) if s >= 0.0 else 0.0
     return -9.0 + shock, 1.2, math.nan, math.nan, math.nan
 
 
@@ -72,12 +74,20 @@ def peak_row(rows):
     return max(range(len(rows)), key=lambda k: f[k])
 
 
+def old_rule_ratio(rows):
+    """The peak that keeping only the later row of a repeated printed time leaves, over the peak."""
+    f = [math.hypot(motion(t * 1e-6)[1], motion(t * 1e-6)[0] + G) if t > 50_000 else 0.0 for t, _ in rows]
+    later = [f[k] for k in range(len(rows)) if k + 1 == len(rows) or fmt_time(rows[k + 1][0] * 1e-6) != fmt_time(rows[k][0] * 1e-6)]
+    return max(later) / max(f)
+
+
 rows = steps()
-# Move the shock until its largest row is the first of two that print the same time.
+# Move the shock until its largest row is the first of two that print the same time, and the
+# later rows alone miss the peak by more than 5 %.
 for k in range(200):
     ROW_PEAK_OFFSET = 1e-4 * k
     p = peak_row(rows)
-    if fmt_time(rows[p][0] * 1e-6) == fmt_time(rows[p + 1][0] * 1e-6) and fmt_time(rows[p - 1][0] * 1e-6) != fmt_time(rows[p][0] * 1e-6):
+    if fmt_time(rows[p][0] * 1e-6) == fmt_time(rows[p + 1][0] * 1e-6) and old_rule_ratio(rows) < 0.95:
         break
 else:
     raise SystemExit("no offset puts the peak on the first of a pair")
@@ -107,4 +117,5 @@ for with_steps, name in [(True, "openrocket_steps.csv"), (False, "openrocket_no_
         out.append("# Event %s occurred at t=%s seconds" % (e[1], ("%.4f" % e[0]).rstrip("0").rstrip(".")))
     with open(os.path.join(HERE, name), "w", encoding="utf-8") as f:
         f.write("\n".join(out) + "\n")
-    print(name, len(rows), "rows; peak row", peak_row(rows), fmt_time(rows[peak_row(rows)][0] * 1e-6), "offset", ROW_PEAK_OFFSET)
+    print(name, len(rows), "rows; peak row", peak_row(rows), fmt_time(rows[peak_row(rows)][0] * 1e-6), "offset", ROW_PEAK_OFFSET,
+          "later rows keep", old_rule_ratio(rows))
