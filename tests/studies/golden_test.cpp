@@ -146,8 +146,12 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
     } else if (g.contains("max_load_g")) {
       const double load = g.at("max_load_g").get<double>();
       EXPECT_NEAR(c.at("flight").at("max_load_g").get<double>(), load, kFlightLoadRelative * load);
-      const double plate = g.at("plate_max_load_g").get<double>();  // the plate's, from the loop
-      EXPECT_NEAR(c.at("flight").at("plate_max_load_g").get<double>(), plate, kFlightRelative * plate);
+      if (g.contains("plate_max_load_g")) {
+        const double plate = g.at("plate_max_load_g").get<double>();  // the plate's, from the loop
+        EXPECT_NEAR(c.at("flight").at("plate_max_load_g").get<double>(), plate, kFlightRelative * plate);
+      } else {
+        ADD_FAILURE() << g.at("name") << ": the golden has no plate_max_load_g: regenerate it (STEWIE_UPDATE_GOLDEN=1)";
+      }
       for (const char* k : {"max", "rms"}) {
         const double v = g.at(std::string("tilt_") + k + "_deg").get<double>();
         EXPECT_NEAR(c.at("tilt_deg").at(k).get<double>(), v, kFlightRelative * v) << k;
