@@ -114,18 +114,29 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     const double tilt = plate_tilt_rad(q_WB, s.config.plate.R_BP, c.reference);
     const double base_tilt = plate_tilt_rad(q_WB, Matrix3d::Identity(), c.reference);
     const double load_g = units::mps2_to_gee(s.specific_force_P(Vector3d::Zero()).norm());
+    // Inside the model's valid range? Past a servo's end stop, or with the plate turned past
+    // what its links allow, the real mechanism has hit its stops: the tick is flagged and its
+    // loads are left out of every peak.
+    bool in_range = Eigen::AngleAxisd(s.config.plate.R_BP).angle() <= kModelRangeTilt_rad;
+    for (int i = 0; i < dynamics::kNumLegs && robot.servo.hard_stop_rad > 0.0; ++i) {
+      in_range = in_range && std::abs(s.config.servo_rad[i]) <= robot.servo.hard_stop_rad + kModelRangeSlack_rad;
+    }
+    if (!in_range) {
+      if (k > 0) out.outside_range_s += dt;
+      if (std::isnan(out.outside_range_from_s)) out.outside_range_from_s = t;
+    }
     FlightPhaseStats* ph = out.phases.empty() ? nullptr : &out.phases[phase];
     if (ph) {
       if (tilt > ph->tilt_max_rad) ph->tilt_max_rad = tilt, ph->tilt_max_at_s = t;
       ph->base_tilt_max_rad = std::max(ph->base_tilt_max_rad, base_tilt);
-      ph->plate_max_load_g = std::max(ph->plate_max_load_g, load_g);
+      if (in_range) ph->plate_max_load_g = std::max(ph->plate_max_load_g, load_g);
       acc[phase].sum_sq += tilt * tilt;
       ++acc[phase].n;
     }
     all.sum_sq += tilt * tilt;
     ++all.n;
     if (tilt > out.tilt_max_rad) out.tilt_max_rad = tilt, out.tilt_max_at_s = t;
-    if (load_g > out.plate_max_load_g) out.plate_max_load_g = load_g, out.plate_max_load_at_s = t;
+    if (in_range && load_g > out.plate_max_load_g) out.plate_max_load_g = load_g, out.plate_max_load_at_s = t;
     const bool saturated = s.saturated[0] || s.saturated[1] || s.saturated[2];
     if (k > 0 && saturated) {
       out.saturation_s += dt;
@@ -134,11 +145,11 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
       FlightServoPeak& p = out.servos[i];
       const double tau = s.servo_torque_Nm[i];
-      if (std::abs(tau) > std::abs(p.peak_torque_Nm)) p.peak_torque_Nm = tau, p.at_s = t;
+      if (in_range && std::abs(tau) > std::abs(p.peak_torque_Nm)) p.peak_torque_Nm = tau, p.at_s = t;
       if (k > 0 && s.saturated[i]) p.saturated_s += dt;
-      if (ph) ph->peak_servo_torque_Nm = std::max(ph->peak_servo_torque_Nm, std::abs(tau));
+      if (ph && in_range) ph->peak_servo_torque_Nm = std::max(ph->peak_servo_torque_Nm, std::abs(tau));
     }
-    if (reactions) {
+    if (reactions && in_range) {
       for (int j = 0; j < dynamics::kNumJoints; ++j) {
         const double f = s.joints[j].force_B_N.norm();
         if (f > out.joints[j].peak_force_N) out.joints[j].peak_force_N = f, out.joints[j].at_s = t;
@@ -158,6 +169,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
       const control::ControlOutput* co = sitl->controller_output();
       r.status = co ? co->status : 0u;
       r.faults = sitl->active_faults();
+      r.in_model_range = in_range;
       out.samples.push_back(std::move(r));
     }
     if (progress && k % progress_every == 0) progress->update(static_cast<double>(k) / std::max<long>(1, n_ticks));
@@ -227,6 +239,14 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     out.governing.consider("pulse", "servo pulses", -1.0);
     pass = false;
   }
+  if (out.outside_range_s > 0.0 || !std::isnan(out.outside_range_from_s)) {
+    // The mechanism left the model's range: what happened after that is not a load the
+    // model can give, and the flight does not pass.
+    out.governing.consider("model_range", fmt::format("outside the mechanism's range for {:.3f} s from t = {:.3f} s",
+                                                      out.outside_range_s, out.outside_range_from_s),
+                           -1.0);
+    pass = false;
+  }
   if (out.pil) {
     // The image must fly as the host build does (the same source, IEEE-exact float code), and
     // within the Teensy's control period.
@@ -249,6 +269,11 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
       units::rad_to_deg(out.tilt_rms_rad), out.max_load_g, out.max_load_at_s, out.plate_max_load_g, worst.name, worst.peak_torque_Nm,
       worst.margin, out.saturation_s, out.simulated_s, out.wall_s, out.simulated_s / std::max(out.wall_s, 1e-9),
       dynamics::plant_name(c.plant));
+  if (!std::isnan(out.outside_range_from_s)) {
+    out.headline += fmt::format("; OUTSIDE the model's range (a servo past its end stop or the plate turned past {:.0f} deg) "
+                                "for {:.2f} s from t = {:.2f} s: the loads there are left out",
+                                units::rad_to_deg(kModelRangeTilt_rad), out.outside_range_s, out.outside_range_from_s);
+  }
   if (out.pil) {
     out.headline += fmt::format("; Cortex-M7: {:.0f} instructions max per control step, {:.0f} per tick with the IMU "
                                 "reads ({:.2f} % of 5 ms at 600 MHz), {} of {} servo frames differ from the host build",

@@ -5,6 +5,7 @@
 // phase; the apparent load on the plate; every servo's peak torque and margin; every joint's
 // peak force; the firmware's fault counters; and that no bad pulse ever reached a servo.
 
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -56,6 +57,7 @@ struct FlightSample {
   std::array<double, dynamics::kNumJoints> joint_force_N{};
   uint32_t status = 0;  ///< the controller's status bits (0 when off)
   std::string faults;   ///< the faults active
+  bool in_model_range = true;  ///< false: the mechanism was outside the model's range (FlightOutcome::outside_range_s)
 };
 
 struct FlightPhaseStats {
@@ -130,7 +132,20 @@ struct FlightOutcome : Outcome {
   std::string plant_failure;  ///< the plant, or the link to the processor in the loop, could not go on (the flight stops there)
   bool link_failure = false;  ///< it was the link
   std::optional<PilCost> pil;  ///< controller: pil only
+  /// Time the model spent outside its valid range (a servo past its gear train's end stop by
+  /// more than kModelRangeSlack_rad, or the plate turned more than kModelRangeTilt_rad from the
+  /// base), and when that began (NaN: never). Loads from those ticks are not reported: the
+  /// real mechanism would have hit its stops or broken there.
+  double outside_range_s = 0.0;
+  double outside_range_from_s = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// How far past its end stop a servo may be pressed before the model leaves its range: the stop
+/// is a stiff spring, which a stalled servo deflects by under 0.5 deg.
+inline constexpr double kModelRangeSlack_rad = 0.0349066;  // 2 deg
+/// The plate's largest rotation from the base that the 3-RRS's links allow: its workspace is
+/// about +-30 deg; past 60 deg the links would have crossed.
+inline constexpr double kModelRangeTilt_rad = 1.0471976;  // 60 deg
 
 /// The tilt between the plate's normal and the reference at one instant: the ground's
 /// vertical (gravity reference) or the base's normal (rocket reference).

@@ -37,6 +37,7 @@
 // g cos 6 deg), no rotation, the rail's attitude. The notes say what was replaced.
 // The clock is the file's: t = 0 is its first row (OpenRocket's launch).
 
+#include <array>
 #include <fmt/format.h>
 
 #include <cmath>
@@ -48,6 +49,7 @@
 #include <stdexcept>
 
 #include "geometry/units.h"
+#include "geometry/input_file.h"
 #include "loads/flight_profile.h"
 
 namespace stewie::loads {
@@ -156,7 +158,8 @@ std::optional<double> unit_scale(Quantity q, std::string u) {
 }
 
 struct Column {
-  int index = -1;
+  int index = -1;  ///< in the file's fields
+  int slot = -1;   ///< in a Row's kept values
   double scale = 1.0;
   std::string header;
   bool present() const { return index >= 0; }
@@ -178,9 +181,11 @@ double parse_number(const std::string& s, bool* ok) {
   return v;
 }
 
+// One data row: only the values of the columns used (an export has 50 and more), so memory
+// stays a small fraction of the file's size.
 struct Row {
   std::size_t line = 0;
-  std::vector<double> v;
+  std::array<double, 11> v{};  // by Column::slot
   double time_half_resolution_s = 0.0;  ///< half the last printed digit of the time
 };
 
@@ -282,19 +287,31 @@ std::string spans_text(const std::vector<std::pair<double, double>>& spans) {
 }  // namespace
 
 FlightProfile read_openrocket_csv(const std::string& path) {
+  try {
+    geometry::check_text_file(path, geometry::kMaxTableBytes, "OpenRocket CSV");
+  } catch (const geometry::InputFileError& e) {
+    throw std::invalid_argument(e.what());
+  }
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path + ": cannot open the OpenRocket CSV file");
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(clean(l));
-
-  // The separator: the first data line's (comma, semicolon or tab).
-  char sep = ',';
-  for (const std::string& l : lines) {
-    const std::string t = trim(l);
+  // Lines stream: only those before the first data row are held, to find the separator (the
+  // first data line's: comma, semicolon or tab) before the header is split.
+  std::vector<std::string> head;
+  std::string first_data;
+  for (std::string l; std::getline(in, l);) {
+    head.push_back(clean(l));
+    const std::string t = trim(head.back());
     if (t.empty() || t[0] == '#' || t[0] == '%' || t.rfind("//", 0) == 0) continue;
-    if (t.find('\t') != std::string::npos && t.find(',') == std::string::npos) sep = '\t';
-    else if (t.find(';') != std::string::npos && t.find(',') == std::string::npos) sep = ';';
+    first_data = t;
     break;
+  }
+  char sep = ',';
+  if (first_data.find('\t') != std::string::npos && first_data.find(',') == std::string::npos) sep = '\t';
+  else if (first_data.find(';') != std::string::npos && first_data.find(',') == std::string::npos) sep = ';';
+  // A European locale's spreadsheet writes "1,5;2,25": a ';' separator with decimal commas.
+  if (sep == ',' && first_data.find(';') != std::string::npos) {
+    fail(path, head.size(), "the values are separated by ';' and use decimal commas (a spreadsheet's export in such a "
+                            "locale): export from OpenRocket itself, or save as CSV with '.' as the decimal point");
   }
 
   const std::regex event_re(R"(Event\s+([A-Za-z_]+)\s+occurred\s+at\s+t\s*=\s*([-+0-9.eE]+))");
@@ -304,6 +321,7 @@ FlightProfile read_openrocket_csv(const std::string& path) {
   std::vector<Row> rows;
   Columns c;
   bool columns_known = false;
+  std::vector<int> slot_of;  // a field's slot in a Row, -1 when unused
   auto resolve = [&](std::size_t line_no) {
     // Map the header's names to the columns this reader uses, with their units.
     auto find = [&](std::initializer_list<const char*> names, Quantity q, Column* col) {
@@ -347,12 +365,27 @@ FlightProfile read_openrocket_csv(const std::string& path) {
                          name, header.empty() ? " (no header line: enable 'Include field descriptions')" : ""));
       }
     }
+    // Each used column's slot in a Row.
+    slot_of.assign(header.size(), -1);
+    int slot = 0;
+    for (Column* col : {&c.time, &c.time_step, &c.altitude, &c.vertical_accel, &c.lateral_accel, &c.zenith, &c.azimuth,
+                        &c.roll_rate, &c.east, &c.north, &c.gravity}) {
+      if (col->present()) slot_of[col->index] = col->slot = slot++;
+    }
     columns_known = true;
   };
 
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    const std::size_t line_no = i + 1;
-    const std::string& l = lines[i];
+  std::size_t line_no = 0;
+  std::string l;
+  auto next_line = [&]() {
+    if (line_no < head.size()) return l = head[line_no++], true;
+    std::string raw;
+    if (!std::getline(in, raw)) return false;
+    ++line_no;
+    l = clean(raw);
+    return true;
+  };
+  while (next_line()) {
     if (trim(l).empty()) continue;
     if (is_comment(l, sep)) {
       const std::string body = strip_comment(l);
@@ -376,20 +409,20 @@ FlightProfile read_openrocket_csv(const std::string& path) {
     }
     Row r;
     r.line = line_no;
-    r.v.resize(fields.size());
     for (std::size_t k = 0; k < fields.size(); ++k) {
       bool ok = false;
-      r.v[k] = parse_number(fields[k], &ok);
+      const double v = parse_number(fields[k], &ok);
       if (!ok) fail(path, line_no, fmt::format("column {} '{}': '{}' is not a number", k + 1, header[k], fields[k]));
+      if (slot_of[k] >= 0) r.v[slot_of[k]] = v;
     }
     r.time_half_resolution_s = half_resolution(fields[c.time.index]) * c.time.scale;
     rows.push_back(std::move(r));
   }
-  if (!columns_known) fail(path, lines.size(), "no data rows");
+  if (!columns_known) fail(path, line_no, "no data rows");
 
   // Time: must not go back. Every row is kept; rows that print the same time get their true
   // times back (rebuild_times).
-  auto value = [](const Row& r, const Column& col) { return col.present() ? r.v[col.index] * col.scale : std::nan(""); };
+  auto value = [](const Row& r, const Column& col) { return col.present() ? r.v[col.slot] * col.scale : std::nan(""); };
   const std::vector<Row>& kept = rows;
   std::size_t repeated = 0;
   for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -405,7 +438,7 @@ FlightProfile read_openrocket_csv(const std::string& path) {
     repeated += t == t_prev;
   }
   if (rows.size() < 2 || value(rows.back(), c.time) == value(rows.front(), c.time)) {
-    fail(path, rows.empty() ? lines.size() : rows.back().line, "fewer than two distinct times");
+    fail(path, rows.empty() ? line_no : rows.back().line, "fewer than two distinct times");
   }
 
   const std::size_t n = kept.size();

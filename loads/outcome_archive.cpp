@@ -319,7 +319,7 @@ STEWIE_IO(control::FaultCounters) {
 STEWIE_IO(PulseSafety) { fields(a, x.pulses_written, x.pulses_out_of_range, x.non_finite_commands); }
 STEWIE_IO(FlightSample) {
   fields(a, x.t_s, x.tilt_rad, x.base_tilt_rad, x.load_g, x.servo_rad, x.command_rad, x.torque_Nm, x.plate_rpy_rad,
-         x.joint_force_N, x.status, x.faults);
+         x.joint_force_N, x.status, x.faults, x.in_model_range);
 }
 STEWIE_IO(FlightEvent) { fields(a, x.name, x.t_s, x.source); }
 STEWIE_IO(PilCost) {
@@ -382,7 +382,8 @@ template <class A>
 void io_results(A& a, FlightOutcome& x) {
   fields(a, x.duration_s, x.max_load_g, x.max_load_at_s, x.plate_max_load_g, x.plate_max_load_at_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.tilt_worst_phase,
          x.phases, x.saturation_s, x.servos, x.joints, x.counters, x.bus_errors, x.safety, x.samples, x.events, x.notes,
-         x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.link_failure, x.pil);
+         x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.link_failure, x.pil,
+         x.outside_range_s, x.outside_range_from_s);
 }
 template <class A>
 void io_results(A& a, TuningOutcome& x) {

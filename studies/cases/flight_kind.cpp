@@ -3,6 +3,7 @@
 // flight's events.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -287,6 +288,12 @@ class FlightKind final : public CaseKind {
                    {"resets", f.resets},
                    {"steps", f.steps},
                    {"order", "[plate, base]"}};
+    // Where the model left its valid range (a servo past its end stop, the plate turned past
+    // what the links allow): those ticks' loads are not in any peak above.
+    c["model_range"] = {{"outside_s", r.outside_range_s},
+                        {"outside_from_s", std::isnan(r.outside_range_from_s) ? json(nullptr) : json(r.outside_range_from_s)},
+                        {"max_plate_rotation_deg", units::rad_to_deg(loads::kModelRangeTilt_rad)},
+                        {"end_stop_slack_deg", units::rad_to_deg(loads::kModelRangeSlack_rad)}};
     c["safety"] = {{"pulses_written", r.safety.pulses_written},
                    {"pulses_out_of_range", r.safety.pulses_out_of_range},
                    {"non_finite_commands", r.safety.non_finite_commands}};
@@ -455,13 +462,13 @@ class FlightKind final : public CaseKind {
     std::string csv = "t_s,tilt_rad,base_tilt_rad,load_g,plate_roll_rad,plate_pitch_rad,plate_yaw_rad";
     for (int i = 1; i <= dynamics::kNumLegs; ++i) csv += fmt::format(",servo{0}_angle_rad,servo{0}_command_rad,servo{0}_torque_Nm", i);
     for (int j = 0; j < dynamics::kNumJoints; ++j) csv += fmt::format(",{}_force_N", dynamics::joint_name(j));
-    csv += ",status,faults\n";
+    csv += ",status,faults,in_model_range\n";
     for (const auto& s : c.samples) {
       csv += fmt::format("{:.3f},{:.7g},{:.7g},{:.6g},{:.7g},{:.7g},{:.7g}", s.t_s, s.tilt_rad, s.base_tilt_rad, s.load_g,
                          s.plate_rpy_rad.x(), s.plate_rpy_rad.y(), s.plate_rpy_rad.z());
       for (int i = 0; i < dynamics::kNumLegs; ++i) csv += fmt::format(",{:.7g},{:.7g},{:.6g}", s.servo_rad[i], s.command_rad[i], s.torque_Nm[i]);
       for (double F : s.joint_force_N) csv += fmt::format(",{:.6g}", F);
-      csv += fmt::format(",{},{}\n", s.status, s.faults);
+      csv += fmt::format(",{},{},{}\n", s.status, s.faults, s.in_model_range ? 1 : 0);
     }
     f.add(csv_name(o), std::move(csv));
   }
