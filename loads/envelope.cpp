@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/info.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -64,6 +65,14 @@ struct PoseState {
   dynamics::JointGeometry geometry;
   std::vector<UnitResponses> unit;  // per payload
 };
+
+// An arena of `threads` (0: every core), never more than this process may run on: under
+// mpirun each rank is bound to its cores, and a larger request only makes TBB warn that it is
+// ignored.
+int arena_threads(int threads) {
+  const int available = tbb::info::default_concurrency();
+  return threads > 0 ? std::min(threads, available) : available;
+}
 
 struct Sweep {
   Sweep(const dynamics::Plant& p, const EnvelopeCase& cs)
@@ -311,7 +320,7 @@ class EnvelopeRunner {
       }
     }
     const int threads = share_.threads > 0 ? share_.threads : c_.threads;
-    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    tbb::task_arena arena(arena_threads(threads));
     out_.threads = arena.max_concurrency();
     arena.execute([&] { first_pass(); });
     if (s_.links) arena.execute([&] { link_pass(); });
@@ -803,7 +812,7 @@ void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const 
   // them, and the worst direction is known only now; re-solving each pose is cheap.
   out.pose_margin_worst_direction.assign(out.poses_total, std::numeric_limits<double>::quiet_NaN());
   {
-    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    tbb::task_arena arena(arena_threads(threads));
     const int d = out.worst_servo.at.direction;
     arena.execute([&] {
       tbb::parallel_for(0, out.poses_total, [&](int pose) {

@@ -31,6 +31,8 @@ import os
 import re
 import shutil
 import subprocess
+import time
+import signal
 import sys
 import tempfile
 
@@ -225,7 +227,9 @@ def main():
     # N ranks, and 1 rank under mpirun (which must be a normal run).
     for ranks in sorted({args.ranks, 1}, reverse=True):
         many = os.path.join(args.work, f"ranks-{ranks}")
-        run(mpirun(args, ranks) + ["run", args.study, "--out", many])
+        r = run(mpirun(args, ranks) + ["run", args.study, "--out", many])
+        if "TBB Warning" in r.stdout:
+            sys.exit(f"the {ranks}-rank run printed TBB's warnings: an arena asked for more threads than its rank may run")
         if os.listdir(many) != [study]:
             sys.exit(f"the {ranks}-rank run wrote {os.listdir(many)}, expected [{study}] (only rank 0 writes)")
         b = os.path.join(many, study)
@@ -236,6 +240,55 @@ def main():
             sys.exit(f"{len(diffs)} file(s) differ between 1 process and {ranks} rank(s)")
         print(f"identical (timings apart): {len(files_under(a))} files, 1 process vs {ranks} rank(s) under mpirun")
     check_bad_input(args)
+    check_silent_rank(args)
+
+
+def check_silent_rank(args):
+    """A rank that stops answering (here: stopped with SIGSTOP once the job has started) ends
+    the job within --rank-timeout, with a line naming it; nothing hangs."""
+    if args.ranks < 2:
+        return
+    timeout_s = 3
+    cmd = mpirun(args, args.ranks) + ["run", args.study, "--out", os.path.join(args.work, "silent-out"),
+                                      "--rank-timeout", str(timeout_s)]
+    print("+", " ".join(cmd), flush=True)
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    # The last rank, found by its environment once it runs.
+    victim, deadline = None, time.time() + 60
+    while victim is None and time.time() < deadline and p.poll() is None:
+        for pid in os.listdir("/proc"):
+            if not pid.isdigit():
+                continue
+            try:
+                env = open(f"/proc/{pid}/environ", "rb").read().split(b"\0")
+                exe = os.readlink(f"/proc/{pid}/exe")
+            except OSError:
+                continue
+            if os.path.basename(exe) == "stewie" and f"OMPI_COMM_WORLD_RANK={args.ranks - 1}".encode() in env and \
+                    f"OMPI_COMM_WORLD_SIZE={args.ranks}".encode() in env:
+                victim = int(pid)
+        time.sleep(0.05)
+    if victim is None:
+        p.kill()
+        sys.exit("silent rank: could not find the last rank's process")
+    time.sleep(0.5)  # past MPI_Init
+    os.kill(victim, signal.SIGSTOP)
+    try:
+        out, _ = p.communicate(timeout=timeout_s + 60)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        os.kill(victim, signal.SIGKILL)
+        sys.exit(f"silent rank: the job hung past --rank-timeout {timeout_s}")
+    finally:
+        try:
+            os.kill(victim, signal.SIGKILL)
+        except OSError:
+            pass
+    print(out, end="")
+    named = f"rank {args.ranks - 1} did not send a message for"
+    if p.returncode == 0 or named not in out:
+        sys.exit(f"silent rank: exit {p.returncode}, expected non-zero and a line with '{named}'")
+    print(f"silent rank: the job ended with exit {p.returncode}, naming rank {args.ranks - 1}")
 
 
 if __name__ == "__main__":
