@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "tests/robustness/run_support.h"
 
@@ -166,6 +167,40 @@ TEST(CaseName, SameRuleAsTheStudy) {
     EXPECT_NE(r.output.find("cases[0].name"), std::string::npos) << r.output;
   }
   EXPECT_FALSE(fs::exists(work + "/out/ok"));
+}
+
+// Case names that collided with each other's files or the study's: a transient named `joints`
+// (joints.csv is the study's), modal cases `m` and `m-modes` (m's modes file was m-modes.csv).
+// Each case's files live in cases/<case>/, so every file is whole and its own.
+TEST(CaseName, NamesThatCollidedKeepEveryFile) {
+  const std::string work = fresh_dir("case_name_collide");
+  write_text(work + "/study.yaml",
+             "study: collide\nrobot: stewie\ncases:\n"
+             "  - {name: q, type: quasi_static, load_factor_g: [0, 0, -1]}\n"
+             "  - {name: joints, type: transient, duration_s: 0.05, load_factor_g: [0, 0, -2]}\n"
+             "  - {name: m, type: modal, load_factor_g: [0, 0, -1], count: 3}\n"
+             "  - {name: m-modes, type: modal, load_factor_g: [0, 0, -2], count: 4}\n");
+  const Result r = run_stewie({"run", "study.yaml", "--out", "out"}, work);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string d = work + "/out/collide/";
+  for (const char* f : {"joints.csv", "servos.csv", "cases/joints/samples.csv", "cases/m/modes.csv", "cases/m/modes.gltf",
+                        "cases/m-modes/modes.csv", "cases/m-modes/modes.gltf"}) {
+    EXPECT_TRUE(fs::exists(d + f)) << f;
+  }
+  // The study's joints.csv is the quasi-static table, not the transient's samples.
+  std::ifstream joints(d + "joints.csv");
+  std::string header;
+  std::getline(joints, header);
+  EXPECT_EQ(header.rfind("case,", 0), 0u) << header;
+  // Each modal case's own modes: 3 and 4 rows.
+  auto rows = [](const std::string& p) {
+    std::ifstream in(p);
+    int n = 0;
+    for (std::string l; std::getline(in, l);) n += !l.empty();
+    return n - 1;
+  };
+  EXPECT_EQ(rows(d + "cases/m/modes.csv"), 3);
+  EXPECT_EQ(rows(d + "cases/m-modes/modes.csv"), 4);
 }
 
 }  // namespace
