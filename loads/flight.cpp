@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <optional>
 #include <cmath>
 
 #include "geometry/units.h"
@@ -98,6 +99,10 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   const long progress_every = std::max<long>(1, n_ticks / 200);
   std::size_t phase = 0;
   const double dt = 1e-3;
+  const double home_z_m = plant.kinematics().home().p_BP_B.z();
+  // The firmware's counters when the rocket lands: what happens on the ground after it is
+  // reported, not counted as a fault in the air.
+  std::optional<control::FaultCounters> at_landing;
   for (long k = 0; k <= n_ticks; ++k) {
     if (k > 0 && !sitl->tick()) {
       out.plant_failure = sitl->error();
@@ -106,6 +111,8 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     }
     const double t = sitl->time_s();
     while (phase + 1 < out.phases.size() && t >= out.phases[phase + 1].start_s) ++phase;
+    const bool landed = !out.phases.empty() && out.phases[phase].name == "landed";
+    if (landed && !at_landing) at_landing = sitl->fault_counters();
     // Joint reactions cost as much as the rest of a tick: every 5 ms (the controller's rate)
     // and at every output row.
     const bool reactions = k % 5 == 0 || k % output_every == 0;
@@ -125,6 +132,20 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
       if (k > 0) out.outside_range_s += dt;
       if (std::isnan(out.outside_range_from_s)) out.outside_range_from_s = t;
     }
+    // The crank's excursion, the end stops, and the plate's drop.
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      const double a = std::abs(s.config.servo_rad[i]);
+      if (in_range && a > out.crank_excursion_rad) {
+        out.crank_excursion_rad = a, out.crank_excursion_at_s = t, out.crank_excursion_leg = robot.legs[i].name;
+      }
+    }
+    bool on_stop = false;
+    for (int i = 0; i < dynamics::kNumLegs && robot.servo.hard_stop_rad > 0.0; ++i) {
+      on_stop = on_stop || std::abs(s.config.servo_rad[i]) > robot.servo.hard_stop_rad;
+    }
+    if (on_stop && !landed && k > 0) out.findings.end_stop_s += dt;
+    const double drop_m = home_z_m - s.config.plate.p_BP_B.z();
+    if (in_range && drop_m > out.plate_drop_m) out.plate_drop_m = drop_m, out.plate_drop_at_s = t;
     FlightPhaseStats* ph = out.phases.empty() ? nullptr : &out.phases[phase];
     if (ph) {
       if (tilt > ph->tilt_max_rad) ph->tilt_max_rad = tilt, ph->tilt_max_at_s = t;
@@ -192,6 +213,12 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   out.duration_s = out.simulated_s;
   out.plant_steps = sitl->simulator().steps();
   out.counters = sitl->fault_counters();
+  {
+    const control::FaultCounters& air = at_landing ? *at_landing : out.counters;
+    for (int i = 0; i < 2; ++i) out.findings.imu_range[i] = air.imu_range[i], out.findings.imu_stale[i] = air.imu_stale[i];
+    out.findings.safe_mode_s = air.safe_steps * static_cast<double>(sc.controller.period_s);
+    out.findings.resets = air.resets > 0 ? air.resets - 1 : 0;  // the first is the power-up
+  }
   out.bus_errors[0] = sitl->bus_errors(0);
   out.bus_errors[1] = sitl->bus_errors(1);
   out.safety = sitl->safety();
@@ -239,6 +266,33 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     out.governing.consider("pulse", "servo pulses", -1.0);
     pass = false;
   }
+  // What went wrong in the air: each a failing check, named with how much.
+  const FlightOutcome::Findings& fd = out.findings;
+  const char* imu_names[2] = {"plate", "base"};
+  for (int i = 0; i < 2; ++i) {
+    if (fd.imu_range[i] > 0) {
+      out.governing.consider("imu_range", fmt::format("{} IMU: {} samples past full scale", imu_names[i], fd.imu_range[i]), -1.0);
+      pass = false;
+    }
+    if (fd.imu_stale[i] > 0) {
+      out.governing.consider("imu_stale", fmt::format("{} IMU: {} steps without a fresh sample", imu_names[i], fd.imu_stale[i]), -1.0);
+      pass = false;
+    }
+  }
+  if (fd.safe_mode_s > 0.0) {
+    out.governing.consider("safe_mode", fmt::format("{:.3f} s in safe mode", fd.safe_mode_s), -1.0);
+    pass = false;
+  }
+  if (fd.end_stop_s > 0.0) {
+    out.governing.consider("end_stop", fmt::format("{:.3f} s on a gear train's end stop", fd.end_stop_s), -1.0);
+    pass = false;
+  }
+  out.crank_travel_rad = 0.5 * robot.servo.pwm_range_rad;
+  if (out.crank_excursion_rad > 0.0) {
+    out.crank_excursion_margin = out.crank_travel_rad / out.crank_excursion_rad - 1.0;
+    out.governing.consider("crank_excursion", out.crank_excursion_leg, out.crank_excursion_margin);
+    pass = pass && out.crank_excursion_margin >= 0.0;
+  }
   if (out.outside_range_s > 0.0 || !std::isnan(out.outside_range_from_s)) {
     // The mechanism left the model's range: what happened after that is not a load the
     // model can give, and the flight does not pass.
@@ -269,6 +323,20 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
       units::rad_to_deg(out.tilt_rms_rad), out.max_load_g, out.max_load_at_s, out.plate_max_load_g, worst.name, worst.peak_torque_Nm,
       worst.margin, out.saturation_s, out.simulated_s, out.wall_s, out.simulated_s / std::max(out.wall_s, 1e-9),
       dynamics::plant_name(c.plant));
+  {
+    std::string wrong;
+    auto add = [&](const std::string& w) { wrong += (wrong.empty() ? "" : ", ") + w; };
+    for (int i = 0; i < 2; ++i) {
+      if (fd.imu_range[i]) add(fmt::format("{} IMU saturated {} samples", imu_names[i], fd.imu_range[i]));
+      if (fd.imu_stale[i]) add(fmt::format("{} IMU stale {} steps", imu_names[i], fd.imu_stale[i]));
+    }
+    if (fd.safe_mode_s > 0) add(fmt::format("{:.2f} s in safe mode", fd.safe_mode_s));
+    if (fd.end_stop_s > 0) add(fmt::format("{:.2f} s on an end stop", fd.end_stop_s));
+    if (fd.resets) add(fmt::format("{} reset(s) in flight", fd.resets));
+    out.headline += fmt::format("; crank excursion {:.1f} deg ({}, margin {:+.2f}), plate drop {:.2f} mm{}",
+                                units::rad_to_deg(out.crank_excursion_rad), out.crank_excursion_leg, out.crank_excursion_margin,
+                                units::m_to_mm(out.plate_drop_m), wrong.empty() ? "" : "; WENT WRONG: " + wrong);
+  }
   if (!std::isnan(out.outside_range_from_s)) {
     out.headline += fmt::format("; OUTSIDE the model's range (a servo past its end stop or the plate turned past {:.0f} deg) "
                                 "for {:.2f} s from t = {:.2f} s: the loads there are left out",

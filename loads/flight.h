@@ -138,6 +138,22 @@ struct FlightOutcome : Outcome {
   /// real mechanism would have hit its stops or broken there.
   double outside_range_s = 0.0;
   double outside_range_from_s = std::numeric_limits<double>::quiet_NaN();
+  /// What went wrong in the air (before a `landed` phase; the whole flight without one). Each
+  /// that happened is a failing check of its own; see docs/flight.md, "Findings".
+  struct Findings {
+    uint32_t imu_range[2] = {0, 0};  ///< [plate, base] samples past the IMU's full scale
+    uint32_t imu_stale[2] = {0, 0};  ///< control steps without a fresh sample past the timeout
+    double safe_mode_s = 0.0;        ///< time the firmware held its safe output
+    double end_stop_s = 0.0;         ///< time any crank was on its gear train's end stop
+    uint32_t resets = 0;             ///< resets in flight (the power-up is not one)
+  } findings;
+  /// The crank's largest excursion from its zero |angle| (rad) and when, against the travel
+  /// the pulses reach (half the PWM range): margin = travel / excursion - 1.
+  double crank_excursion_rad = 0.0, crank_excursion_at_s = 0.0, crank_excursion_margin = 0.0;
+  double crank_travel_rad = 0.0;  ///< half the PWM range: the largest angle a pulse commands
+  std::string crank_excursion_leg;
+  /// The plate's largest drop below its home height (m) and when (in the model's range).
+  double plate_drop_m = 0.0, plate_drop_at_s = 0.0;
 };
 
 /// How far past its end stop a servo may be pressed before the model leaves its range: the stop

@@ -136,6 +136,7 @@ STEWIE_IO(FlightJointPeak);
 STEWIE_IO(control::FaultCounters);
 STEWIE_IO(PulseSafety);
 STEWIE_IO(FlightSample);
+STEWIE_IO(FlightOutcome::Findings);
 STEWIE_IO(FlightEvent);
 STEWIE_IO(PilCost);
 STEWIE_IO(LegGains);
@@ -322,6 +323,7 @@ STEWIE_IO(FlightSample) {
          x.joint_force_N, x.status, x.faults, x.in_model_range);
 }
 STEWIE_IO(FlightEvent) { fields(a, x.name, x.t_s, x.source); }
+STEWIE_IO(FlightOutcome::Findings) { fields(a, x.imu_range, x.imu_stale, x.safe_mode_s, x.end_stop_s, x.resets); }
 STEWIE_IO(PilCost) {
   fields(a, x.control_steps, x.instructions_max, x.instructions_mean, x.instructions_max_at_s, x.instructions_max_phase,
          x.tick_instructions_max, x.budget_instructions, x.frames_compared, x.frames_differing, x.wall_s);
@@ -383,7 +385,8 @@ void io_results(A& a, FlightOutcome& x) {
   fields(a, x.duration_s, x.max_load_g, x.max_load_at_s, x.plate_max_load_g, x.plate_max_load_at_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.tilt_worst_phase,
          x.phases, x.saturation_s, x.servos, x.joints, x.counters, x.bus_errors, x.safety, x.samples, x.events, x.notes,
          x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.link_failure, x.pil,
-         x.outside_range_s, x.outside_range_from_s);
+         x.outside_range_s, x.outside_range_from_s, x.findings, x.crank_excursion_rad, x.crank_excursion_at_s,
+         x.crank_excursion_margin, x.crank_travel_rad, x.crank_excursion_leg, x.plate_drop_m, x.plate_drop_at_s);
 }
 template <class A>
 void io_results(A& a, TuningOutcome& x) {

@@ -285,11 +285,23 @@ class FlightKind final : public CaseKind {
                    {"held_steps", f.held_steps},
                    {"safe_steps", f.safe_steps},
                    {"unaligned_steps", f.unaligned_steps},
-                   {"resets", f.resets},
+                   {"resets", f.resets > 0 ? f.resets - 1 : 0},  // the power-up is not a reset
                    {"steps", f.steps},
                    {"order", "[plate, base]"}};
     // Where the model left its valid range (a servo past its end stop, the plate turned past
     // what the links allow): those ticks' loads are not in any peak above.
+    const loads::FlightOutcome::Findings& fd = r.findings;
+    c["findings"] = {{"imu_range", {fd.imu_range[0], fd.imu_range[1]}},
+                     {"imu_stale", {fd.imu_stale[0], fd.imu_stale[1]}},
+                     {"safe_mode_s", fd.safe_mode_s},
+                     {"end_stop_s", fd.end_stop_s},
+                     {"resets_in_flight", fd.resets},
+                     {"order", "[plate, base]"},
+                     {"until", "the landed phase (the whole flight without one)"}};
+    c["crank_excursion"] = {{"angle_rad", r.crank_excursion_rad}, {"at_s", r.crank_excursion_at_s},
+                            {"leg", r.crank_excursion_leg}, {"travel_rad", r.crank_travel_rad},
+                            {"margin", json_number(r.crank_excursion_margin)}};
+    c["plate_drop"] = {{"drop_m", r.plate_drop_m}, {"at_s", r.plate_drop_at_s}};
     c["model_range"] = {{"outside_s", r.outside_range_s},
                         {"outside_from_s", std::isnan(r.outside_range_from_s) ? json(nullptr) : json(r.outside_range_from_s)},
                         {"max_plate_rotation_deg", units::rad_to_deg(loads::kModelRangeTilt_rad)},
@@ -373,7 +385,7 @@ class FlightKind final : public CaseKind {
         "commands {}.\n\n",
         f.imu_stale[0], f.imu_stale[1], f.imu_nan[0], f.imu_nan[1], f.imu_range[0], f.imu_range[1], f.imu_stuck[0],
         f.imu_stuck[1], c.bus_errors[0],
-        c.bus_errors[1], f.held_steps, f.safe_steps, f.unaligned_steps, f.output_saturated, f.resets,
+        c.bus_errors[1], f.held_steps, f.safe_steps, f.unaligned_steps, f.output_saturated, f.resets > 0 ? f.resets - 1 : 0,
         c.safety.pulses_written, c.safety.pulses_out_of_range, c.safety.non_finite_commands);
     if (c.pil) md += pil_text(*c.pil) + ".\n\n";
     return md;

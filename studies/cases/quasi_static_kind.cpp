@@ -239,6 +239,38 @@ class QuasiStaticKind final : public CaseKind {
                         Nm_to_kgcm(s.stall_torque_Nm), md_margin(s.margin));
       md += std::isfinite(s.deflection_rad) ? fmt::format(" {:+.3f} |\n", rad_to_deg(s.deflection_rad)) : "\n";
     }
+    // The same tables as report.html: links, servo shafts, joint checks.
+    if (!c.links.empty()) {
+      md += "\n| link | max axial (N) | max bending (N m) | max torsion (N m) | max von Mises (MPa) | yield margin | ultimate "
+            "margin | buckling margin |\n|---|---|---|---|---|---|---|---|\n";
+      for (const loads::LinkResult& L : c.links) {
+        double n = 0, b = 0, t = 0;
+        for (const auto& x : L.sections) {
+          n = std::max(n, std::abs(x.axial_N));
+          b = std::max(b, std::hypot(x.bending_Nm[0], x.bending_Nm[1]));
+          t = std::max(t, std::abs(x.torsion_Nm));
+        }
+        md += fmt::format("| {} | {:.2f} | {:.4f} | {:.4f} | {} | {} | {} | {} |\n", L.name, n, b, t,
+                          L.has_section ? fmt::format("{:.2f}", L.max_von_mises_Pa * 1e-6) : "-",
+                          L.has_section ? md_margin(L.margin_yield) : "-", L.has_section ? md_margin(L.margin_ultimate) : "-",
+                          L.buckling ? md_margin(L.buckling->margin) : "-");
+      }
+    }
+    if (!c.servo_shafts.empty()) {
+      md += "\n| servo shaft | bending (N m) | torsion (N m) | von Mises (MPa) | yield margin | ultimate margin |\n"
+            "|---|---|---|---|---|---|\n";
+      for (const auto& sh : c.servo_shafts) {
+        md += fmt::format("| {} | {:.4f} | {:.4f} | {:.2f} | {} | {} |\n", sh.name, sh.bending_Nm, sh.torsion_Nm,
+                          sh.von_mises_Pa * 1e-6, md_margin(sh.margin_yield), md_margin(sh.margin_ultimate));
+      }
+    }
+    if (!c.joint_checks.empty()) {
+      md += "\n| joint | check | applied (N) | allowable (N) | margin |\n|---|---|---|---|---|\n";
+      for (const auto& jc : c.joint_checks) {
+        md += fmt::format("| {} | {} | {:.2f} | {:.0f} | {} |\n", jc.name, jc.check, jc.applied_N, jc.allowable_N,
+                          md_margin(jc.margin));
+      }
+    }
     md += fmt::format("\nRated capacity ({}{}): {:.2f} N applied ({}) against {:.2f} N ({:.2f} kgf): margin {}. The model "
                       "itself supports {:.1f} N ({:.2f} kgf) of plate load in this case's direction, limited by {}. "
                       "Equilibrium residual {:.1e}.\n\n",

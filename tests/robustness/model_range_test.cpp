@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "tests/robustness/run_support.h"
 
@@ -99,6 +100,39 @@ TEST(ModelRange, APoweredFlightStaysInRange) {
   const auto& c = j.at("cases")[0];
   EXPECT_EQ(c.at("model_range").at("outside_s").get<double>(), 0.0) << r.output;
   EXPECT_TRUE(c.at("model_range").at("outside_from_s").is_null());
+}
+
+// The flight says what went wrong (issue 16, item 6): a plate IMU that drops out is stale
+// steps and a failing check named with the count; a brownout is a reset in flight; the
+// power-up is not a reset.
+TEST(FlightFindings, StaleImuAndResetsAreNamedAndThePowerUpIsNoReset) {
+  Result r;
+  nlohmann::json j = run_flight("findings_clean", base_csv(2.0, 1.0), "", &r);
+  ASSERT_FALSE(j.is_null()) << r.output;
+  const auto clean = j.at("cases")[0];
+  EXPECT_EQ(clean.at("findings").at("resets_in_flight"), 0u) << clean.at("findings").dump();
+  EXPECT_EQ(clean.at("faults").at("resets"), 0u);
+  EXPECT_EQ(clean.at("findings").at("imu_stale")[0], 0u);
+  EXPECT_NE(r.output.find("crank excursion"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("plate drop"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("WENT WRONG"), std::string::npos) << r.output;
+
+  j = run_flight("findings_faults", base_csv(2.0, 1.0),
+                 "    faults: [{kind: imu_plate_dropout, at_s: 0.5, duration_s: 0.5}, {kind: brownout, at_s: 1.5, duration_s: 0.1}]\n",
+                 &r);
+  ASSERT_FALSE(j.is_null()) << r.output;
+  const auto c = j.at("cases")[0];
+  const auto& fd = c.at("findings");
+  EXPECT_GT(fd.at("imu_stale")[0].get<int>(), 0) << fd.dump();
+  EXPECT_EQ(fd.at("imu_stale")[1], 0u) << fd.dump();
+  EXPECT_GE(fd.at("resets_in_flight").get<int>(), 1) << fd.dump();
+  std::set<std::string> checks;
+  for (const auto& f : c.at("failures")) checks.insert(f.at("check").get<std::string>());
+  EXPECT_TRUE(checks.count("imu_stale")) << c.at("failures").dump();
+  EXPECT_EQ(c.at("verdict"), "fail");
+  EXPECT_NE(r.output.find("WENT WRONG: plate IMU stale"), std::string::npos) << r.output;
+  // The study lists every failing check of every case.
+  EXPECT_EQ(j.at("summary").at("failures").size(), c.at("failures").size());
 }
 
 // csv: the first row must be at rest; values past any rocket's are a unit slip.

@@ -70,6 +70,22 @@ TEST(Report, JsonHasTheContractFields) {
   EXPECT_GE(transient, 1);
 }
 
+// report.md has every table report.html has (issue 16, item 6): links, servo shafts, joint
+// checks and joints, for every quasi-static case that has them.
+TEST(Report, MarkdownHasEveryTableOfTheHtml) {
+  const StudyReport report = run_study(kStudy, nullptr);
+  const std::string md = report_markdown(report), html = report_html(report);
+  for (const auto& [h, m] : std::vector<std::pair<std::string, std::string>>{
+           {"<th>link</th>", "| link |"}, {"<th>servo shaft</th>", "| servo shaft |"}, {"<th>joint</th><th>check</th>", "| joint | check |"},
+           {"<th>joint</th><th>F<sub>x</sub>", "| joint | force [x, y, z] (N) |"}}) {
+    std::size_t nh = 0, nm = 0;
+    for (std::size_t at = html.find(h); at != std::string::npos; at = html.find(h, at + 1)) ++nh;
+    for (std::size_t at = md.find(m); at != std::string::npos; at = md.find(m, at + 1)) ++nm;
+    EXPECT_GT(nh, 0u) << h;
+    EXPECT_EQ(nm, nh) << m << " appears " << nm << " times in report.md, " << h << " " << nh << " times in report.html";
+  }
+}
+
 TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
   const StudyReport report = run_study(kStudy, nullptr);
   const fs::path out = fs::temp_directory_path() / ("stewie-report-test-" + std::to_string(::getpid()));
