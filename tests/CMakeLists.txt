@@ -44,7 +44,7 @@ set_tests_properties(distributed_two_ranks PROPERTIES TIMEOUT 300)
 # Robustness (tests/robustness/README.md): hostile and careless inputs, each run through the
 # binary as a user would, with its expected exit code, message and what is left on disk.
 stewie_test(robustness_test robustness/run_support.cpp robustness/output_names_test.cpp robustness/sizes_and_signals_test.cpp
-            robustness/bad_input_test.cpp robustness/model_range_test.cpp)
+            robustness/bad_input_test.cpp robustness/model_range_test.cpp robustness/units_test.cpp)
 target_compile_definitions(robustness_test PRIVATE STEWIE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/robustness_work")
 add_dependencies(robustness_test stewie)
 
