@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -190,7 +191,8 @@ bool parse_off_header(const std::string& buf, OffHeader* h) {
 
 // The lines assimp's OFF reader takes after the header, checked as it will read them: it skips a
 // face line whose corner count is 0 or above 9, and a file whose faces are all skipped crashes
-// it (assimp 5.2.5); a line over 4095 characters overflows its line buffer.
+// it (assimp 5.2.5); a line over 4095 characters overflows its line buffer; a corner past the
+// vertices it takes for the last vertex.
 void check_off_body(const std::string& path, const std::string& buf, const OffHeader& h) {
   const char* p = buf.c_str() + h.data_offset;
   auto line_end = [](char c) { return c == '\r' || c == '\n' || c == '\0' || c == '\f'; };
@@ -213,16 +215,40 @@ void check_off_body(const std::string& path, const std::string& buf, const OffHe
   for (Count i = 0; i < h.vertices; ++i) {
     if (!next_line(&line, &length)) return;  // fewer vertices than declared: assimp reads what is there
   }
+  Count read_faces = 0;
+  std::string first_skipped;  // the first face assimp skips, for the message
   for (Count i = 0; i < h.faces; ++i) {
-    if (!next_line(&line, &length)) return;  // fewer faces than declared: assimp reports it
+    if (!next_line(&line, &length)) break;  // fewer faces than declared: assimp reads what is there
     const char* q = line;
     while (*q == ' ' || *q == '\t') ++q;
     Count corners = 0;
     while (*q >= '0' && *q <= '9') corners = saturating_add(saturating_mul(corners, 10), static_cast<Count>(*q++ - '0'));
     if (corners == 0 || corners > 9) {
-      throw CadError(fmt::format("{}: face {} of the OFF file (line {} after the header) has {} corners: expected 1 to 9 "
-                                 "(found '{}')", path, i + 1, number, corners, printable(std::string(line, length), 40)));
+      if (first_skipped.empty()) {
+        first_skipped = fmt::format("face {} of the OFF file (line {} after the header) has {} corners: expected 1 to 9 "
+                                    "(found '{}')", i + 1, number, corners, printable(std::string(line, length), 40));
+      }
+      continue;
     }
+    ++read_faces;
+    // Each corner's index, read as assimp reads it (a word's leading digits; at a word without
+    // any it stops, and reads the rest as 0). assimp takes an index past the vertices for the last
+    // vertex, silently: refused here.
+    for (Count c = 0; c < corners; ++c) {
+      while (*q == ' ' || *q == '\t') ++q;
+      if (*q < '0' || *q > '9') break;
+      Count index = 0;
+      while (*q >= '0' && *q <= '9') index = saturating_add(saturating_mul(index, 10), static_cast<Count>(*q++ - '0'));
+      if (index >= h.vertices) {
+        throw CadError(fmt::format("{}: face {} of the OFF file (line {} after the header) names vertex {}, but the file "
+                                   "declares {} vertices (0 to {}): found '{}'", path, i + 1, number, index, h.vertices,
+                                   h.vertices - 1, printable(std::string(line, length), 40)));
+      }
+    }
+  }
+  if (read_faces == 0 && !first_skipped.empty()) {
+    throw CadError(fmt::format("{}: {}; and no face of the file has 1 to 9 corners (assimp skips such a face, and "
+                               "crashes when it skips every one)", path, first_skipped));
   }
 }
 
@@ -263,17 +289,32 @@ void check_off_counts(const std::string& path, Count size) {
       path, h.faces, h.vertices, available, (budget - std::min(budget, vertex_bytes)) / min_face_bytes, min_face_bytes));
 }
 
-// PLY: the header's "element NAME N" lines and their properties, up to "end_header".
+// PLY: the header as assimp 5.2's reader (PlyParser.cpp) reads it, so that the counts checked
+// are the counts it will use. Its rules, which are not the PLY specification's:
+//  - line 1 starts with "ply" (either case), line 2 is "format ascii ..." or "format binary_...";
+//    otherwise assimp refuses the file itself;
+//  - an "element" line, and a "comment" line between elements (assimp reads those as elements
+//    too), start an element: a name assimp knows (vertex, face, tristrips, edge, material) takes
+//    its count from the next word, any other name from its own leading digits (so "element camera
+//    2" has 0 instances, "comment 5 apples" 5);
+//  - the "property" lines after it are its properties; a comment among them is skipped, a
+//    property of an unknown type is dropped and ends them, any other line ends them too;
+//  - every other line (Blender 2.47 writes "Created by Blender3D 247 ..." without "comment") is
+//    ignored, up to "end_header".
 struct PlyProperty {
   bool list = false;
-  Count size = 0;       // a scalar's size, or a list's items' (binary)
+  Count size = 0;        // a scalar's size, or a list's items' (binary)
   Count count_size = 0;  // a list's length's size (binary)
+  std::string count_type;  // a list's length's type, as written
 };
 
 struct PlyElement {
   std::string name;
   Count count = 0;
-  Count min_bytes = 0;  // the fewest bytes one element can take in the file's encoding
+  bool count_from_name = false;  // a name assimp does not know: its count is the name's digits
+  bool parsed = false;   // ASCII: assimp parses its lines (a known name with properties), else skips them
+  int line = 0;          // its line in the header
+  Count min_bytes = 0;   // the fewest bytes one element can take in the file's encoding
   std::vector<PlyProperty> properties;
 };
 
@@ -284,22 +325,40 @@ Count ply_type_size(const std::string& type) {
   if (type == "double" || type == "float64" || type == "double64") return 8;
   return 0;
 }
-
-// An element's or property's name: a word that starts with a letter or '_' (assimp reads a
-// count from a name's leading digits).
-bool is_ply_name(const std::string& name) {
-  return !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
+bool ply_type_signed(const std::string& t) {
+  return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
+}
+bool ply_type_real(const std::string& t) {
+  return t == "float" || t == "float32" || t == "double" || t == "float64" || t == "double64";
 }
 
 std::string element_noun(const PlyElement& e, Count n) {
   if (e.name == "vertex") return n == 1 ? "vertex" : "vertices";
   if (e.name == "face") return n == 1 ? "face" : "faces";
-  return fmt::format("'{}' element{}", e.name, n == 1 ? "" : "s");
+  return fmt::format("'{}' element{}", printable(e.name, 24), n == 1 ? "" : "s");
+}
+
+// A list's length as assimp reads it from an ASCII word, as an unsigned 32-bit number: an
+// unsigned type's leading digits, a signed type's sign and digits (-1 becomes 2^32 - 1), a real
+// type's value. Saturated past 2^32 (refused by the length check, never wrapped).
+Count ascii_list_length(const std::string& word, const std::string& type) {
+  if (ply_type_real(type)) {
+    const double v = std::strtod(word.c_str(), nullptr);
+    if (!(v >= 0)) return kHuge;  // negative or NaN: assimp's conversion to unsigned is undefined
+    return v >= 1.8e19 ? kHuge : static_cast<Count>(v);
+  }
+  std::size_t k = 0;
+  bool negative = false;
+  if (ply_type_signed(type) && k < word.size() && (word[k] == '-' || word[k] == '+')) negative = word[k++] == '-';
+  const auto digits = leading_count(word.substr(k));
+  if (!digits) return 0;  // no digits: assimp reads 0
+  if (negative && *digits != 0) return *digits <= (Count(1) << 32) ? (Count(1) << 32) - *digits : kHuge;
+  return *digits;
 }
 
 // The data after a PLY header, element by element: every list's length must fit in what is left
 // of the file (assimp reserves room for a list's declared length before reading its items, so a
-// face claiming billions of corners takes gigabytes and minutes).
+// face claiming billions of corners takes gigabytes and minutes). Nothing else is judged here.
 void check_ply_lists(const std::string& path, ByteReader& r, const std::vector<PlyElement>& elements, bool binary,
                      bool big_endian) {
   bool has_list = false;
@@ -308,19 +367,22 @@ void check_ply_lists(const std::string& path, ByteReader& r, const std::vector<P
   if (!has_list) return;  // the counts alone bound the data, checked already
   const std::string data = r.rest();
   std::size_t at = 0;
-  auto fail = [&](const PlyElement& e, Count i, Count length, Count left) {
-    throw CadError(fmt::format("{}: PLY element {} {} (of {}) has a list of {} items, but {} only {} {}", path, e.name,
-                               i, e.count, length, binary ? "the file has" : "its line has", left,
+  auto fail = [&](const PlyElement& e, Count i, const std::string& length, Count left) {
+    throw CadError(fmt::format("{}: PLY element {} {} (of {}) has a list of {} items, but {} only {} {}", path,
+                               printable(e.name, 24), i, e.count, length, binary ? "the file has" : "its line has", left,
                                binary ? "bytes left" : "numbers after the length"));
   };
   if (binary) {
-    auto read_count = [&](Count size) {
+    auto read_count = [&](const PlyProperty& p) {
       Count v = 0;
-      for (Count k = 0; k < size; ++k) {
-        const Count byte = static_cast<unsigned char>(data[at + (big_endian ? k : size - 1 - k)]);
+      for (Count k = 0; k < p.count_size; ++k) {
+        const Count byte = static_cast<unsigned char>(data[at + (big_endian ? k : p.count_size - 1 - k)]);
         v = v << 8 | byte;
       }
-      at += size;
+      at += p.count_size;
+      // assimp converts a signed length to unsigned 32 bits: -1 is 2^32 - 1.
+      const Count sign_bit = Count(1) << (8 * p.count_size - 1);
+      if (ply_type_signed(p.count_type) && (v & sign_bit)) v = (Count(1) << 32) - ((Count(1) << (8 * p.count_size)) - v);
       return v;
     };
     for (const auto& e : elements) {
@@ -333,16 +395,16 @@ void check_ply_lists(const std::string& path, ByteReader& r, const std::vector<P
             continue;
           }
           if (p.count_size > left) return;
-          const Count length = read_count(p.count_size);
-          if (saturating_mul(length, p.size) > data.size() - at) fail(e, i, length, data.size() - at);
+          const Count length = read_count(p);
+          if (saturating_mul(length, p.size) > data.size() - at) fail(e, i, std::to_string(length), data.size() - at);
           at += length * p.size;
         }
       }
     }
     return;
   }
-  // ASCII: one element per line (as assimp reads it, a line at a time), each line exactly its
-  // properties' numbers, a list's length first.
+  // ASCII: one element per line, as assimp reads it (a line at a time; a line break is '\n' or
+  // '\r'). It skips the lines of an element it does not parse.
   std::size_t line_number = 0;
   auto next_line = [&](std::string* line) {
     while (at < data.size() && (data[at] == '\r' || data[at] == '\n')) {
@@ -355,44 +417,32 @@ void check_ply_lists(const std::string& path, ByteReader& r, const std::vector<P
     at = end == std::string::npos ? data.size() : end;
     return true;
   };
-  auto is_number = [](const std::string& t) {
-    char* end = nullptr;
-    std::strtod(t.c_str(), &end);
-    return !t.empty() && end == t.c_str() + t.size();
+  // A word assimp's number readers advance over: a sign, a digit or a '.' first. At any other
+  // word they stop, and read every later value on the line as 0.
+  auto numeric = [](const std::string& t) {
+    return !t.empty() && (std::isdigit(static_cast<unsigned char>(t[0])) || t[0] == '-' || t[0] == '+' || t[0] == '.');
   };
   std::string line, token;
   for (const auto& e : elements) {
     for (Count i = 0; i < e.count; ++i) {
-      if (!next_line(&line)) return;  // short data: assimp reports it
+      if (!next_line(&line)) return;  // short data
+      if (!e.parsed) continue;
       std::istringstream words(line);
       std::vector<std::string> numbers;
       while (words >> token) numbers.push_back(token);
-      auto wrong = [&](const std::string& what) {
-        throw CadError(fmt::format("{}: line {} of the PLY data (element {} {} of {}): {}, found '{}'", path,
-                                   line_number + 1, e.name, i, e.count, what, printable(line, 60)));
-      };
       std::size_t k = 0;
       for (const auto& p : e.properties) {
-        if (k >= numbers.size()) wrong(fmt::format("expected a number for each of its {} properties", e.properties.size()));
-        if (!is_number(numbers[k])) wrong(fmt::format("expected a number, not '{}'", printable(numbers[k], 20)));
+        if (k >= numbers.size() || !numeric(numbers[k])) break;  // the rest of the line reads as 0
         if (!p.list) {
           ++k;
           continue;
         }
-        const auto length = leading_count(numbers[k]);
+        const Count length = ascii_list_length(numbers[k], p.count_type);
         const std::size_t items_left = numbers.size() - k - 1;
-        if (!length || numbers[k].find_first_not_of("0123456789") != std::string::npos) {
-          wrong(fmt::format("expected a list length (a whole number), not '{}'", printable(numbers[k], 20)));
+        if (length > items_left) {
+          fail(e, i, length == kHuge ? fmt::format("'{}'", printable(numbers[k], 30)) : std::to_string(length), items_left);
         }
-        if (*length > items_left) fail(e, i, *length, items_left);
-        for (std::size_t m = k + 1; m <= k + *length; ++m) {
-          if (!is_number(numbers[m])) wrong(fmt::format("expected a number, not '{}'", printable(numbers[m], 20)));
-        }
-        k += 1 + static_cast<std::size_t>(*length);
-      }
-      if (k != numbers.size()) {
-        wrong(fmt::format("expected {} numbers (one per property, a list's length before its items), not {}", k,
-                          numbers.size()));
+        k += 1 + static_cast<std::size_t>(length);
       }
     }
   }
@@ -411,69 +461,82 @@ void check_ply_counts(const std::string& path, Count size) {
     return c != std::char_traits<char>::eof() || !l->empty();
   };
   std::string l;
-  if (!line(&l) || l != "ply") {
-    throw CadError(fmt::format("{}: not a PLY file: expected its first line to be 'ply', found '{}'", path,
-                               printable(l, 40)));
-  }
-  // The header is checked whole before assimp reads it (assimp 5.2 reads past the end of a
-  // header that never ends): only the lines the PLY format defines, each complete.
+  // The header is checked whole before assimp reads it: assimp 5.2 reads past the end of a header
+  // that never ends or holds control characters (SEGV), and seeks forever after "ply" and NULs.
   auto bad = [&](int n, const std::string& expected) {
     throw CadError(fmt::format("{}: line {} of the PLY header: expected {}, found '{}'", path, n, expected,
                                printable(l, 80)));
   };
-  bool binary = false, big_endian = false, ended = false, has_format = false;
-  std::vector<PlyElement> elements;
-  for (int n = 2; line(&l); ++n) {
+  auto text_line = [&](int n) {
     for (const char ch : l) {
       const unsigned char c = static_cast<unsigned char>(ch);
       if ((c < 0x20 && c != '\t') || c == 0x7f) bad(n, "a line of text (no control characters)");
     }
+  };
+  auto lower = [](std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+  };
+  if (!line(&l) || lower(l.substr(0, 3)) != "ply") return;  // not PLY: assimp says so itself
+  text_line(1);
+  std::string keyword, word;
+  if (!line(&l)) return;
+  text_line(2);
+  {
     std::istringstream words(l);
-    std::string keyword, extra;
+    words >> keyword >> word;
+  }
+  if (keyword != "format" || (word != "ascii" && word.rfind("binary_", 0) != 0)) return;  // assimp refuses it itself
+  const bool binary = word != "ascii";
+  const bool big_endian = binary && word.size() > 7 && (word[7] == 'b' || word[7] == 'B');
+  std::vector<PlyElement> elements;
+  bool in_properties = false, ended = false;
+  for (int n = 3; line(&l); ++n) {
+    text_line(n);
+    std::istringstream words(l);
+    keyword.clear();
     words >> keyword;
+    if (in_properties) {
+      if (keyword == "comment") continue;
+      if (keyword == "property") {
+        std::string type, item, name;
+        words >> type;
+        const bool list = type == "list";
+        if (list) words >> type >> item;  // the list's length's type, then its items'
+        words >> name;
+        if (ply_type_size(type) == 0 || (list && ply_type_size(item) == 0) || name.empty()) {
+          in_properties = false;  // assimp drops it, and the properties after it
+          continue;
+        }
+        PlyElement& e = elements.back();
+        e.min_bytes += binary ? ply_type_size(type) : 2;  // ASCII: a number and its separator
+        e.properties.push_back(list ? PlyProperty{true, ply_type_size(item), ply_type_size(type), type}
+                                    : PlyProperty{false, ply_type_size(type), 0, ""});
+        continue;
+      }
+      in_properties = false;  // and the line is read as one between elements
+    }
     if (keyword == "end_header") {
-      if (!has_format) bad(n, "a 'format' line before 'end_header'");
       ended = true;
       break;
     }
-    if (keyword == "comment" || keyword == "obj_info") continue;
-    if (keyword == "format") {
-      std::string f, version;
-      words >> f >> version;
-      if ((f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian") || version.empty() || (words >> extra)) {
-        bad(n, "'format ascii|binary_little_endian|binary_big_endian VERSION'");
-      }
-      binary = f != "ascii";
-      big_endian = f == "binary_big_endian";
-      has_format = true;
-    } else if (keyword == "element") {
-      PlyElement e;
+    if (keyword != "element" && keyword != "comment") continue;  // ignored by assimp
+    PlyElement e;
+    e.line = n;
+    if (!(words >> e.name)) continue;  // no name: not an element to assimp
+    const bool known = e.name == "vertex" || e.name == "face" || e.name == "tristrips" || e.name == "edge" ||
+                       e.name == "material";
+    if (known) {
       std::string count;
-      words >> e.name >> count;
-      const auto c = leading_count(count);
-      if (!is_ply_name(e.name) || !c || count.find_first_not_of("0123456789") != std::string::npos || (words >> extra)) {
-        bad(n, "'element NAME COUNT' (a name that starts with a letter, a whole number)");
-      }
-      e.count = *c;
-      elements.push_back(e);
-    } else if (keyword == "property") {
-      if (elements.empty()) bad(n, "an 'element' line before its properties");
-      std::string type, item, name;
-      words >> type;
-      const bool list = type == "list";
-      if (list) words >> type >> item;  // the list's length, then its items: an empty list has no items
-      words >> name;
-      if (ply_type_size(type) == 0 || (list && ply_type_size(item) == 0) || !is_ply_name(name) || (words >> extra)) {
-        bad(n, "'property TYPE NAME' or 'property list COUNT_TYPE ITEM_TYPE NAME' (types char, uchar, short, ushort, "
-               "int, uint, float, double, or int8 ... float64)");
-      }
-      // ASCII: a number and its separator; binary: the type's size.
-      elements.back().min_bytes += binary ? ply_type_size(type) : 2;
-      elements.back().properties.push_back(list ? PlyProperty{true, ply_type_size(item), ply_type_size(type)}
-                                                 : PlyProperty{false, ply_type_size(type), 0});
-    } else {
-      bad(n, "'format', 'element', 'property', 'comment', 'obj_info' or 'end_header'");
+      if (!(words >> count)) continue;  // no count: not an element to assimp
+      e.count = leading_count(count).value_or(0);
+    } else if (e.name != "TextureFile") {
+      e.count = leading_count(e.name).value_or(0);
+      e.count_from_name = true;
     }
+    e.parsed = known;
+    elements.push_back(e);
+    in_properties = e.name != "TextureFile";  // assimp reads no properties after a TextureFile line
   }
   if (!ended) {
     throw CadError(fmt::format("{}: the PLY header never ends: expected an 'end_header' line, found the end of the file", path));
@@ -481,7 +544,10 @@ void check_ply_counts(const std::string& path, Count size) {
   const Count available = size - std::min(size, r.offset());
   Count need = 0;
   for (auto& e : elements) {
-    e.min_bytes = std::max<Count>(e.min_bytes, binary ? 1 : 2);  // an element takes some room, even without properties
+    e.parsed = e.parsed && !e.properties.empty();
+    // An element takes some room, even without properties: a byte (binary), a line (ASCII).
+    if (!binary && !e.parsed) e.min_bytes = 1;
+    e.min_bytes = std::max<Count>(e.min_bytes, 1);
     need = saturating_add(need, saturating_mul(e.count, e.min_bytes));
   }
   // An ASCII file's last line may lack its line break.
@@ -498,12 +564,20 @@ void check_ply_counts(const std::string& path, Count size) {
   }
   const Count others = need - worst_need;
   const Count budget = saturating_add(available, binary ? 0 : 1);
-  const Count room = worst->min_bytes == 0 || others >= budget ? 0 : (budget - others) / worst->min_bytes;
+  const Count room = others >= budget ? 0 : (budget - others) / worst->min_bytes;
+  const std::string count = worst->count == kHuge ? std::string("over 1.8e19") : std::to_string(worst->count);
+  const std::string declared =
+      worst->count_from_name
+          ? fmt::format("line {} of the PLY header, '{}', declares {} {} (assimp reads the count of an element it does "
+                        "not know from its name's digits)",
+                        worst->line, printable(worst->name, 40), count, element_noun(*worst, worst->count))
+          : fmt::format("the PLY header declares {} {} (element {} {})", count, element_noun(*worst, worst->count),
+                        printable(worst->name, 24), count);
   throw CadError(fmt::format(
-      "{}: the PLY header declares {} {} (element {} {}), but the {} bytes after the header can hold at most {} "
-      "({} {} takes at least {} bytes): the header's counts are wrong or the file is truncated",
-      path, worst->count, element_noun(*worst, worst->count), worst->name, worst->count, available, room,
-      binary ? "a binary" : "an ASCII", element_noun(*worst, 1), worst->min_bytes));
+      "{}: {}, but the {} bytes after the header can hold at most {} ({} {} takes at least {} byte{}): the header's "
+      "counts are wrong or the file is truncated",
+      path, declared, available, room, binary ? "a binary" : "an ASCII", element_noun(*worst, 1), worst->min_bytes,
+      worst->min_bytes == 1 ? "" : "s"));
 }
 
 // STL: binary is an 80-byte header, a 32-bit triangle count n and n records of 50 bytes, so its
@@ -564,8 +638,49 @@ void check_faces(const aiScene* scene, const std::string& path) {
   }
 }
 
-void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, double scale,
-             std::vector<CadPart>* parts) {
+// Every vertex is a finite point within kMaxCoordinate_m of the origin, in metres. NaN and inf
+// make CGAL abort with its own assertion text, and no real part of a 0.1 m robot is 1000 km
+// across. The bound also keeps every later step finite: mesh_health's vertex key (x 1e12, to a
+// long long) stays below 9.2e18, and the inertia's fifth powers below 1e30.
+constexpr double kMaxCoordinate_m = 1e6;
+
+// `where` names the coordinates: as read (scaled by `scale` to metres) or after the node transforms.
+void check_vertex(const std::string& path, const std::string& mesh, unsigned index, const aiVector3D& v, double scale,
+                  const char* unit, const char* where) {
+  const double c[3] = {v.x * scale, v.y * scale, v.z * scale};
+  for (int k = 0; k < 3; ++k) {
+    if (std::isfinite(c[k]) && std::abs(c[k]) <= kMaxCoordinate_m) continue;
+    const char* what = std::isnan(c[k])      ? "not a number"
+                       : !std::isfinite(c[k]) ? "infinite (or past the 3.4e38 of assimp's single precision)"
+                                              : "too far out";
+    throw CadError(fmt::format("{}: vertex {} of {} is ({:g}, {:g}, {:g}) {}{}: its {} coordinate is {}; expected finite "
+                               "coordinates within {:g} m of the origin ({:g} {})",
+                               path, index, mesh, v.x, v.y, v.z, unit, where, "xyz"[k], what, kMaxCoordinate_m,
+                               kMaxCoordinate_m / scale, unit));
+  }
+}
+
+void check_vertices(const aiScene* scene, const std::string& path, double scale, const char* unit) {
+  for (unsigned k = 0; k < scene->mNumMeshes; ++k) {
+    const aiMesh* m = scene->mMeshes[k];
+    const std::string name = m->mName.length ? fmt::format("mesh {} ('{}')", k, printable(m->mName.C_Str(), 40))
+                                              : fmt::format("mesh {}", k);
+    for (unsigned i = 0; i < m->mNumVertices; ++i) {
+      try {
+        check_vertex(path, name, i, m->mVertices[i], scale, unit, "");
+      } catch (const CadError& e) {
+        // Which face uses it: assimp numbers the vertices of OBJ, STL and OFF by face corner.
+        for (unsigned f = 0; f < m->mNumFaces; ++f)
+          for (unsigned c = 0; c < m->mFaces[f].mNumIndices; ++c)
+            if (m->mFaces[f].mIndices[c] == i) throw CadError(fmt::format("{} (vertex {} is corner {} of face {})", e.what(), i, c, f));
+        throw;
+      }
+    }
+  }
+}
+
+void collect(const std::string& path, const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent,
+             double scale, const char* unit, std::vector<CadPart>* parts) {
   const aiMatrix4x4 X = parent * node->mTransformation;
   for (unsigned k = 0; k < node->mNumMeshes; ++k) {
     const aiMesh* m = scene->mMeshes[node->mMeshes[k]];
@@ -575,6 +690,8 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
     part.mesh.name = part.name;
     for (unsigned i = 0; i < m->mNumVertices; ++i) {
       const aiVector3D p = X * m->mVertices[i];
+      // The file's own coordinates were checked; a node transform can still take them out.
+      check_vertex(path, fmt::format("part '{}'", printable(part.name, 40)), i, p, scale, unit, " after the file's node transforms");
       part.mesh.vertices.emplace_back(p.x * scale, p.y * scale, p.z * scale);
     }
     for (unsigned f = 0; f < m->mNumFaces; ++f) {
@@ -585,7 +702,7 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
     }
     if (!part.mesh.triangles.empty()) parts->push_back(std::move(part));
   }
-  for (unsigned c = 0; c < node->mNumChildren; ++c) collect(scene, node->mChildren[c], X, scale, parts);
+  for (unsigned c = 0; c < node->mNumChildren; ++c) collect(path, scene, node->mChildren[c], X, scale, unit, parts);
 }
 }  // namespace
 
@@ -641,14 +758,20 @@ CadFile read_mesh_file(const std::string& path, LengthUnit units_if_unstated) {
   // beyond the vertices, both of which a malformed file can hold.
   const aiScene* scene = importer.ReadFile(path, 0);
   if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
-    throw CadError(fmt::format("{}: cannot read the mesh: {}", path, importer.GetErrorString()));
+    // assimp's own reason, or (it gives none for a glTF scene without nodes) what it returned.
+    const std::string why = importer.GetErrorString();
+    throw CadError(fmt::format("{}: cannot read the mesh: {}", path,
+                               !why.empty() ? why
+                               : !scene     ? std::string("assimp gave no reason")
+                                            : std::string("assimp read no complete scene (no root node, or no meshes)")));
   }
   check_faces(scene, path);
+  check_vertices(scene, path, metres_per(out.units), unit_name(out.units));
   scene = importer.ApplyPostProcessing(flags);
   if (!scene || !scene->mRootNode) {
     throw CadError(fmt::format("{}: cannot read the mesh: {}", path, importer.GetErrorString()));
   }
-  collect(scene, scene->mRootNode, aiMatrix4x4(), metres_per(out.units), &out.parts);
+  collect(path, scene, scene->mRootNode, aiMatrix4x4(), metres_per(out.units), unit_name(out.units), &out.parts);
   for (auto& p : out.parts) p.merged_vertices = merge_exact_positions(&p.mesh);
   if (out.parts.empty()) throw CadError(fmt::format("{}: the file holds no triangles", path));
   return out;

@@ -685,15 +685,17 @@ TEST(BrokenFiles, MeshesThatCrashedAssimpAreClearErrors) {
       // "end_header" followed by a vertical tab instead of a line break: the same read past the end
       {"assimp-ply-end-header-vt-segv.ply", "line 6 of the PLY header: expected a line of text (no control characters), found 'end_header???"},
       // NUL bytes after "ply": assimp seeked forever (hang)
-      {"assimp-ply-nul-after-magic-hang.ply", "not a PLY file: expected its first line to be 'ply', found 'ply???"},
+      {"assimp-ply-nul-after-magic-hang.ply", "line 1 of the PLY header: expected a line of text (no control characters), found 'ply???"},
       // "element 999...999vertex 4": assimp took the name's digits for the count, 2^32 - 1, and
-      // asked for 103 GB at once
-      {"assimp-ply-digit-name-oom.ply", "line 4 of the PLY header: expected 'element NAME COUNT' (a name that starts with a letter"},
+      // asked for 103 GB at once; the count is checked as assimp reads it
+      {"assimp-ply-digit-name-oom.ply", "line 4 of the PLY header, '9999999999999999999999999999999999999999...', declares "
+                                        "over 1.8e19 '999999999999999999999999...' elements (assimp reads the count of an "
+                                        "element it does not know from its name's digits)"},
       // a binary face with a corner count of 0: assimp's triangulation asserted (abort)
       {"assimp-ply-face-without-corners-abort.ply", "face 0 of mesh 0 has no corners"},
       // an ASCII face line with words in it, then lines assimp reads as a list of 3333333333 corners:
       // it reserved gigabytes for them (a hang, then out of memory)
-      {"assimp-ply-huge-list-hang.ply", "line 6 of the PLY data (element face 1 of 4): expected a number, not 'ent'"},
+      {"assimp-ply-huge-list-hang.ply", "PLY element face 3 (of 4) has a list of 333333333333 items, but its line has only 0 numbers after the length"},
       // both faces have a corner count assimp skips (0, then none at all): SEGV on the empty mesh
       {"assimp-off-every-face-skipped-segv.off", "face 1 of the OFF file (line 4 after the header) has 0 corners: expected 1 to 9"},
       // "nOFF"'s dimension written as 8888888 and 98 zeros: assimp's strtoul10 wraps it to 0 (10^32
@@ -705,6 +707,146 @@ TEST(BrokenFiles, MeshesThatCrashedAssimpAreClearErrors) {
     EXPECT_NE(e.find(file), std::string::npos) << e;
     EXPECT_NE(e.find(expected), std::string::npos) << file << ": " << e;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Real headers assimp reads are not refused: only what would crash assimp or exhaust memory is.
+
+// The tetrahedron as an ASCII PLY, with `extra` header lines after the format line.
+std::string tetrahedron_ply(const std::string& extra) {
+  return "ply\nformat ascii 1.0\n" + extra +
+         "element vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\n"
+         "property list uchar int vertex_indices\nend_header\n0 0 0\n10 0 0\n0 10 0\n0 0 10\n"
+         "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+}
+
+TEST(MeshImport, PlyHeaderLinesAssimpIgnoresAreNotRefused) {
+  const fs::path dir = temp_dir("ply-header");
+  // Blender 2.47 wrote its banner without "comment" (assimp-testmodels PLY/Wuson.ply); other
+  // exporters write obj_info, words after a count, or properties of types assimp skips.
+  const std::pair<const char*, std::string> cases[] = {
+      {"blender247.ply", tetrahedron_ply("Created by Blender3D 247 - www.blender.org, source file: \n")},
+      {"obj_info.ply", tetrahedron_ply("obj_info scanner 3\ncomment a comment\n")},
+      {"stray_property.ply", tetrahedron_ply("property float before_any_element\n")},
+      {"uppercase.ply", "PLY" + tetrahedron_ply("").substr(3)},
+  };
+  for (const auto& [name, text] : cases) {
+    std::ofstream(dir / name) << text;
+    std::string e = "(read)";
+    double volume = 0;
+    try {
+      const CadFile f = read_mesh_file((dir / name).string(), LengthUnit::kMillimetre);
+      volume = polyhedron_unit_properties(f.parts.at(0).mesh).mass_kg;
+    } catch (const CadError& err) {
+      e = err.what();
+    }
+    EXPECT_EQ(e, "(read)") << name;
+    EXPECT_NEAR(volume, 1e-6 / 6.0, 1e-18) << name;
+  }
+  fs::remove_all(dir);
+}
+
+// assimp 5.2 reads a comment line between elements as an element whose count is the number after
+// "comment" (24 bytes of memory each: "comment 999999999" is 24 GB), and skips a line of data
+// for each. Checked against the file's size like any count (here 100000 lines in 59 bytes, small
+// enough that the test is harmless without the check).
+TEST(MeshImport, PlyCommentThatAssimpCountsAsAnElementIsCheckedAgainstTheFileSize) {
+  const fs::path dir = temp_dir("ply-comment-count");
+  std::ofstream(dir / "c.ply") << tetrahedron_ply("comment 100000 bottles\n");
+  const std::string e = error_text([&] { read_mesh_file((dir / "c.ply").string(), LengthUnit::kMillimetre); });
+  EXPECT_NE(e.find("c.ply: line 3 of the PLY header, '100000', declares 100000 '100000' elements (assimp reads the "
+                   "count of an element it does not know from its name's digits), but the 59 bytes after the header "
+                   "can hold at most 28 (an ASCII '100000' element takes at least 1 byte)"), std::string::npos) << e;
+  // A comment whose first word is not a number is an element of none.
+  std::ofstream(dir / "ok.ply") << tetrahedron_ply("comment made by hand\n");
+  EXPECT_EQ(read_mesh_file((dir / "ok.ply").string(), LengthUnit::kMillimetre).parts.size(), 1u);
+  fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Mesh values: a face corner past the vertices, a vertex that is no point.
+
+TEST(MeshValues, AFaceIndexPastTheVerticesIsAnErrorInEveryReader) {
+  const fs::path dir = temp_dir("index-range");
+  // The tetrahedron with its last face's last corner changed from 3 to 7 (4 vertices).
+  std::string off = tetrahedron_off("4", 0);
+  off.replace(off.rfind("3 1 2 3"), 7, "3 1 2 7");
+  std::ofstream(dir / "t.off") << off;
+  std::string ply = tetrahedron_ply("");
+  ply.replace(ply.rfind("3 1 2 3"), 7, "3 1 2 7");
+  std::ofstream(dir / "t.ply") << ply;
+  std::ofstream(dir / "t.obj") << "v 0 0 0\nv 10 0 0\nv 0 10 0\nv 0 0 10\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 8\n";
+  const std::pair<const char*, const char*> cases[] = {
+      // assimp's OFF reader takes the index for the last vertex, silently: checked before it
+      {"t.off", "t.off: face 4 of the OFF file (line 8 after the header) names vertex 7, but the file declares 4 "
+                "vertices (0 to 3)"},
+      {"t.ply", "t.ply: face 3 of mesh 0 names vertex 7, but the mesh has 4 vertices"},
+      {"t.obj", "t.obj: cannot read the mesh: OBJ: vertex index out of range"},
+  };
+  for (const auto& [name, expected] : cases) {
+    const std::string e = error_text([&] { read_mesh_file((dir / name).string(), LengthUnit::kMillimetre); });
+    EXPECT_NE(e.find(expected), std::string::npos) << name << ": " << e;
+  }
+  // `repair` writes nothing and fails (it wrote the clamped mesh and exited 0).
+  std::string out;
+  EXPECT_EQ(run_stewie("geometry repair " + (dir / "t.off").string() + " " + (dir / "out.stl").string(), dir, &out), 2) << out;
+  EXPECT_NE(out.find("names vertex 7"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out.stl"));
+  fs::remove_all(dir);
+}
+
+TEST(MeshValues, NanInfAndHugeVerticesAreErrorsNamingTheFileAndTheVertex) {
+  const fs::path dir = temp_dir("vertex-values");
+  // The tetrahedron with its vertex 2, (0, 10, 0), replaced. assimp reads single precision, so
+  // 1e308 arrives as inf; 1e38 mm (1e35 m) and 2e9 mm (2000 km) are past the 1e6 m bound.
+  const std::pair<const char*, const char*> values[] = {
+      {"nan", "its y coordinate is not a number"},
+      {"inf", "its y coordinate is infinite"},
+      {"1e308", "its y coordinate is infinite"},
+      {"1e38", "its y coordinate is too far out"},
+      {"2e9", "its y coordinate is too far out"},
+  };
+  for (const auto& [value, what] : values) {
+    const std::string v = value;
+    std::string off = tetrahedron_off("4", 0);
+    off.replace(off.find("0 10 0"), 6, "0 " + v + " 0");
+    std::ofstream(dir / "t.off") << off;
+    std::string ply = tetrahedron_ply("");
+    ply.replace(ply.find("0 10 0"), 6, "0 " + v + " 0");
+    std::ofstream(dir / "t.ply") << ply;
+    std::ofstream(dir / "t.obj") << "v 0 0 0\nv 10 0 0\nv 0 " + v + " 0\nv 0 0 10\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    std::ofstream(dir / "t.stl") << "solid t\nfacet normal 0 0 -1\nouter loop\nvertex 0 0 0\nvertex 0 " + v +
+                                        " 0\nvertex 10 0 0\nendloop\nendfacet\nendsolid t\n";
+    for (const char* name : {"t.off", "t.ply", "t.obj", "t.stl"}) {
+      const std::string e = error_text([&] { read_mesh_file((dir / name).string(), LengthUnit::kMillimetre); });
+      SCOPED_TRACE(std::string(name) + " with " + v + ": " + e);
+      EXPECT_EQ(e.rfind((dir / name).string() + ": vertex ", 0), 0u);
+      EXPECT_NE(e.find(what), std::string::npos);
+      EXPECT_NE(e.find("expected finite coordinates within 1e+06 m of the origin (1e+09 mm)"), std::string::npos);
+      EXPECT_NE(e.find(" of face "), std::string::npos);  // and where the file uses it
+    }
+    // The PLY's vertices are the file's own: vertex 2, as the file wrote it.
+    const std::string e = error_text([&] { read_mesh_file((dir / "t.ply").string(), LengthUnit::kMillimetre); });
+    const std::string shown = v == "nan" ? "nan" : v == "inf" || v == "1e308" ? "inf" : v == "1e38" ? "1e+38" : "2e+09";
+    EXPECT_NE(e.find("vertex 2 of mesh 0 is (0, " + shown + ", 0) mm"), std::string::npos) << e;
+    // The command line says the same, and no CGAL text.
+    std::string out;
+    EXPECT_EQ(run_stewie("geometry inspect " + (dir / "t.obj").string(), dir, &out), 2) << out;
+    EXPECT_NE(out.find("t.obj: vertex "), std::string::npos) << out;
+    EXPECT_EQ(out.find("CGAL"), std::string::npos) << out;
+  }
+  // In metres, 1e6 itself is the last coordinate allowed.
+  {
+    std::string off = tetrahedron_off("4", 0);
+    off.replace(off.find("0 10 0"), 6, "0 1e6 0");
+    std::ofstream(dir / "edge.off") << off;
+    EXPECT_EQ(read_mesh_file((dir / "edge.off").string(), LengthUnit::kMetre).parts.size(), 1u);
+    off.replace(off.find("0 1e6 0"), 7, "0 1.000001e6 0");
+    std::ofstream(dir / "past.off") << off;
+    EXPECT_NE(error_text([&] { read_mesh_file((dir / "past.off").string(), LengthUnit::kMetre); }).find("too far out"),
+              std::string::npos);
+  }
+  fs::remove_all(dir);
 }
 
 // ---------------------------------------------------------------------------------------------
