@@ -10,7 +10,10 @@ function(stewie_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-stewie_test(geometry_test geometry/mass_properties_test.cpp geometry/cad_test.cpp)
+stewie_test(geometry_test geometry/mass_properties_test.cpp geometry/cad_test.cpp geometry/mesh_corpus_test.cpp)
+# The corpus test (geometry/mesh_corpus_test.cpp) reads each file with assimp alone too.
+find_package(assimp REQUIRED)
+target_link_libraries(geometry_test PRIVATE assimp::assimp)
 stewie_test(dynamics_test dynamics/kinematics_test.cpp dynamics/plant_test.cpp dynamics/servo_model_test.cpp)
 # MuJoCo, the independent simulator the MJCF export is checked in (docs/mujoco.md). Its headers
 # stay in tests/: this binary, the benchmarks and their shared support file.
