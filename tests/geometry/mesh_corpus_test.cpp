@@ -1,6 +1,6 @@
 // Real files other tools wrote: Debian's assimp-testmodels (Blender, 3ds Max, VCGLIB, the glTF
 // sample models, ...). Every file of a format stewie reads goes through assimp alone and through
-// stewie's reader, each in a child process with a time bound:
+// stewie's reader, each in a child process with a time and a memory bound:
 //  - where assimp reads triangles, stewie reads the same parts, triangles and vertices, or
 //    refuses it for one of the reasons listed below (which must still hold);
 //  - where assimp reads none (an error, a crash, points or lines only), stewie refuses it;
@@ -11,12 +11,12 @@
 #include <assimp/scene.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <assimp/Importer.hpp>
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -37,6 +37,8 @@ const fs::path kCorpus = "/usr/share/assimp/models";
 const char* const kExtensions[] = {".stl", ".obj", ".ply", ".off", ".gltf", ".glb", ".3mf"};
 // A child taking longer than this hangs (the largest file, 2.2 MB, takes well under a second).
 constexpr int kTimeoutMs = 20000;
+// And more memory than this is a finding too (an allocation past it fails in the child).
+constexpr rlim_t kMemoryBytes = rlim_t(4) << 30;
 
 // What one reader made of one file.
 struct Outcome {
@@ -45,15 +47,25 @@ struct Outcome {
   std::string text;                              // the error, or how it died
 };
 
-// Runs `work` in a forked child, which writes one line ("ok P T V" or "error MESSAGE") to a pipe.
+// A forked child writing one line ("ok P T V" or "error MESSAGE") to a pipe.
+struct Child {
+  pid_t pid = -1;
+  int fd = -1;
+  std::chrono::steady_clock::time_point deadline;
+};
+
+// Starts `work` in a child; assimp's and stewie's children run at once (two cores).
 template <typename F>
-Outcome in_child(F work) {
+Child start_child(F work) {
   int fd[2];
-  if (pipe(fd) != 0) return {Outcome::kCrashed, 0, 0, 0, "pipe failed"};
+  if (pipe(fd) != 0) return {};
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
+    // At most 4 GB of memory: assimp asks for 16 GB on the corpus's invalid/OutOfMemory.off.
+    const rlimit memory{kMemoryBytes, kMemoryBytes};
+    setrlimit(RLIMIT_AS, &memory);
     std::string line;
     try {
       line = work();
@@ -71,28 +83,34 @@ Outcome in_child(F work) {
     _exit(0);
   }
   close(fd[1]);
+  return {pid, fd[0], std::chrono::steady_clock::now() + std::chrono::milliseconds(kTimeoutMs)};
+}
+
+// Its answer, or how it died; a child past its deadline is killed.
+Outcome finish_child(const Child& c) {
+  if (c.pid < 0) return {Outcome::kCrashed, 0, 0, 0, "pipe or fork failed"};
   std::string got;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(kTimeoutMs);
   bool hung = false;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
+    // What it has written counts even when the deadline passed while another child was awaited.
+    const long left = std::max<long>(
+        0, std::chrono::duration_cast<std::chrono::milliseconds>(c.deadline - std::chrono::steady_clock::now()).count());
+    pollfd p{c.fd, POLLIN, 0};
+    const int r = poll(&p, 1, static_cast<int>(left));
+    if (r == 0 && left == 0) {
       hung = true;
       break;
     }
-    pollfd p{fd[0], POLLIN, 0};
-    const int r = poll(&p, 1, static_cast<int>(left.count()));
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) continue;
+    if (r <= 0) continue;  // interrupted
     char buf[4096];
-    const ssize_t n = read(fd[0], buf, sizeof buf);
+    const ssize_t n = read(c.fd, buf, sizeof buf);
     if (n <= 0) break;
     got.append(buf, static_cast<std::size_t>(n));
   }
-  close(fd[0]);
-  if (hung) kill(pid, SIGKILL);
+  close(c.fd);
+  if (hung) kill(c.pid, SIGKILL);
   int status = 0;
-  waitpid(pid, &status, 0);
+  waitpid(c.pid, &status, 0);
   Outcome o;
   if (hung) return {Outcome::kHung, 0, 0, 0, fmt::format("no answer within {} s", kTimeoutMs / 1000)};
   if (WIFSIGNALED(status)) return {Outcome::kCrashed, 0, 0, 0, fmt::format("killed by signal {}", WTERMSIG(status))};
@@ -180,8 +198,10 @@ TEST(MeshCorpus, EveryFileAssimpReadsStewieReadsWithTheSameCountsOrRefusesByName
   for (const auto& file : files) {
     const std::string path = file.string();
     const std::string rel = fs::relative(file, kCorpus).string();
-    const Outcome a = in_child([&] { return read_with_assimp(path); });
-    const Outcome s = in_child([&] { return read_with_stewie(path); });
+    const Child assimp_child = start_child([&] { return read_with_assimp(path); });
+    const Child stewie_child = start_child([&] { return read_with_stewie(path); });
+    const Outcome a = finish_child(assimp_child);
+    const Outcome s = finish_child(stewie_child);
     SCOPED_TRACE(rel + ": assimp " + kind_name(a.kind) + " " + a.text + ", stewie " + kind_name(s.kind) + " " + s.text);
     // Nothing crashes or hangs in stewie; a refusal names the file.
     ASSERT_TRUE(s.kind == Outcome::kRead || s.kind == Outcome::kRefused);
