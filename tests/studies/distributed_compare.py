@@ -252,9 +252,15 @@ def check_silent_rank(args):
     cmd = mpirun(args, args.ranks) + ["run", args.study, "--out", os.path.join(args.work, "silent-out"),
                                       "--rank-timeout", str(timeout_s)]
     print("+", " ".join(cmd), flush=True)
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    # The last rank, found by its environment once it runs.
-    victim, deadline = None, time.time() + 60
+    log_path = os.path.join(args.work, "silent.log")
+    log = open(log_path, "w")
+    p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, text=True)
+    # Every rank is past MPI_Init once rank 0 says how many there are (MPI_Init ends in a fence).
+    deadline = time.time() + 120
+    while p.poll() is None and time.time() < deadline and f"over {args.ranks} MPI ranks" not in open(log_path).read():
+        time.sleep(0.05)
+    # The last rank, found by its environment.
+    victim = None
     while victim is None and time.time() < deadline and p.poll() is None:
         for pid in os.listdir("/proc"):
             if not pid.isdigit():
@@ -262,19 +268,20 @@ def check_silent_rank(args):
             try:
                 env = open(f"/proc/{pid}/environ", "rb").read().split(b"\0")
                 exe = os.readlink(f"/proc/{pid}/exe")
-            except OSError:
+                ppid = int(open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
                 continue
-            if os.path.basename(exe) == "stewie" and f"OMPI_COMM_WORLD_RANK={args.ranks - 1}".encode() in env and \
+            if ppid == p.pid and os.path.basename(exe) == "stewie" and f"OMPI_COMM_WORLD_RANK={args.ranks - 1}".encode() in env and \
                     f"OMPI_COMM_WORLD_SIZE={args.ranks}".encode() in env:
                 victim = int(pid)
         time.sleep(0.05)
     if victim is None:
         p.kill()
         sys.exit("silent rank: could not find the last rank's process")
-    time.sleep(0.5)  # past MPI_Init
     os.kill(victim, signal.SIGSTOP)
     try:
-        out, _ = p.communicate(timeout=timeout_s + 60)
+        p.wait(timeout=timeout_s + 60)
+        out = open(log_path).read()
     except subprocess.TimeoutExpired:
         p.kill()
         os.kill(victim, signal.SIGKILL)
