@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 
 namespace stewie::loads {
@@ -116,9 +117,8 @@ LinkResult solve_link(const LinkInput& in, const Vector3d& gravity_B, const Stre
     r.margin_yield = margin(b.yield_Pa, f.yield, r.max_von_mises_Pa);
     r.margin_ultimate = margin(b.ultimate_Pa, f.ultimate, r.max_von_mises_Pa);
     if (in.rod) {
-      // Euler: pinned at the elbow and at the ball, about the weaker axis.
-      Buckling bk;
-      bk.critical_N = kPi * kPi * b.youngs_Pa * std::min(b.section.Iy_m4, b.section.Iz_m4) / (r.length_m * r.length_m);
+      // Pinned at the elbow and at the ball, about the weaker axis: Euler or Johnson.
+      Buckling bk = column_buckling(b.section, b.youngs_Pa, b.yield_Pa, r.length_m);
       bk.compression_N = compression_N;
       bk.margin = margin(bk.critical_N, f.ultimate, compression_N);
       r.buckling = bk;
@@ -128,6 +128,24 @@ LinkResult solve_link(const LinkInput& in, const Vector3d& gravity_B, const Stre
 }
 
 }  // namespace
+
+Buckling column_buckling(const geometry::Section& section, double youngs_Pa, double yield_Pa, double length_m) {
+  const double I_min = std::min(section.Iy_m4, section.Iz_m4);
+  if (!(section.area_m2 > 0.0 && I_min > 0.0 && youngs_Pa > 0.0 && yield_Pa > 0.0 && length_m > 0.0)) {
+    throw std::invalid_argument("column_buckling: the area, second moments, E, yield and length must be positive");
+  }
+  Buckling b;
+  b.slenderness = length_m / std::sqrt(I_min / section.area_m2);
+  b.transition_slenderness = std::sqrt(2.0 * kPi * kPi * youngs_Pa / yield_Pa);
+  if (b.slenderness >= b.transition_slenderness) {
+    b.formula = "euler";
+    b.critical_N = kPi * kPi * youngs_Pa * I_min / (length_m * length_m);
+  } else {
+    b.formula = "johnson";
+    b.critical_N = section.area_m2 * (yield_Pa - yield_Pa * yield_Pa * b.slenderness * b.slenderness / (4.0 * kPi * kPi * youngs_Pa));
+  }
+  return b;
+}
 
 LinkModel::LinkModel(const dynamics::Kinematics& kin)
     : kin_(kin), crank_(geometry::body_mass_properties(kin.robot().crank)), rod_(geometry::body_mass_properties(kin.robot().rod)) {}

@@ -48,11 +48,28 @@ struct LinkSection {
   double von_mises_Pa = 0.0;
 };
 
+/// A rod's buckling, pinned at both ends (effective length L), about its weaker axis. With the
+/// radius of gyration r = sqrt(I_min / A), the slenderness L / r and the transition
+/// slenderness C_c = sqrt(2 pi^2 E / sigma_y) (where Euler's stress is half the yield):
+///   L / r >= C_c  Euler:   P_cr = pi^2 E I_min / L^2
+///   L / r <  C_c  Johnson: P_cr = A (sigma_y - sigma_y^2 (L / r)^2 / (4 pi^2 E))
+/// The two are equal, with equal slopes, at C_c. Below C_c Euler overstates a short column
+/// (inelastic buckling): Johnson's parabola runs from A sigma_y at L / r = 0 to Euler at C_c.
 struct Buckling {
-  double critical_N = 0.0;     ///< Euler, pinned at both ends: pi^2 E I_min / L^2
+  double critical_N = 0.0;     ///< P_cr, by `formula`
   double compression_N = 0.0;  ///< the rod's largest compression (0 in tension)
   double margin = 0.0;         ///< critical / (ultimate factor x compression) - 1; infinite in tension
+  double slenderness = 0.0;             ///< L / r
+  double transition_slenderness = 0.0;  ///< C_c = sqrt(2 pi^2 E / sigma_y)
+  std::string formula;                  ///< "euler" or "johnson"
 };
+
+/// The critical load of a pinned-pinned column of length `length_m` (Buckling's formulas):
+/// Euler at or above the transition slenderness, Johnson below it. `critical_N`,
+/// `slenderness`, `transition_slenderness` and `formula` are set; the rest is left at 0.
+/// Throws std::invalid_argument unless the section's area and second moments, E, sigma_y and
+/// the length are positive.
+Buckling column_buckling(const geometry::Section& section, double youngs_Pa, double yield_Pa, double length_m);
 
 struct LinkResult {
   std::string name;  ///< "leg1.crank", "leg1.rod"

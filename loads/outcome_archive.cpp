@@ -254,7 +254,9 @@ STEWIE_IO(Capacity) {
          x.model_limited_N, x.limiting);
 }
 STEWIE_IO(LinkSection) { fields(a, x.s_m, x.axial_N, x.shear_N, x.torsion_Nm, x.bending_Nm, x.von_mises_Pa); }
-STEWIE_IO(Buckling) { fields(a, x.critical_N, x.compression_N, x.margin); }
+STEWIE_IO(Buckling) {
+  fields(a, x.critical_N, x.compression_N, x.margin, x.slenderness, x.transition_slenderness, x.formula);
+}
 STEWIE_IO(LinkResult) {
   fields(a, x.name, x.length_m, x.sections, x.has_section, x.max_von_mises_Pa, x.yield_Pa, x.ultimate_Pa, x.margin_yield,
          x.margin_ultimate, x.buckling);

@@ -143,7 +143,9 @@ class QuasiStaticKind final : public CaseKind {
       }
       if (L.buckling) {
         lj["buckling"] = {{"critical_N", L.buckling->critical_N}, {"compression_N", L.buckling->compression_N},
-                          {"margin", json_number(L.buckling->margin)}};
+                          {"margin", json_number(L.buckling->margin)}, {"formula", L.buckling->formula},
+                          {"slenderness", L.buckling->slenderness},
+                          {"transition_slenderness", L.buckling->transition_slenderness}};
       }
       links.push_back(lj);
     }

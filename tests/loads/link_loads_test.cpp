@@ -103,9 +103,14 @@ TEST(LinkLoads, OnTheSymmetricPadEachRodCarriesAThirdOfThePlateInCompression) {
     ASSERT_TRUE(rod.has_section);
     const geometry::Section& s = robot.structure.rod->section;
     EXPECT_GE(rod.sections.back().von_mises_Pa, third_N / s.area_m2 * (1 - 1e-12));
-    // Buckling, pinned-pinned: pi^2 E I / L^2, against the compression with the ultimate factor.
+    // Buckling, pinned-pinned: the Al 6061 rod is stockier than the transition slenderness, so
+    // Johnson's parabola, written out here from A, r, L, E and sigma_y, against the compression
+    // with the ultimate factor.
     ASSERT_TRUE(rod.buckling);
-    const double Pcr = M_PI * M_PI * robot.structure.rod->youngs_Pa * std::min(s.Iy_m4, s.Iz_m4) / std::pow(robot.rod_length_m, 2);
+    const double E = robot.structure.rod->youngs_Pa, Sy = robot.structure.rod->yield_Pa;
+    const double r_g = std::sqrt(std::min(s.Iy_m4, s.Iz_m4) / s.area_m2), Lr = robot.rod_length_m / r_g;
+    const double Pcr = s.area_m2 * Sy * (1.0 - Sy * Lr * Lr / (4.0 * M_PI * M_PI * E));
+    EXPECT_EQ(rod.buckling->formula, "johnson");
     EXPECT_NEAR(rod.buckling->critical_N, Pcr, 1e-12 * Pcr);
     EXPECT_NEAR(rod.buckling->margin, Pcr / (1.4 * rod.buckling->compression_N) - 1.0, 1e-9);
     EXPECT_GE(rod.buckling->compression_N, third_N * (1 - 1e-9));
@@ -225,6 +230,80 @@ TEST(ServoAllowable, TheHoldingFractionAndTheDatasheetStallScaleTheMargin) {
     EXPECT_EQ(held.servos[i].torque_Nm, base.servos[i].torque_Nm);
     EXPECT_NEAR(1.0 + held.servos[i].margin, ratio * (1.0 + base.servos[i].margin), 1e-12);
   }
+}
+
+}  // namespace
+}  // namespace stewie::loads
+
+namespace stewie::loads {
+namespace {
+
+// Column buckling, pinned-pinned, both branches against formulas written out here. The
+// tolerances are round-off (1e-12) except at the transition, where the two branches are
+// compared to each other (1e-9, as the issue asks; they agree to round-off).
+TEST(Buckling, TheAl6061RodIsBelowTheTransitionSoJohnsonGovernsNotEuler) {
+  const dynamics::Robot& robot = reference_robot();
+  const dynamics::LinkBeam& b = *robot.structure.rod;
+  const geometry::Section& s = b.section;
+  const double I = std::min(s.Iy_m4, s.Iz_m4), A = s.area_m2, L = robot.rod_length_m;
+  const double E = b.youngs_Pa, Sy = b.yield_Pa;
+  // The rod is Al 6061-T6 (68.9 GPa, 276 MPa), a 64 mm rod of about 5 mm diameter.
+  EXPECT_EQ(b.material, "Al6061");
+  const double r = std::sqrt(I / A), Lr = L / r;
+  const double Cc = std::sqrt(2.0 * M_PI * M_PI * E / Sy);  // about 70.2 for Al 6061
+  EXPECT_NEAR(Lr, 51.0, 1.0);  // the issue's "about 51"
+  EXPECT_LT(Lr, Cc);
+  const double euler_N = M_PI * M_PI * E * I / (L * L);
+  const double johnson_N = A * (Sy - Sy * Sy * Lr * Lr / (4.0 * M_PI * M_PI * E));
+  const Buckling k = column_buckling(s, E, Sy, L);
+  EXPECT_EQ(k.formula, "johnson");
+  EXPECT_NEAR(k.critical_N, johnson_N, 1e-12 * johnson_N);
+  EXPECT_NEAR(k.slenderness, Lr, 1e-12 * Lr);
+  EXPECT_NEAR(k.transition_slenderness, Cc, 1e-12 * Cc);
+  // The issue's numbers, as a sanity check on the inputs (Euler 5,092 N, Johnson about 3,980 N).
+  EXPECT_NEAR(euler_N, 5092.0, 5.0);
+  EXPECT_NEAR(johnson_N, 3980.0, 20.0);
+  // Johnson lies below both Euler and the squash load A sigma_y.
+  EXPECT_LT(k.critical_N, euler_N);
+  EXPECT_LT(k.critical_N, A * Sy);
+  std::printf("rod L/r %.2f, transition %.2f: Johnson %.1f N, Euler %.1f N\n", Lr, Cc, johnson_N, euler_N);
+}
+
+TEST(Buckling, EulerAboveTheTransitionAndBothBranchesMeetThere) {
+  const geometry::Section s = geometry::circle_section(0.005);  // a 5 mm round rod
+  const double E = 68.9e9, Sy = 276e6;
+  const double r = std::sqrt(s.Iy_m4 / s.area_m2);
+  const double Cc = std::sqrt(2.0 * M_PI * M_PI * E / Sy);
+  const double L_t = Cc * r;
+  // Above: Euler.
+  for (double f : {1.0, 1.5, 3.0}) {
+    const double L = f * L_t;
+    const Buckling k = column_buckling(s, E, Sy, L);
+    EXPECT_EQ(k.formula, "euler") << f;
+    const double euler_N = M_PI * M_PI * E * s.Iy_m4 / (L * L);
+    EXPECT_NEAR(k.critical_N, euler_N, 1e-12 * euler_N) << f;
+  }
+  // Below: Johnson, down to the squash load at zero length.
+  for (double f : {0.2, 0.5, 0.9}) {
+    const double L = f * L_t, Lr = L / r;
+    const Buckling k = column_buckling(s, E, Sy, L);
+    EXPECT_EQ(k.formula, "johnson") << f;
+    const double johnson_N = s.area_m2 * Sy * (1.0 - Sy * Lr * Lr / (4.0 * M_PI * M_PI * E));
+    EXPECT_NEAR(k.critical_N, johnson_N, 1e-12 * johnson_N) << f;
+    EXPECT_LT(k.critical_N, M_PI * M_PI * E * s.Iy_m4 / (L * L)) << f;
+  }
+  // At the transition both equal half the squash load (Euler's stress pi^2 E / C_c^2 = sigma_y / 2).
+  const Buckling at = column_buckling(s, E, Sy, L_t);
+  const Buckling below = column_buckling(s, E, Sy, L_t * (1.0 - 1e-12));
+  EXPECT_EQ(below.formula, "johnson");
+  EXPECT_NEAR(at.critical_N, 0.5 * s.area_m2 * Sy, 1e-9 * at.critical_N);
+  EXPECT_NEAR(below.critical_N, at.critical_N, 1e-9 * at.critical_N);
+  // And with equal slopes there: a one-sided difference of each branch.
+  const double h = 1e-6 * L_t;
+  const double d_euler = (column_buckling(s, E, Sy, L_t + h).critical_N - at.critical_N) / h;
+  const double d_johnson = (at.critical_N - column_buckling(s, E, Sy, L_t - h).critical_N) / h;
+  EXPECT_NEAR(d_johnson, d_euler, 1e-4 * std::abs(d_euler));
+  EXPECT_THROW(column_buckling(s, E, Sy, 0.0), std::invalid_argument);
 }
 
 }  // namespace
