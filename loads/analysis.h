@@ -37,8 +37,9 @@ struct Governing {
 /// servo it needs, and how much it could carry.
 struct Sizing {
   double servo_torque_needed_Nm = 0.0;  ///< the stall torque that brings the worst servo margin to 0
-  /// The largest point payload (at the plate point, at the case's load factor and pose) with
-  /// every margin >= 0; empty when the case fails with none.
+  /// The largest mass of the case's payload body (its centre of mass kept, its inertia scaled
+  /// with the mass; a point at the plate point for `payload_kg`), at the case's load factor and
+  /// pose, with every margin >= 0; empty when the case fails with none.
   std::optional<double> max_payload_kg;
   std::string max_payload_limited_by;   ///< "servo leg2", "capacity", or why there is none
 };

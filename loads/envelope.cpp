@@ -68,7 +68,7 @@ struct Sweep {
       : plant(p), robot(p.robot()), kin(p.kinematics()), link_model(p.kinematics()), c(cs), P(static_cast<int>(cs.payloads_kg.size())),
         D(static_cast<int>(cs.directions.size())), M(cs.magnitude_g.steps), nr(cs.roll_rad.steps),
         np(cs.pitch_rad.steps), nh(cs.heave_m.steps) {
-    for (double m : c.payloads_kg) masses.push_back(dynamics::MovingMasses::of(robot, dynamics::Payload::point(m)));
+    for (int p = 0; p < P; ++p) masses.push_back(dynamics::MovingMasses::of(robot, c.payload(p)));
     for (int m = 0; m < M; ++m) {
       mags_g.push_back(c.magnitude_g.at(m));
       // The largest magnitude (the first of equal ones): every stress is homogeneous in it.
@@ -565,7 +565,7 @@ void self_check(const dynamics::Plant& plant, const Sweep& s, const EnvelopeCase
     QuasiStaticCase q;
     q.name = fmt::format("{}#{}", c.name, pt.index);
     q.gravity_B_mps2 = g;
-    q.payload = dynamics::Payload::point(pt.payload_kg);
+    q.payload = c.payload(pt.payload);
     q.pose.roll_rad = pt.roll_rad, q.pose.pitch_rad = pt.pitch_rad, q.pose.heave_m = pt.heave_m;
     q.factor_of_safety = c.factor_of_safety;
     const QuasiStaticOutcome ref = evaluate(plant, q);
@@ -612,6 +612,8 @@ std::vector<Eigen::Vector3d> fibonacci_sphere(int count) {
   }
   return out;
 }
+
+dynamics::Payload EnvelopeCase::payload(int i) const { return scaled_payload(payload_body, payloads_kg.at(i)); }
 
 Eigen::Vector3d EnvelopePoint::gravity_B_mps2() const { return load_factor_g * units::kStandardGravity_mps2; }
 

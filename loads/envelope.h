@@ -1,6 +1,7 @@
 #pragma once
-// Worst-case envelopes: over a grid of plate poses x load directions x load magnitudes x point
-// payloads, the worst torque of every servo, the worst force at every joint and the worst link
+// Worst-case envelopes: over a grid of plate poses x load directions x load magnitudes x
+// payload masses (of one payload body: a point at the plate point, or a centre of mass and an
+// inertia), the worst torque of every servo, the worst force at every joint and the worst link
 // stress, each with the case that produced it. Every case streams to a gzip CSV as it goes.
 //
 // The kernel (docs/envelope.md): at one pose and one payload the rigid statics is linear in the
@@ -32,7 +33,11 @@ struct EnvelopeCase {
   std::vector<Eigen::Vector3d> directions;   ///< unit directions of the load factor, base frame
   std::string directions_description;       ///< "200 (Fibonacci sphere)", "a list of 6"
   Range magnitude_g;                         ///< |load factor|, in g (min >= 0)
-  std::vector<double> payloads_kg = {0.0};   ///< point payloads at the plate reference point
+  std::vector<double> payloads_kg = {0.0};   ///< the payload masses of the grid
+  /// The payload body the masses are of: its centre of mass p_PQ_P (plate frame, from the plate
+  /// point) and its inertia I_Q_P at mass_kg; each mass of the grid keeps the centre of mass and
+  /// scales the inertia in proportion (scaled_payload). Default: a point at the plate point.
+  dynamics::Payload payload_body;
   double factor_of_safety = 1.5;             ///< servo margins: allowable / (factor x |torque|) - 1
   StrengthFactors strength;                  ///< link stress margins (only the yield factor is used)
   bool link_stress = true;                   ///< when the robot has link sections
@@ -44,6 +49,8 @@ struct EnvelopeCase {
   std::string csv_path;
   int threads = 0;  ///< TBB threads for this case; 0: every core
 
+  /// The payload of grid payload `i`: payload_body at payloads_kg[i].
+  dynamics::Payload payload(int i) const;
   int pose_count() const { return roll_rad.steps * pitch_rad.steps * heave_m.steps; }
   long long cases_per_pose() const {
     return static_cast<long long>(payloads_kg.size()) * static_cast<long long>(directions.size()) * magnitude_g.steps;

@@ -13,9 +13,11 @@ constexpr double kMaxConstraintError_m = 1e-9;
 }  // namespace
 
 // Sizing (Outcome::sizing). At a fixed pose the statics are linear in the loads, so every
-// joint reaction is affine in a point payload m at the plate point: J(m) = J0 + m (J1 - J0),
-// from two solves (m = 0 and 1 kg, the case's other loads kept). Every margin then follows
-// from J(m). The servo torques are affine in m, and so is the rated capacity's applied load
+// joint reaction is affine in the mass m of the case's payload body (its centre of mass kept,
+// its inertia scaled with m: the same body, denser or lighter): J(m) = J0 + m (J1 - J0), from
+// two solves (m = 0 and 1 kg, the case's other loads kept). A payload above the plate under a
+// lateral load factor puts its moment, m g h, on the plate, as it does in evaluate(). Every
+// margin then follows from J(m). The servo torques are affine in m, and so is the rated capacity's applied load
 // along the plate normal: their limits are solved in closed form,
 //   fos |a + b m| <= allowable  ->  m <= (allowable / fos - sign(b) a) / |b|.
 // A link's, shaft's or joint's utilisation (factor x applied / allowable) is a norm of affine
@@ -35,7 +37,7 @@ Sizing size(const dynamics::Plant& plant, const LinkModel& link_model, const Qua
     dynamics::StaticLoad load;
     load.gravity_B_mps2 = c.gravity_B_mps2;
     load.plate_force_B_N = c.plate_force_B_N;
-    load.payload = dynamics::Payload::point(m_kg);
+    load.payload = scaled_payload(c.payload, m_kg);
     return plant.simbody().solve_static(out.config, load);
   };
   const dynamics::StaticSolution s0 = solve_with(0.0), s1 = solve_with(1.0);
@@ -135,6 +137,14 @@ Sizing size(const dynamics::Plant& plant, const LinkModel& link_model, const Qua
 
 dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const PoseSpec& pose) {
   if (pose.kind == PoseSpec::Kind::kServoAngles) return kin.forward(pose.servo_rad);
+dynamics::Payload scaled_payload(const dynamics::Payload& body, double mass_kg) {
+  if (mass_kg <= 0.0) return dynamics::Payload::point(0.0);  // no mass: no payload body in the system
+  dynamics::Payload p = body;
+  p.mass_kg = mass_kg;
+  p.I_Q_P = body.mass_kg > 0.0 ? Eigen::Matrix3d(body.I_Q_P * (mass_kg / body.mass_kg)) : Eigen::Matrix3d::Zero();
+  return p;
+}
+
   return kin.inverse(pose.roll_rad, pose.pitch_rad, pose.heave_m);
 }
 

@@ -121,6 +121,11 @@ dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const P
 
 /// Evaluates one case. Never throws for a case's own problems (unreachable, singular, no
 /// equilibrium): those come back in the verdict with the reason, naming the case.
+/// The payload body `body` with its mass made `mass_kg`: the same centre of mass, its inertia
+/// scaled in proportion (the same shape, its density scaled; zero if `body` has no mass). A
+/// mass of 0 or less is no payload (Payload::point(0)). What the sizing varies.
+dynamics::Payload scaled_payload(const dynamics::Payload& body, double mass_kg);
+
 QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase& c);
 
 class QuasiStaticAnalysis final : public Analysis {

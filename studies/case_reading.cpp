@@ -151,8 +151,14 @@ dynamics::Payload read_payload(const ConfigNode& c) {
   c.number("payload_kg", 0.0);
   const ConfigNode p = c.map("payload");
   p.expect(payload_spec());
-  dynamics::Payload out;
+  dynamics::Payload out = read_payload_shape(p);
   out.mass_kg = p.number_in("mass_kg", 0.0, 100.0);
+  p.finish();
+  return out;
+}
+
+dynamics::Payload read_payload_shape(const ConfigNode& p) {
+  dynamics::Payload out;
   out.p_PQ_P = p.vec3("com_mm", Eigen::Vector3d::Zero()) * 1e-3;
   if (out.p_PQ_P.cwiseAbs().maxCoeff() > 1.0) p.fail("com_mm", "a centre of mass within 1000 mm of the plate point");
   if (p.has("inertia_kgm2")) {
@@ -170,7 +176,6 @@ dynamics::Payload read_payload(const ConfigNode& c) {
   } else {
     p.number("inertia_kgm2", 0.0);
   }
-  p.finish();
   return out;
 }
 

@@ -50,6 +50,11 @@ std::vector<std::pair<double, double>> read_table(const ConfigNode& c, const std
 /// (centre of mass from the plate point, in the plate frame; inertia about it). Neither: none.
 dynamics::Payload read_payload(const ConfigNode& c);
 
+/// The centre of mass and inertia of a payload mapping (`com_mm`, `inertia_kgm2`, checked
+/// physical), mass 0: the part of `payload:` the case types share. The caller reads the mass
+/// and finishes the mapping.
+dynamics::Payload read_payload_shape(const ConfigNode& payload);
+
 /// A base-motion CSV: `t_s, ax, ay, az, wx, wy, wz` per line (the base's specific force in
 /// m/s^2 and its angular velocity in rad/s, base frame), '#' comments, an optional header
 /// line. Repeated timestamps keep the last row. Throws InputError naming the line and column.

@@ -45,20 +45,55 @@ std::string case_text(const EnvelopePoint& p) {
                      rad_to_deg(p.pitch_rad), p.heave_m * 1e3, format_vec(p.load_factor_g, "{:.3g}"), p.payload_kg);
 }
 
-// A payload list: `payload_kg: 0.612` or `payload_kg: [0, 0.612]`.
-std::vector<double> read_payloads(const ConfigNode& c) {
-  const std::string expected = fmt::format("a point payload from 0 to 100 kg, or a list of 1 to {} of them", kMaxPayloads);
-  if (!c.has("payload_kg")) return c.number("payload_kg", 0.0), std::vector<double>{0.0};
-  if (c.is_scalar("payload_kg")) return {c.number_in("payload_kg", 0.0, 100.0)};
+// A mass list under `key`: `0.612` or `[0, 0.612]`.
+std::vector<double> read_masses(const ConfigNode& c, const std::string& key, const std::string& what) {
+  const std::string expected = fmt::format("{} from 0 to 100 kg, or a list of 1 to {} of them", what, kMaxPayloads);
+  if (c.is_scalar(key)) return {c.number_in(key, 0.0, 100.0)};
   std::vector<double> out;
-  for (const std::string& s : c.strings("payload_kg")) {
+  for (const std::string& s : c.strings(key)) {
     char* end = nullptr;
     const double m = std::strtod(s.c_str(), &end);
-    if (s.empty() || *end != '\0' || !(m >= 0.0 && m <= 100.0)) c.fail("payload_kg", expected);
+    if (s.empty() || *end != '\0' || !(m >= 0.0 && m <= 100.0)) c.fail(key, expected);
     out.push_back(m);
   }
-  if (out.empty() || out.size() > kMaxPayloads) c.fail("payload_kg", expected);
+  if (out.empty() || out.size() > kMaxPayloads) c.fail(key, expected);
   return out;
+}
+
+const MapSpec& envelope_payload_spec() {
+  static const MapSpec m{
+      "payload",
+      "A payload body on the plate (instead of payload_kg, point masses at the plate point): every mass of the list "
+      "with the same centre of mass, its inertia scaled with the mass.",
+      {required_key("mass_kg", "number | list of numbers", "kg", "0 to 100 kg, 1 to 100 of them; every case runs with each"),
+       optional_key("com_mm", "[x, y, z]", "mm", "[0, 0, 0]", "centre of mass from the plate point, plate frame"),
+       optional_key("inertia_kgm2", "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]", "kg m^2", "a point mass",
+                    "about the centre of mass, at the list's largest mass (the others scale it)")}};
+  return m;
+}
+
+// The payloads: `payload_kg: 0.612` or `payload_kg: [0, 0.612]` (points at the plate point),
+// or `payload: {mass_kg: [...], com_mm, inertia_kgm2}` (one body at several masses).
+void read_payloads(const ConfigNode& c, loads::EnvelopeCase& e) {
+  if (c.has("payload_kg") && c.has("payload")) c.fail_message("payload", "give either payload_kg or payload, not both");
+  if (!c.has("payload")) {
+    c.optional_map("payload");
+    e.payload_body = dynamics::Payload::point(0.0);
+    if (!c.has("payload_kg")) {
+      c.number("payload_kg", 0.0);
+      e.payloads_kg = {0.0};
+      return;
+    }
+    e.payloads_kg = read_masses(c, "payload_kg", "a point payload");
+    return;
+  }
+  if (!c.has("payload_kg")) c.number("payload_kg", 0.0);
+  const ConfigNode p = c.map("payload");
+  p.expect(envelope_payload_spec());
+  e.payload_body = read_payload_shape(p);
+  e.payloads_kg = read_masses(p, "mass_kg", "a payload mass");
+  e.payload_body.mass_kg = *std::max_element(e.payloads_kg.begin(), e.payloads_kg.end());
+  p.finish();
 }
 
 // ---- Heat maps --------------------------------------------------------------------------
@@ -194,6 +229,7 @@ class EnvelopeKind final : public CaseKind {
               required_key("load_factor_g", "mapping", "", "the apparent gravity of the cases: see `load_factor_g`"),
               optional_key("payload_kg", "number | list of numbers", "kg", "0",
                            "point payloads at the plate point (0 to 100 kg, 1 to 100 of them); every case runs with each"),
+              optional_key("payload", "mapping", "", "", "a payload body at several masses instead: see `payload`"),
               factor_of_safety_key(),
               number_computed("yield_factor", "", 1.0, 10.0, "the study's", "factor on yield for the link stresses"),
               optional_key("link_stress", "true | false", "", "true",
@@ -211,7 +247,7 @@ class EnvelopeKind final : public CaseKind {
                       fmt::format("a count (1 to {}) spread evenly over the sphere (a Fibonacci sphere), or a list of "
                                   "directions (not zero; normalised)",
                                   kMaxDirections))}};
-    return {&m, &load};
+    return {&m, &load, &envelope_payload_spec()};
   }
 
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
@@ -241,7 +277,7 @@ class EnvelopeKind final : public CaseKind {
     }
     lf.finish();
 
-    e.payloads_kg = read_payloads(c);
+    read_payloads(c, e);
     e.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
     e.strength.yield = c.number_in("yield_factor", 1.0, 10.0, d.yield_factor);
     e.strength.ultimate = d.ultimate_factor;  // not used by the envelope's link check (yield only)
@@ -263,6 +299,11 @@ class EnvelopeKind final : public CaseKind {
                    {"heave_mm", range_json(in.heave_m, 1e3)},
                    {"load_factor_g", {{"magnitude", range_json(in.magnitude_g, 1.0)}, {"directions", in.directions_description}}},
                    {"payload_kg", in.payloads_kg},
+                   {"payload", {{"mass_kg", in.payloads_kg},
+                                {"com_m", json_vec(in.payload_body.p_PQ_P)},
+                                {"inertia_at_kg", in.payload_body.mass_kg},
+                                {"inertia_kgm2", {in.payload_body.I_Q_P(0, 0), in.payload_body.I_Q_P(1, 1), in.payload_body.I_Q_P(2, 2),
+                                                  in.payload_body.I_Q_P(0, 1), in.payload_body.I_Q_P(0, 2), in.payload_body.I_Q_P(1, 2)}}}},
                    {"factor_of_safety", in.factor_of_safety},
                    {"yield_factor", in.strength.yield}};
     if (!r.ok()) return c;
@@ -341,6 +382,10 @@ class EnvelopeKind final : public CaseKind {
                       c.cases_evaluated, c.poses_skipped, c.skipped_beyond_travel, c.skipped_unreachable, c.skipped_singular,
                       c.seconds, c.threads, c.cases_per_s(),
                       c.results_csv.empty() ? "" : fmt::format(" Every case: `{}`.", c.results_csv));
+    if (!c.input.payload_body.p_PQ_P.isZero()) {
+      md += fmt::format("Payload body: centre of mass {} mm from the plate point (plate frame).\n\n",
+                        format_vec(c.input.payload_body.p_PQ_P * 1e3, "{:.3g}"));
+    }
     md += "| worst | value | margin | case |\n|---|---|---|---|\n";
     for (const auto& s : c.servos) {
       md += fmt::format("| servo {} | {:.4f} N m | {} | {} |\n", s.name, s.torque_Nm, md_margin(s.margin), case_text(s.at));

@@ -79,7 +79,11 @@ BruteForce brute_force(const EnvelopeCase& c) {
     QuasiStaticCase q;
     q.name = "brute";
     q.gravity_B_mps2 = p.gravity_B_mps2();
-    q.payload = dynamics::Payload::point(p.payload_kg);
+    // The payload body at this mass, built here: the centre of mass kept, the inertia scaled.
+    q.payload = c.payload_body;
+    q.payload.mass_kg = p.payload_kg;
+    q.payload.I_Q_P = c.payload_body.mass_kg > 0.0 ? Eigen::Matrix3d(c.payload_body.I_Q_P * (p.payload_kg / c.payload_body.mass_kg))
+                                                   : Eigen::Matrix3d::Zero();
     q.pose.roll_rad = p.roll_rad, q.pose.pitch_rad = p.pitch_rad, q.pose.heave_m = p.heave_m;
     q.factor_of_safety = c.factor_of_safety;
     const QuasiStaticOutcome o = evaluate(reference_plant(), q);
@@ -102,8 +106,7 @@ BruteForce brute_force(const EnvelopeCase& c) {
 
 double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
 
-TEST(Envelope, WorstValuesAndCasesMatchABruteForceSimbodyLoop) {
-  const EnvelopeCase c = small_grid();
+void expect_matches_brute_force(const EnvelopeCase& c) {
   const EnvelopeOutcome e = run_envelope(reference_plant(), c);
   ASSERT_TRUE(e.ok()) << e.error;
   const BruteForce b = brute_force(c);
@@ -125,6 +128,38 @@ TEST(Envelope, WorstValuesAndCasesMatchABruteForceSimbodyLoop) {
   EXPECT_LT(relative(e.link->margin_yield, b.link_margin), 1e-9) << e.link->margin_yield << " vs " << b.link_margin;
   EXPECT_EQ(e.link->at.index, b.link_index);
   EXPECT_LE(e.link->evaluations, 4 * e.link->candidates);
+}
+
+TEST(Envelope, WorstValuesAndCasesMatchABruteForceSimbodyLoop) { expect_matches_brute_force(small_grid()); }
+
+// A payload body: a tall one, off centre, with an inertia. The kernel (the Eigen reactions with
+// the body's weight at its centre of mass) against Simbody's quasi-static path with the body
+// welded to the plate, case by case; and it is not the point answer: under lateral load the
+// body's height adds a moment, m g h, that the point at the plate does not have.
+EnvelopeCase body_grid() {
+  EnvelopeCase c = small_grid();
+  c.payloads_kg = {0.3, 1.2};
+  c.payload_body.mass_kg = 1.2;
+  c.payload_body.p_PQ_P = Eigen::Vector3d(0.004, -0.003, 0.040);
+  c.payload_body.I_Q_P = Eigen::Vector3d(1.1e-3, 1.3e-3, 0.9e-3).asDiagonal();
+  return c;
+}
+
+TEST(Envelope, APayloadBodyMatchesABruteForceSimbodyLoopAndIsNotAPoint) {
+  const EnvelopeCase body = body_grid();
+  expect_matches_brute_force(body);
+  EXPECT_EQ(body.payload(0).mass_kg, 0.3);
+  EXPECT_EQ(body.payload(0).p_PQ_P, body.payload_body.p_PQ_P);
+  EXPECT_NEAR(body.payload(0).I_Q_P(1, 1), 1.3e-3 * 0.25, 1e-18);  // scaled with the mass
+  EnvelopeCase point = body;
+  point.payload_body = dynamics::Payload::point(0.0);
+  const EnvelopeOutcome eb = run_envelope(reference_plant(), body), ep = run_envelope(reference_plant(), point);
+  ASSERT_TRUE(eb.ok() && ep.ok());
+  // The grid includes 16 g across the plate with 1.2 kg 40 mm up: a much larger servo torque.
+  EXPECT_GT(std::abs(eb.worst_servo.torque_Nm), 1.2 * std::abs(ep.worst_servo.torque_Nm))
+      << eb.worst_servo.torque_Nm << " vs " << ep.worst_servo.torque_Nm;
+  EXPECT_LT(eb.self_check.worst_relative_difference, 1e-9);
+  EXPECT_TRUE(eb.self_check.error.empty()) << eb.self_check.error;
 }
 
 TEST(Envelope, PosesBeyondTheTravelAreCountedAndSkipped) {
@@ -280,6 +315,32 @@ TEST(Envelope, BadInputIsAnErrorNamingTheKey) {
                      {"cases[0].load_factor_g.directions", "not zero"});
   expect_input_error(head + "    load_factor_g: {magnitude: [1, 16, 4], directions: 20}\n    payload_kg: [0, -1]\n",
                      {"cases[0].payload_kg"});
+  expect_input_error(head + "    load_factor_g: {magnitude: [1, 16, 4], directions: 20}\n    payload_kg: 1\n"
+                            "    payload: {mass_kg: [1]}\n",
+                     {"payload_kg or payload, not both"});
+  expect_input_error(head + "    load_factor_g: {magnitude: [1, 16, 4], directions: 20}\n    payload: {mass_kg: [0, 101]}\n",
+                     {"cases[0].payload.mass_kg"});
+  expect_input_error(head + "    load_factor_g: {magnitude: [1, 16, 4], directions: 20}\n"
+                            "    payload: {mass_kg: 1, inertia_kgm2: [1, 1, 3, 0, 0, 0]}\n",
+                     {"cases[0].payload.inertia_kgm2", "physical"});
+}
+
+TEST(Envelope, APayloadBodyIsReadFromTheStudyInSI) {
+  const std::string path = write_study("env-body",
+                                       "  - name: env\n    type: envelope\n"
+                                       "    load_factor_g: {magnitude: [8, 8, 1], directions: [[1, 0, 0]]}\n"
+                                       "    payload: {mass_kg: [0, 1.2], com_mm: [0, 0, 40], inertia_kgm2: [2e-3, 2e-3, 1e-3, 0, 0, 0]}\n");
+  const studies::Study s = studies::load_study(path);
+  ASSERT_EQ(s.cases.size(), 1u);
+  const auto* a = dynamic_cast<const EnvelopeAnalysis*>(s.cases[0].get());
+  ASSERT_NE(a, nullptr);
+  const EnvelopeCase& c = a->spec();
+  EXPECT_EQ(c.payloads_kg, (std::vector<double>{0.0, 1.2}));
+  EXPECT_EQ(c.payload_body.p_PQ_P, Eigen::Vector3d(0, 0, 0.040));
+  EXPECT_EQ(c.payload_body.mass_kg, 1.2);  // the inertia is the largest mass's
+  EXPECT_EQ(c.payload_body.I_Q_P(0, 0), 2e-3);
+  EXPECT_EQ(c.payload(0).mass_kg, 0.0);
+  EXPECT_EQ(c.payload(1).I_Q_P(2, 2), 1e-3);
 }
 
 TEST(Envelope, AStudyCaseReportsEveryFieldAndWritesItsCsv) {

@@ -2,6 +2,12 @@
 // virtual work through the tool's own forward kinematics, symmetry and a hand-checked sign.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "dynamics/kinematics.h"
+#include "geometry/mass_properties.h"
 #include "geometry/units.h"
 #include "loads/quasi_static.h"
 #include "tests/test_support.h"
@@ -250,6 +256,207 @@ TEST(Sizing, TheMaxPayloadAndTheServoNeededAreExactlyAtZeroMargin) {
   const QuasiStaticOutcome boost = evaluate(reference_plant(), make_case(Vector3d(0, 0, -12), 0.612, Vector3d::Zero()));
   ASSERT_TRUE(boost.sizing && boost.sizing->max_payload_kg);
   EXPECT_EQ(boost.sizing->max_payload_limited_by.rfind("servo", 0), 0u) << boost.sizing->max_payload_limited_by;
+}
+
+}  // namespace
+}  // namespace stewie::loads
+
+namespace stewie::loads {
+namespace {
+
+// ---- A payload body in the sizing: a hand statics, written here ---------------------------
+//
+// The 3-RRS at rest, solved from free bodies with nothing of the tool but its kinematics (where
+// the joints are) and its mass properties. Unknowns: F_i, the force rod i puts on the plate.
+//   plate + payload:  sum F_i + W_plate + W_payload = 0
+//                     sum (p_ball_i - p_P) x F_i + (c_plate - p_P) x W_plate + (c_Q - p_P) x W_payload = 0
+//   rod i (the elbow pin carries no moment about its axis a_i):
+//                     a_i . [(p_ball_i - p_E_i) x F_i - (c_rod_i - p_E_i) x W_rod] = 0
+// Nine equations, nine unknowns. Then down each leg: the crank gets W_rod - F_i at the elbow and
+// the moment -M_elbow, with M_elbow = (p_ball - p_E) x F_i - (c_rod - p_E) x W_rod what the
+// crank puts on the rod; the servo joint holds the rest: F_S = F_i - W_rod - W_crank and
+// M_S = -[(p_E - p_S) x (W_rod - F_i) - M_elbow + (c_crank - p_S) x W_crank], its a-component the
+// servo torque. The payload's height enters through c_Q: under a lateral load its weight has a
+// moment about the plate point, m g h, that a point payload at the plate does not.
+struct HandStatics {
+  std::array<Vector3d, 3> ball_on_plate_N, servo_force_N, servo_moment_Nm;
+  Vector3d servo_torque_Nm;
+};
+
+HandStatics hand_statics(const dynamics::Robot& robot, const dynamics::Configuration& config, const Vector3d& g,
+                         double payload_kg, const Vector3d& p_PQ_P) {
+  const dynamics::Kinematics kin(robot);
+  const dynamics::BodyPoses poses = kin.body_poses(config);
+  const auto plate = geometry::body_mass_properties(robot.plate);
+  const auto rod = geometry::body_mass_properties(robot.rod);
+  const auto crank = geometry::body_mass_properties(robot.crank);
+  const Vector3d p_P = poses.X_BP.translation();
+  const Vector3d c_plate = poses.X_BP * plate.p_BoBcm_B, c_Q = poses.X_BP * p_PQ_P;
+  const Vector3d W_plate = plate.mass_kg * g, W_payload = payload_kg * g, W_rod = rod.mass_kg * g, W_crank = crank.mass_kg * g;
+  auto skew = [](const Vector3d& v) {
+    Eigen::Matrix3d S;
+    S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return S;
+  };
+  Eigen::Matrix<double, 9, 9> A = Eigen::Matrix<double, 9, 9>::Zero();
+  Eigen::Matrix<double, 9, 1> b = Eigen::Matrix<double, 9, 1>::Zero();
+  std::array<Vector3d, 3> p_ball, p_E, a, c_rod;
+  for (int i = 0; i < 3; ++i) {
+    p_ball[i] = kin.ball_point_B(i, config.plate);
+    p_E[i] = poses.X_BR[i].translation();
+    a[i] = robot.legs[i].axis_B;
+    c_rod[i] = poses.X_BR[i] * rod.p_BoBcm_B;
+    A.block<3, 3>(0, 3 * i) = Eigen::Matrix3d::Identity();
+    A.block<3, 3>(3, 3 * i) = skew(p_ball[i] - p_P);
+    // a . ((p_ball - p_E) x F) = (a x (p_ball - p_E)) . F
+    A.block<1, 3>(6 + i, 3 * i) = a[i].cross(p_ball[i] - p_E[i]).transpose();
+    b(6 + i) = a[i].dot((c_rod[i] - p_E[i]).cross(W_rod));
+  }
+  b.segment<3>(0) = -(W_plate + W_payload);
+  b.segment<3>(3) = -((c_plate - p_P).cross(W_plate) + (c_Q - p_P).cross(W_payload));
+  const Eigen::Matrix<double, 9, 1> F = A.fullPivLu().solve(b);
+  HandStatics h;
+  for (int i = 0; i < 3; ++i) {
+    const Vector3d Fi = F.segment<3>(3 * i);
+    const Vector3d p_S = robot.legs[i].p_BS_B, c_crank = poses.X_BC[i] * crank.p_BoBcm_B;
+    const Vector3d M_elbow = (p_ball[i] - p_E[i]).cross(Fi) - (c_rod[i] - p_E[i]).cross(W_rod);
+    h.ball_on_plate_N[i] = Fi;
+    h.servo_force_N[i] = Fi - W_rod - W_crank;
+    h.servo_moment_Nm[i] = -((p_E[i] - p_S).cross(W_rod - Fi) - M_elbow + (c_crank - p_S).cross(W_crank));
+    h.servo_torque_Nm[i] = h.servo_moment_Nm[i].dot(a[i]);
+  }
+  return h;
+}
+
+// The largest payload mass by hand, from the hand statics at 0 and 1 kg (every load is affine
+// in the mass): the servos against their allowable with the case's factor (closed form), the
+// ball pull-out against its allowable with the ultimate factor (closed form), and the servo
+// shafts' von Mises stress against yield and ultimate (a quadratic in the mass on each side of
+// the crank). Returns the smallest, and what it is.
+std::pair<double, std::string> hand_max_payload(const dynamics::Robot& robot, const dynamics::Configuration& config,
+                                                const Vector3d& g, const Vector3d& p_PQ_P, double fos, const StrengthFactors& sf) {
+  const HandStatics h0 = hand_statics(robot, config, g, 0.0, p_PQ_P), h1 = hand_statics(robot, config, g, 1.0, p_PQ_P);
+  double best = std::numeric_limits<double>::infinity();
+  std::string what;
+  auto take = [&](double m, const std::string& w) {
+    if (m >= 0.0 && m < best) best = m, what = w;
+  };
+  // |x0 + m dx| = limit, the first positive crossing.
+  auto affine = [&](double x0, double dx, double limit, const std::string& w) {
+    if (dx > 0) take((limit - x0) / dx, w);
+    if (dx < 0) take((-limit - x0) / dx, w);
+  };
+  const double tau_allow = robot.servo.allowable_torque_Nm() / fos;
+  const Vector3d n = config.plate.R_BP.col(2);
+  for (int i = 0; i < 3; ++i) {
+    const double t0 = h0.servo_torque_Nm[i], dt = h1.servo_torque_Nm[i] - t0;
+    affine(t0, dt, tau_allow, "servo " + robot.legs[i].name);
+    // Pull-out: the rod pulling the ball away from the plate, against the normal.
+    if (robot.allowables.ball_pullout_N > 0) {
+      const double p0 = -h0.ball_on_plate_N[i].dot(n), dp = -h1.ball_on_plate_N[i].dot(n) - p0;
+      if (dp > 0) take((robot.allowables.ball_pullout_N / sf.ultimate - p0) / dp, robot.legs[i].name + ".ball pull-out");
+    }
+    if (robot.servo_shaft) {
+      const dynamics::ServoShaft& sh = *robot.servo_shaft;
+      const Vector3d a = robot.legs[i].axis_B;
+      const double k = 16.0 / (M_PI * std::pow(sh.diameter_m, 3));  // tau = k T, sigma = 2 k M
+      const double limit = std::min(sh.yield_Pa / sf.yield, sh.ultimate_Pa / sf.ultimate);
+      for (double side : {-1.0, 1.0}) {
+        // The moment at the bearing, side x bearing_to_horn along the axis from the crank.
+        auto at_bearing = [&](const HandStatics& h) {
+          const Vector3d M = h.servo_moment_Nm[i] - side * sh.bearing_to_horn_m * a.cross(h.servo_force_N[i]);
+          return Vector3d(M - M.dot(a) * a);
+        };
+        const Vector3d B0 = at_bearing(h0), dB = at_bearing(h1) - B0;
+        const double T0 = h0.servo_torque_Nm[i], dT = h1.servo_torque_Nm[i] - T0;
+        // k^2 (4 |B0 + m dB|^2 + 3 (T0 + m dT)^2) = limit^2: q2 m^2 + q1 m + q0 = 0.
+        const double q2 = 4 * dB.squaredNorm() + 3 * dT * dT, q1 = 2 * (4 * B0.dot(dB) + 3 * T0 * dT),
+                     q0 = 4 * B0.squaredNorm() + 3 * T0 * T0 - std::pow(limit / k, 2);
+        const double disc = q1 * q1 - 4 * q2 * q0;
+        if (q2 > 0 && disc >= 0) take((-q1 + std::sqrt(disc)) / (2 * q2), robot.legs[i].name + ".servo_shaft");
+      }
+    }
+  }
+  return {best, what};
+}
+
+QuasiStaticCase tall_payload_case(const Vector3d& n_g, double mass_kg, const Vector3d& p_PQ_P) {
+  QuasiStaticCase c = make_case(n_g, mass_kg, Vector3d::Zero());
+  c.payload.p_PQ_P = p_PQ_P;
+  c.payload.I_Q_P = Eigen::Vector3d(1.0e-3, 1.0e-3, 0.6e-3).asDiagonal();  // about a 60 mm tall, 50 mm wide can
+  return c;
+}
+
+TEST(Sizing, TheHandStaticsIsSimbodysForATallPayload) {
+  // The hand statics above against Simbody's (the payload welded to the plate), so that the
+  // sizing test below compares two independent solves. Round-off: 1e-9 of the loads.
+  for (const Vector3d& n_g : {Vector3d(8, 0, -1), Vector3d(0, 8, -1), Vector3d(3, -2, -9)}) {
+    const QuasiStaticCase c = tall_payload_case(n_g, 1.2, Vector3d(0.003, -0.002, 0.040));
+    const QuasiStaticOutcome o = evaluate(reference_plant(), c);
+    ASSERT_TRUE(o.ok()) << o.error;
+    const HandStatics h = hand_statics(reference_robot(), o.config, c.gravity_B_mps2, 1.2, c.payload.p_PQ_P);
+    const double scale = std::abs(o.weakest_servo().torque_Nm) + 1e-3;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(h.servo_torque_Nm[i], o.servos[i].torque_Nm, 1e-9 * scale) << n_g.transpose() << " leg " << i;
+      const auto& ball = joint(o, reference_robot().legs[i].name + ".ball");
+      EXPECT_LT((h.ball_on_plate_N[i] - ball.force_B_N).norm(), 1e-9 * (ball.force_B_N.norm() + 1.0));
+      const auto& servo = joint(o, reference_robot().legs[i].name + ".servo");
+      EXPECT_LT((h.servo_force_N[i] - servo.force_B_N).norm(), 1e-9 * (servo.force_B_N.norm() + 1.0));
+      EXPECT_LT((h.servo_moment_Nm[i] - servo.moment_B_Nm).norm(), 1e-9 * (servo.moment_B_Nm.norm() + 1e-3));
+    }
+  }
+}
+
+TEST(Sizing, ATallPayloadUnderLateralLoadIsSizedAsTheBodyNotAPointAtThePlate) {
+  // The case: 1.2 kg, 40 mm above the plate point, 8 g lateral (and 1 g down). On the
+  // starter robot (MG996R, 25 mm cranks) the servos limit the body, and a point at the plate
+  // (the old sizing) would carry half as much again; on STEWIE its servo shafts limit both, the
+  // body a little less. The tool's answer against the hand statics and root finding above:
+  // two solves of the same statics, 1e-9 relative.
+  const dynamics::Robot starter = studies::load_robot(std::string(STEWIE_SOURCE_DIR) + "/studies/templates/robot.yaml");
+  const dynamics::Plant starter_plant(starter);
+  const Vector3d n_g(0, 8, -1), com(0, 0, 0.040);
+  for (const dynamics::Plant* plant : {&starter_plant, &reference_plant()}) {
+    const dynamics::Robot& robot = plant->robot();
+    const QuasiStaticCase body = tall_payload_case(n_g, 1.2, com);
+    const QuasiStaticOutcome o = evaluate(*plant, body);
+    ASSERT_TRUE(o.ok() && o.sizing && o.sizing->max_payload_kg) << o.error;
+    const double m_tool = *o.sizing->max_payload_kg;
+    const auto [m_hand, what] = hand_max_payload(robot, o.config, body.gravity_B_mps2, com, body.factor_of_safety, body.strength);
+    const auto [m_point, what_point] =
+        hand_max_payload(robot, o.config, body.gravity_B_mps2, Vector3d::Zero(), body.factor_of_safety, body.strength);
+    std::printf("%s, 8 g lateral: the body 40 mm up %.4f kg (hand %.4f kg, %s; tool: %s); a point at the plate %.4f kg (hand, %s)\n",
+                robot.name.c_str(), m_tool, m_hand, what.c_str(), o.sizing->max_payload_limited_by.c_str(), m_point,
+                what_point.c_str());
+    EXPECT_NEAR(m_tool, m_hand, 1e-9 * m_hand) << o.sizing->max_payload_limited_by << " vs " << what;
+    EXPECT_EQ(o.sizing->max_payload_limited_by, what);
+    EXPECT_LT(m_hand, m_point);
+    // The point case through the tool gives the point answer (payload_kg: a point at the plate).
+    const QuasiStaticOutcome p = evaluate(*plant, make_case(n_g, 1.2, Vector3d::Zero()));
+    ASSERT_TRUE(p.sizing && p.sizing->max_payload_kg);
+    EXPECT_NEAR(*p.sizing->max_payload_kg, m_point, 1e-9 * m_point);
+    // Flown: the body at the answer has its governing margin at 0 (a fresh Simbody solve).
+    QuasiStaticCase at = body;
+    at.payload = scaled_payload(body.payload, m_tool);
+    EXPECT_NEAR(evaluate(*plant, at).governing.margin, 0.0, 1e-9);
+  }
+  // On the starter robot the height matters most: the point would carry over 1.5 times as much.
+  const QuasiStaticOutcome o = evaluate(starter_plant, tall_payload_case(n_g, 1.2, com));
+  const QuasiStaticOutcome p = evaluate(starter_plant, make_case(n_g, 1.2, Vector3d::Zero()));
+  EXPECT_GT(*p.sizing->max_payload_kg, 1.5 * *o.sizing->max_payload_kg);
+}
+
+TEST(Sizing, TheScaledPayloadKeepsTheCentreOfMassAndScalesTheInertia) {
+  dynamics::Payload p;
+  p.mass_kg = 2.0;
+  p.p_PQ_P = Vector3d(0.01, 0.02, 0.03);
+  p.I_Q_P = Eigen::Vector3d(4e-3, 6e-3, 8e-3).asDiagonal();
+  const dynamics::Payload q = scaled_payload(p, 0.5);
+  EXPECT_EQ(q.mass_kg, 0.5);
+  EXPECT_EQ(q.p_PQ_P, p.p_PQ_P);
+  EXPECT_NEAR(q.I_Q_P(0, 0), 1e-3, 1e-18);
+  EXPECT_NEAR(q.I_Q_P(2, 2), 2e-3, 1e-18);
+  EXPECT_EQ(scaled_payload(p, 0.0), dynamics::Payload::point(0.0));
 }
 
 }  // namespace
