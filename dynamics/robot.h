@@ -163,7 +163,9 @@ struct Robot {
   Structure structure;
   std::optional<ServoShaft> servo_shaft;  ///< absent: the shaft is not checked
   JointAllowables allowables;
-  double capacity_N = 0.0;  ///< the rated load (robot file `capacity:`)
+  /// The rated load (robot file `capacity:`); empty when the robot has no rating, and then no
+  /// case checks one.
+  std::optional<double> capacity_N;
   enum class CapacityBasis { kWholeRobot, kPerLeg } capacity_basis = CapacityBasis::kWholeRobot;
   /// The rating already includes a factor of safety (the paper's 10.91 kgf does: its 1.5 and 85 %
   /// motor efficiency), so no second factor is applied to it.

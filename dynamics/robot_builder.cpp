@@ -149,7 +149,7 @@ Robot RobotBuilder::build() const {
           who + ": servo damping, deadband, rotor inertia, backlash and friction must not be negative");
   require(s.frame_hz > 0.0, who + ": the servo frame rate must be positive");
   require(s.hard_stop_rad >= 0.0, who + ": the servo's end stops must not be negative (0: none)");
-  require(r.capacity_N > 0.0, who + ": the rated capacity must be positive");
+  require(!r.capacity_N || *r.capacity_N > 0.0, who + ": the rated capacity must be positive (or none at all)");
   for (const double d : direction_) require(d == 1.0 || d == -1.0, who + ": a PWM direction is +1 or -1");
   const Structure& st = r.structure;
   if (st.links) {

@@ -250,7 +250,7 @@ STEWIE_IO(dynamics::Configuration) { fields(a, x.servo_rad, x.elbow_rad, x.plate
 STEWIE_IO(dynamics::JointReaction) { fields(a, x.id, x.p_BJ_B, x.axis_B, x.force_B_N, x.moment_B_Nm); }
 STEWIE_IO(ServoMargin) { fields(a, x.name, x.torque_Nm, x.stall_torque_Nm, x.margin, x.deflection_rad); }
 STEWIE_IO(Capacity) {
-  fields(a, x.basis, x.includes_factor_of_safety, x.allowable_N, x.applied_N, x.lateral_N, x.applied_where, x.margin,
+  fields(a, x.rated, x.basis, x.includes_factor_of_safety, x.allowable_N, x.applied_N, x.lateral_N, x.applied_where, x.margin,
          x.model_limited_N, x.limiting);
 }
 STEWIE_IO(LinkSection) { fields(a, x.s_m, x.axial_N, x.shear_N, x.torsion_Nm, x.bending_Nm, x.von_mises_Pa); }

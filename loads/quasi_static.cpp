@@ -57,8 +57,10 @@ Sizing size(const dynamics::Plant& plant, const LinkModel& link_model, const Qua
       if (dynamics::joint_type(r.id) == JointType::kBall) f += r.force_B_N.dot(n);
     return f;
   };
+  // The rated capacity, when the robot has one (no rating: no capacity limit).
   const double cap_factor = robot.capacity_includes_factor_of_safety ? 1.0 : fos;
-  const bool per_leg = robot.capacity_basis == dynamics::Robot::CapacityBasis::kPerLeg;
+  const bool rated = robot.capacity_N.has_value();
+  const bool per_leg = rated && robot.capacity_basis == dynamics::Robot::CapacityBasis::kPerLeg;
   // The largest utilisation of the elements that are not affine in m, and which it is.
   auto other_utilisation = [&](double m, std::string* which) {
     const auto j = joints_at(m);
@@ -70,7 +72,7 @@ Sizing size(const dynamics::Plant& plant, const LinkModel& link_model, const Qua
       if (per_leg && L.name.find(".rod") != std::string::npos) {
         double axial = 0.0;
         for (const auto& sec : L.sections) axial = std::max(axial, std::abs(sec.axial_N));
-        take(cap_factor * axial / robot.capacity_N, "capacity (" + L.name + " axial)");
+        take(cap_factor * axial / *robot.capacity_N, "capacity (" + L.name + " axial)");
       }
       if (!L.has_section) continue;
       take(std::max(c.strength.yield * L.max_von_mises_Pa / L.yield_Pa, c.strength.ultimate * L.max_von_mises_Pa / L.ultimate_Pa),
@@ -105,9 +107,9 @@ Sizing size(const dynamics::Plant& plant, const LinkModel& link_model, const Qua
       return s;
     }
   }
-  if (!per_leg) {
+  if (rated && !per_leg) {
     const double f0 = on_plate_normal(joints_at(0.0)), f1 = on_plate_normal(joints_at(1.0));
-    if (!affine_limit(f0, f1 - f0, robot.capacity_N / cap_factor, "capacity")) {
+    if (!affine_limit(f0, f1 - f0, *robot.capacity_N / cap_factor, "capacity")) {
       s.max_payload_limited_by = "capacity fails with no payload";
       return s;
     }
@@ -135,8 +137,6 @@ Sizing size(const dynamics::Plant& plant, const LinkModel& link_model, const Qua
 }
 }  // namespace
 
-dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const PoseSpec& pose) {
-  if (pose.kind == PoseSpec::Kind::kServoAngles) return kin.forward(pose.servo_rad);
 dynamics::Payload scaled_payload(const dynamics::Payload& body, double mass_kg) {
   if (mass_kg <= 0.0) return dynamics::Payload::point(0.0);  // no mass: no payload body in the system
   dynamics::Payload p = body;
@@ -145,6 +145,8 @@ dynamics::Payload scaled_payload(const dynamics::Payload& body, double mass_kg) 
   return p;
 }
 
+dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const PoseSpec& pose) {
+  if (pose.kind == PoseSpec::Kind::kServoAngles) return kin.forward(pose.servo_rad);
   return kin.inverse(pose.roll_rad, pose.pitch_rad, pose.heave_m);
 }
 
@@ -277,11 +279,13 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
   }
   if (eq && eq->ok) out.checks.compliant_residual_Nm = (sol.servo_torque_Nm - eq->servo_torque_Nm).cwiseAbs().maxCoeff();
   // The rated capacity, on its declared basis, with no second factor when it has one already.
+  // A robot without a rating has no capacity check: the plate load is still reported.
   Capacity& cap = out.capacity;
-  cap.allowable_N = robot.capacity_N;
-  cap.includes_factor_of_safety = robot.capacity_includes_factor_of_safety;
+  cap.rated = robot.capacity_N.has_value();
+  cap.allowable_N = robot.capacity_N.value_or(0.0);
+  cap.includes_factor_of_safety = cap.rated && robot.capacity_includes_factor_of_safety;
   const double cap_factor = cap.includes_factor_of_safety ? 1.0 : c.factor_of_safety;
-  if (robot.capacity_basis == dynamics::Robot::CapacityBasis::kPerLeg) {
+  if (cap.rated && robot.capacity_basis == dynamics::Robot::CapacityBasis::kPerLeg) {
     cap.basis = "per_leg";
     for (const LinkResult& L : out.links) {
       if (L.name.find(".rod") == std::string::npos) continue;
@@ -290,15 +294,17 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
       if (axial > cap.applied_N) cap.applied_N = axial, cap.applied_where = L.name + " axial";
     }
   } else {
-    cap.basis = "whole_robot";
+    cap.basis = cap.rated ? "whole_robot" : "";
     const Eigen::Vector3d n = out.config.plate.R_BP.col(2);
     cap.applied_N = std::abs(on_plate.dot(n));
     cap.lateral_N = (on_plate - on_plate.dot(n) * n).norm();
     cap.applied_where = "plate, along its normal";
   }
-  cap.margin = margin_of_safety(cap.allowable_N, cap_factor, cap.applied_N);
-  out.governing.consider("capacity", cap.basis == "per_leg" ? cap.applied_where : "plate", cap.margin);
-  pass = pass && cap.margin >= 0.0;
+  if (cap.rated) {
+    cap.margin = margin_of_safety(cap.allowable_N, cap_factor, cap.applied_N);
+    out.governing.consider("capacity", cap.basis == "per_leg" ? cap.applied_where : "plate", cap.margin);
+    pass = pass && cap.margin >= 0.0;
+  }
   // What the model itself supports: every element's load is proportional to the case's loads
   // at a fixed pose, so the plate load at which the first reaches its allowable is the plate
   // load times the smallest allowable / applied.
@@ -320,8 +326,9 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
   if (eq && !eq->ok) out.governing = {"compliant_equilibrium", "plate", out.governing.margin};
   const ServoMargin& w = out.weakest_servo();
   const bool other = out.governing.check != "servo" && out.governing.check != "capacity";
-  out.headline = fmt::format("worst servo {} {:.4f} N m (margin {:+.2f}), plate load {:.2f} N (margin {:+.2f}){}{}", w.name,
-                             w.torque_Nm, w.margin, out.capacity.applied_N, out.capacity.margin,
+  out.headline = fmt::format("worst servo {} {:.4f} N m (margin {:+.2f}), plate load {:.2f} N ({}){}{}", w.name,
+                             w.torque_Nm, w.margin, out.capacity.applied_N,
+                             cap.rated ? fmt::format("margin {:+.2f}", cap.margin) : std::string("no rated capacity"),
                              other ? fmt::format(", governing {} {} {:+.2f}", out.governing.check, out.governing.name, out.governing.margin) : "",
                              eq ? (eq->ok ? fmt::format(", sag {:.3f} mm", out.compliant->sag_m * 1e3)
                                           : ", no compliant equilibrium: " + eq->why)

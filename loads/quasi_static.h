@@ -51,16 +51,21 @@ struct ServoMargin {
   double deflection_rad = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// The rated-capacity check, and the capacity the model itself supports. A robot without a
+/// rating (Robot::capacity_N empty) has `rated` false: no basis, no allowable, no margin (it
+/// stays infinite and governs nothing), and the report says there is no capacity check;
+/// applied_N is then the plate load along its normal, model_limited_N and limiting as always.
 struct Capacity {
-  std::string basis;        ///< "whole_robot" or "per_leg"
+  bool rated = false;       ///< the robot declares a rated capacity, so it is checked
+  std::string basis;        ///< "whole_robot" or "per_leg"; "" when not rated
   bool includes_factor_of_safety = false;
-  double allowable_N = 0.0;
-  /// whole_robot: the legs' resultant on the plate along the plate's normal (the direction the
-  /// rating is made in); per_leg: the largest rod axial force.
+  double allowable_N = 0.0;  ///< the rating (0 when not rated: read `rated` first)
+  /// whole_robot (and no rating): the legs' resultant on the plate along the plate's normal
+  /// (the direction the rating is made in); per_leg: the largest rod axial force.
   double applied_N = 0.0;
   double lateral_N = 0.0;   ///< whole_robot: the resultant across the plate (not covered by the rating)
   std::string applied_where;
-  double margin = 0.0;
+  double margin = std::numeric_limits<double>::infinity();
   /// The plate load at which the first servo, link, shaft or joint reaches its allowable (no
   /// factor), all of the case's loads scaled together; and that element.
   double model_limited_N = 0.0;
@@ -116,16 +121,16 @@ inline double margin_of_safety(double allowable, double fos, double applied) {
   return allowable / (fos * applied) - 1.0;
 }
 
-/// Pose for a case, by inverse or forward kinematics, or the reason it has none.
-dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const PoseSpec& pose);
-
-/// Evaluates one case. Never throws for a case's own problems (unreachable, singular, no
-/// equilibrium): those come back in the verdict with the reason, naming the case.
 /// The payload body `body` with its mass made `mass_kg`: the same centre of mass, its inertia
 /// scaled in proportion (the same shape, its density scaled; zero if `body` has no mass). A
 /// mass of 0 or less is no payload (Payload::point(0)). What the sizing varies.
 dynamics::Payload scaled_payload(const dynamics::Payload& body, double mass_kg);
 
+/// Pose for a case, by inverse or forward kinematics, or the reason it has none.
+dynamics::KinematicsResult resolve_pose(const dynamics::Kinematics& kin, const PoseSpec& pose);
+
+/// Evaluates one case. Never throws for a case's own problems (unreachable, singular, no
+/// equilibrium): those come back in the verdict with the reason, naming the case.
 QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase& c);
 
 class QuasiStaticAnalysis final : public Analysis {

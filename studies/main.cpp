@@ -110,7 +110,11 @@ int describe_command(const std::string& robot_arg) {
              sv.deadband_us, units::rad_to_deg(sv.deadband_rad()), sv.frame_hz, sv.pwm_min_us, sv.pwm_neutral_us,
              sv.pwm_max_us, units::rad_to_deg(sv.pwm_range_rad), robot.legs[0].pwm_direction, robot.legs[1].pwm_direction,
              robot.legs[2].pwm_direction);
-  fmt::print("capacity: {:.2f} N ({:.2f} kgf)\n", robot.capacity_N, units::N_to_kgf(robot.capacity_N));
+  if (robot.capacity_N) {
+    fmt::print("capacity: {:.2f} N ({:.2f} kgf)\n", *robot.capacity_N, units::N_to_kgf(*robot.capacity_N));
+  } else {
+    fmt::print("capacity: no rated capacity (no capacity check)\n");
+  }
   const dynamics::Structure& st = robot.structure;
   fmt::print("structure: links {}, joints {}, damping {:.1f} %\n", st.links ? "compliant" : "rigid", st.joints ? "compliant" : "rigid",
              100 * st.damping_ratio);

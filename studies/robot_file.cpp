@@ -344,9 +344,10 @@ dynamics::Robot load_robot(const std::string& path) {
   dynamics::RobotBuilder builder(root.string("name"));
   builder.source_file(path);
   // The rated capacity and its basis: `capacity: {rated_kgf, basis, includes_factor_of_safety}`,
-  // or the short `capacity_kgf` (the whole robot, no factor of safety in it).
-  if (root.has("capacity") == root.has("capacity_kgf")) {
-    root.fail_message("", "give one of capacity: {rated_kgf, basis, includes_factor_of_safety} or capacity_kgf");
+  // or the short `capacity_kgf` (the whole robot, no factor of safety in it); neither: the
+  // robot has no rating, and no case checks one.
+  if (root.has("capacity") && root.has("capacity_kgf")) {
+    root.fail_message("capacity", "give one of capacity: {rated_kgf, basis, includes_factor_of_safety} or capacity_kgf, not both");
   }
   if (root.has("capacity")) {
     const ConfigNode cap = root.map("capacity");
@@ -357,8 +358,11 @@ dynamics::Robot load_robot(const std::string& path) {
                            cap.boolean("includes_factor_of_safety", false));
     cap.finish();
     root.number("capacity_kgf", 0.0);
-  } else {
+  } else if (root.has("capacity_kgf")) {
     builder.capacity_N(units::kgf_to_N(root.number_in("capacity_kgf", 1e-6, 1e6)));
+    root.optional_map("capacity");
+  } else {
+    root.number("capacity_kgf", 0.0);
     root.optional_map("capacity");
   }
   builder.ground_to_base_m(mm_to_m(root.number_in("ground_to_servo_axis_mm", -1e4, 1e4, 0.0)));

@@ -11,9 +11,9 @@ const MapSpec& root() {
       "The top level of a robot file (studies/robots/stewie.yaml is the reference). Lengths are in mm, angles in "
       "deg, masses in g, torque in kg-cm, as the key names say.",
       {required_key("name", "string", "", "the robot's name, shown in reports"),
-       optional_key("capacity", "mapping", "", "",
-                    "the rated load and its basis: see `capacity` (give it, or capacity_kgf)"),
-       optional_key("capacity_kgf", "number", "kgf", "",
+       optional_key("capacity", "mapping", "", "no rating",
+                    "the rated load and its basis: see `capacity` (give it, or capacity_kgf, or neither: no capacity check)"),
+       optional_key("capacity_kgf", "number", "kgf", "no rating",
                     "short for capacity: {rated_kgf: X, basis: whole_robot, includes_factor_of_safety: false}"),
        number("ground_to_servo_axis_mm", "mm", -1e4, 1e4, 0.0, "height of the servo axes above the ground (for heights in reports)"),
        required_key("layout", "mapping", "", "where the legs are: see `layout`"),
@@ -90,7 +90,8 @@ const MapSpec& capacity() {
   static const MapSpec m{
       "capacity",
       "The load the robot's designers rate it for, and what the rating means. Cases check it on this basis and also "
-      "report the capacity the model itself supports (capacity.model_limited_N).",
+      "report the capacity the model itself supports (capacity.model_limited_N). A robot without a rating gets no "
+      "capacity check (the report says so); the model's own capacity is reported either way.",
       {required_number("rated_kgf", "kgf", 1e-6, 1e6, "the rating (STEWIE: the paper's 10.91 kgf)"),
        required_key("basis", "whole_robot | per_leg", "",
                     "whole_robot: the plate load along its normal; per_leg: each rod's axial load"),

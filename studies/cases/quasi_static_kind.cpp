@@ -18,6 +18,14 @@ using units::rad_to_deg;
 
 const QuasiStaticOutcome& as_qs(const loads::Outcome& o) { return static_cast<const QuasiStaticOutcome&>(o); }
 
+constexpr const char* kNoRatedCapacity =
+    "no rated capacity: the robot file declares none (capacity or capacity_kgf), so there is no capacity check; "
+    "applied_N is the plate load along its normal, model_limited_N what the model itself supports";
+
+// The capacity margin for a table: "none" when the robot has no rating.
+std::string md_capacity_margin(const loads::Capacity& cap) { return cap.rated ? md_margin(cap.margin) : "none"; }
+std::string html_capacity_margin(const loads::Capacity& cap) { return cap.rated ? html_margin(cap.margin) : "none"; }
+
 std::string load_factor(const QuasiStaticOutcome& c) {
   return format_vec(c.input.gravity_B_mps2 / units::kStandardGravity_mps2);
 }
@@ -164,15 +172,19 @@ class QuasiStaticKind final : public CaseKind {
     }
     c["joint_checks"] = jchecks;
     c["strength_factors"] = {{"yield", r.input.strength.yield}, {"ultimate", r.input.strength.ultimate}};
-    c["capacity"] = {{"basis", r.capacity.basis},
-                     {"includes_factor_of_safety", r.capacity.includes_factor_of_safety},
-                     {"allowable_N", r.capacity.allowable_N},
-                     {"applied_N", r.capacity.applied_N},
-                     {"applied_where", r.capacity.applied_where},
-                     {"lateral_N", r.capacity.lateral_N},
-                     {"margin", json_number(r.capacity.margin)},
-                     {"model_limited_N", json_number(r.capacity.model_limited_N)},
-                     {"limiting", r.capacity.limiting}};
+    // A robot without a rating: no basis, allowable or margin (null, never 0), and a note.
+    const loads::Capacity& cap = r.capacity;
+    c["capacity"] = {{"rated", cap.rated},
+                     {"basis", cap.rated ? json(cap.basis) : json(nullptr)},
+                     {"includes_factor_of_safety", cap.rated ? json(cap.includes_factor_of_safety) : json(nullptr)},
+                     {"allowable_N", cap.rated ? json(cap.allowable_N) : json(nullptr)},
+                     {"applied_N", cap.applied_N},
+                     {"applied_where", cap.applied_where},
+                     {"lateral_N", cap.lateral_N},
+                     {"margin", cap.rated ? json_number(cap.margin) : json(nullptr)},
+                     {"model_limited_N", json_number(cap.model_limited_N)},
+                     {"limiting", cap.limiting}};
+    if (!cap.rated) c["capacity"]["note"] = kNoRatedCapacity;
     c["checks"] = {{"equilibrium_residual", r.checks.equilibrium_residual},
                    {"plate_free_reaction_N", r.checks.plate_free_reaction_N},
                    {"constraint_error_m", r.checks.constraint_error_m},
@@ -217,7 +229,7 @@ class QuasiStaticKind final : public CaseKind {
       md += fmt::format("| {} | {} | {:g} | {} | {:.2f} | {:.4f} / {:.3f} ({}) | {} | {:.2f} | {} | {} |\n", c.name,
                         load_factor(c), c.input.payload.mass_kg, worst.name(), worst.force_B_N.norm(), ws.torque_Nm,
                         Nm_to_kgcm(ws.torque_Nm), ws.name, md_margin(ws.margin), c.capacity.applied_N,
-                        md_margin(c.capacity.margin), c.pass() ? "pass" : "**FAIL**");
+                        md_capacity_margin(c.capacity), c.pass() ? "pass" : "**FAIL**");
     }
     return md + "\n";
   }
@@ -241,13 +253,20 @@ class QuasiStaticKind final : public CaseKind {
                         Nm_to_kgcm(s.stall_torque_Nm), md_margin(s.margin));
       md += std::isfinite(s.deflection_rad) ? fmt::format(" {:+.3f} |\n", rad_to_deg(s.deflection_rad)) : "\n";
     }
-    md += fmt::format("\nRated capacity ({}{}): {:.2f} N applied ({}) against {:.2f} N ({:.2f} kgf): margin {}. The model "
-                      "itself supports {:.1f} N ({:.2f} kgf) of plate load in this case's direction, limited by {}. "
+    if (c.capacity.rated) {
+      md += fmt::format("\nRated capacity ({}{}): {:.2f} N applied ({}) against {:.2f} N ({:.2f} kgf): margin {}.",
+                        c.capacity.basis, c.capacity.includes_factor_of_safety ? ", factor of safety included" : "",
+                        c.capacity.applied_N, c.capacity.applied_where, c.capacity.allowable_N,
+                        units::N_to_kgf(c.capacity.allowable_N), md_margin(c.capacity.margin));
+    } else {
+      md += fmt::format("\nNo rated capacity: the robot file declares none, so there is no capacity check. Plate load "
+                        "{:.2f} N ({}).",
+                        c.capacity.applied_N, c.capacity.applied_where);
+    }
+    md += fmt::format(" The model itself supports {:.1f} N ({:.2f} kgf) of plate load in this case's direction, limited by {}. "
                       "Equilibrium residual {:.1e}.\n\n",
-                      c.capacity.basis, c.capacity.includes_factor_of_safety ? ", factor of safety included" : "",
-                      c.capacity.applied_N, c.capacity.applied_where, c.capacity.allowable_N, units::N_to_kgf(c.capacity.allowable_N),
-                      md_margin(c.capacity.margin), c.capacity.model_limited_N, units::N_to_kgf(c.capacity.model_limited_N),
-                      c.capacity.limiting, c.checks.equilibrium_residual);
+                      c.capacity.model_limited_N, units::N_to_kgf(c.capacity.model_limited_N), c.capacity.limiting,
+                      c.checks.equilibrium_residual);
     return md;
   }
 
@@ -268,14 +287,16 @@ class QuasiStaticKind final : public CaseKind {
       h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:g}</td><td>{:.4f} ({})</td><td>{}</td><td>{:.2f}</td><td>{}</td>"
                        "<td>{:.2f}</td><td class={}>{}</td></tr>",
                        escape_html(c.name), load_factor(c), c.input.payload.mass_kg, ws.torque_Nm, ws.name,
-                       html_margin(ws.margin), c.capacity.applied_N, html_margin(c.capacity.margin),
+                       html_margin(ws.margin), c.capacity.applied_N, html_capacity_margin(c.capacity),
                        c.most_loaded_joint().force_B_N.norm(), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
       torque.rows.push_back(c.name);
       torque.values.push_back({c.servos[0].torque_Nm, c.servos[1].torque_Nm, c.servos[2].torque_Nm});
       torque.limit.push_back(c.servos[0].stall_torque_Nm / c.input.factor_of_safety);
       load.rows.push_back(c.name);
       load.values.push_back({c.capacity.applied_N});
-      load.limit.push_back(c.capacity.allowable_N / c.input.factor_of_safety);
+      // The rated load with its factor (none when the rating already has one), or no line.
+      load.limit.push_back(!c.capacity.rated ? 0.0
+                                             : c.capacity.allowable_N / (c.capacity.includes_factor_of_safety ? 1.0 : c.input.factor_of_safety));
     }
     h += "</table>";
     if (!torque.rows.empty()) h += "<p>" + svg_bars(torque) + "</p><p>" + svg_bars(load) + "</p>";

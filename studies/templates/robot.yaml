@@ -6,9 +6,10 @@
 # This one: three MG996R servos, 25 mm cranks, 90 mm rods, a 150 mm aluminium plate.
 
 name: my-3rrs
-# The load your team rates the whole robot for (the capacity check compares the resultant
-# plate load against it). Not a property of the parts: say what your robot is rated for.
-capacity_kgf: 5.0
+# No rated capacity here: a rating is not a property of the parts, and a made-up one would
+# govern your verdict. Cases report the plate load and what the model itself supports
+# (capacity.model_limited_N) either way. If your team rates the robot, say so, e.g.
+#   capacity: {rated_kgf: 5.0, basis: whole_robot, includes_factor_of_safety: false}
 ground_to_servo_axis_mm: 60           # height of the servo axes above the ground (reports only)
 
 layout:

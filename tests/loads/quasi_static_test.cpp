@@ -461,3 +461,66 @@ TEST(Sizing, TheScaledPayloadKeepsTheCentreOfMassAndScalesTheInertia) {
 
 }  // namespace
 }  // namespace stewie::loads
+
+namespace stewie::loads {
+namespace {
+
+// ---- A robot without a rated capacity ----------------------------------------------------
+
+TEST(Capacity, ARobotWithoutARatingHasNoCapacityCheckAndTheSameEverythingElse) {
+  dynamics::Robot unrated = reference_robot();
+  unrated.capacity_N.reset();
+  const dynamics::Plant plant(unrated);
+  // A case the rating governs on the reference robot: the boost, 12 g with 0.612 kg.
+  const QuasiStaticCase c = make_case({0, 0, -12}, 0.612, Vector3d::Zero());
+  const QuasiStaticOutcome rated = evaluate(reference_plant(), c), none = evaluate(plant, c);
+  ASSERT_TRUE(rated.ok() && none.ok()) << rated.error << none.error;
+  EXPECT_TRUE(rated.capacity.rated);
+  EXPECT_FALSE(none.capacity.rated);
+  EXPECT_EQ(none.capacity.basis, "");
+  EXPECT_FALSE(std::isfinite(none.capacity.margin));  // no margin, not a zero one
+  EXPECT_NE(none.governing.check, "capacity");
+  EXPECT_NE(none.headline.find("no rated capacity"), std::string::npos) << none.headline;
+  // The plate load and what the model supports do not depend on a rating.
+  EXPECT_EQ(none.capacity.applied_N, rated.capacity.applied_N);
+  EXPECT_EQ(none.capacity.model_limited_N, rated.capacity.model_limited_N);
+  // Every other margin is the same; the governing one is the smallest of them.
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(none.servos[i].margin, rated.servos[i].margin);
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const auto& s : none.servos) smallest = std::min(smallest, s.margin);
+  for (const auto& L : none.links) {
+    if (L.has_section) smallest = std::min({smallest, L.margin_yield, L.margin_ultimate, L.buckling ? L.buckling->margin : smallest});
+  }
+  for (const auto& sh : none.servo_shafts) smallest = std::min({smallest, sh.margin_yield, sh.margin_ultimate});
+  for (const auto& jc : none.joint_checks) smallest = std::min(smallest, jc.margin);
+  EXPECT_EQ(none.governing.margin, smallest);
+  EXPECT_EQ(none.pass(), smallest >= 0.0);
+  // The sizing is never limited by a capacity it does not have.
+  ASSERT_TRUE(none.sizing);
+  EXPECT_EQ(none.sizing->max_payload_limited_by.find("capacity"), std::string::npos) << none.sizing->max_payload_limited_by;
+  // A per-leg basis without a rating is no rating either.
+  unrated.capacity_basis = dynamics::Robot::CapacityBasis::kPerLeg;
+  const QuasiStaticOutcome per_leg = evaluate(dynamics::Plant(unrated), c);
+  EXPECT_FALSE(per_leg.capacity.rated);
+  EXPECT_EQ(per_leg.capacity.applied_N, rated.capacity.applied_N);  // the plate load, along the normal
+}
+
+TEST(Capacity, WhereTheRatingGovernedTheCaseTheUnratedRobotIsGovernedByItsParts) {
+  // A small load the SG-90s carry easily, on a robot rated for only 1 N: the rating fails the
+  // case; without the rating the same case passes.
+  dynamics::Robot low = reference_robot();
+  low.capacity_N = 1.0;
+  low.capacity_includes_factor_of_safety = true;
+  dynamics::Robot unrated = reference_robot();
+  unrated.capacity_N.reset();
+  const QuasiStaticCase c = make_case({0, 0, -1}, 0.05, Vector3d::Zero());
+  const QuasiStaticOutcome a = evaluate(dynamics::Plant(low), c), b = evaluate(dynamics::Plant(unrated), c);
+  EXPECT_EQ(a.governing.check, "capacity");
+  EXPECT_FALSE(a.pass());
+  EXPECT_NEAR(a.capacity.margin, 1.0 / a.capacity.applied_N - 1.0, 1e-12);
+  EXPECT_TRUE(b.pass()) << b.headline;
+  EXPECT_NE(b.governing.check, "capacity");
+}
+
+}  // namespace
+}  // namespace stewie::loads

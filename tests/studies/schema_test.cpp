@@ -210,6 +210,35 @@ TEST_F(Schema, StarterFilesRunAsTheyAreAndAreNeverOverwritten) {
   EXPECT_NO_THROW(load_study((dir_ / "ref-study.yaml").string()));
 }
 
+TEST_F(Schema, TheStarterRobotHasNoRatingSoNoCapacityCheckAndTheReportSaysSo) {
+  // `stewie init robot` writes no placeholder rating: a made-up number would govern a team's
+  // verdict. Its cases report the plate load, null for the rating's fields and a note.
+  const std::string robot_path = write("robot.yaml", starter_text("robot"));
+  EXPECT_FALSE(load_robot(robot_path).capacity_N.has_value());
+  const std::string study = write("s.yaml", "robot: robot.yaml\ncases:\n  - {name: pad, type: quasi_static, load_factor_g: [0, 0, -1], payload_kg: 0.5}\n");
+  const StudyReport report = run_study(study, nullptr);
+  const nlohmann::json c = report_json(report).at("cases")[0];
+  ASSERT_TRUE(c.at("ok").get<bool>()) << c.dump();
+  const nlohmann::json& cap = c.at("capacity");
+  EXPECT_FALSE(cap.at("rated").get<bool>());
+  for (const char* k : {"allowable_N", "margin", "basis", "includes_factor_of_safety"}) EXPECT_TRUE(cap.at(k).is_null()) << k;
+  EXPECT_NE(cap.at("note").get<std::string>().find("no rated capacity"), std::string::npos) << cap.dump();
+  EXPECT_GT(cap.at("applied_N").get<double>(), 0.0);  // the plate load is still reported
+  EXPECT_TRUE(cap.at("model_limited_N").is_number());
+  EXPECT_NE(c.at("governing").at("check"), "capacity");
+  EXPECT_NE(report_markdown(report).find("No rated capacity"), std::string::npos);
+  // With a rating, the check is back.
+  const std::string rated = robot_with("# No rated capacity here:", "capacity_kgf: 5.0\n# No rated capacity here:");
+  EXPECT_EQ(load_robot(rated).capacity_N, units::kgf_to_N(5.0));
+  // Both ways at once is an error naming the key.
+  const std::string both = robot_with("# No rated capacity here:",
+                                      "capacity_kgf: 5.0\ncapacity: {rated_kgf: 5, basis: whole_robot}\n# No rated capacity here:",
+                                      "both.yaml");
+  const std::string e = error_of([&] { load_robot(both); });
+  EXPECT_NE(e.find("capacity"), std::string::npos) << e;
+  EXPECT_NE(e.find("not both"), std::string::npos) << e;
+}
+
 TEST_F(Schema, ATeamsOwnRobotMatchesAHandCalculation) {
   // The starter robot is a team's own 3-RRS from simple solids: MG996R servos, 25 mm cranks,
   // 90 mm rods, a 150 mm aluminium plate, a 2 kg payload. At home each crank is horizontal and
