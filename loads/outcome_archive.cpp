@@ -253,11 +253,13 @@ STEWIE_IO(dynamics::Configuration) { fields(a, x.servo_rad, x.elbow_rad, x.plate
 STEWIE_IO(dynamics::JointReaction) { fields(a, x.id, x.p_BJ_B, x.axis_B, x.force_B_N, x.moment_B_Nm); }
 STEWIE_IO(ServoMargin) { fields(a, x.name, x.torque_Nm, x.stall_torque_Nm, x.margin, x.deflection_rad); }
 STEWIE_IO(Capacity) {
-  fields(a, x.basis, x.includes_factor_of_safety, x.allowable_N, x.applied_N, x.lateral_N, x.applied_where, x.margin,
+  fields(a, x.rated, x.basis, x.includes_factor_of_safety, x.allowable_N, x.applied_N, x.lateral_N, x.applied_where, x.margin,
          x.model_limited_N, x.limiting);
 }
 STEWIE_IO(LinkSection) { fields(a, x.s_m, x.axial_N, x.shear_N, x.torsion_Nm, x.bending_Nm, x.von_mises_Pa); }
-STEWIE_IO(Buckling) { fields(a, x.critical_N, x.compression_N, x.margin); }
+STEWIE_IO(Buckling) {
+  fields(a, x.critical_N, x.compression_N, x.margin, x.slenderness, x.transition_slenderness, x.formula);
+}
 STEWIE_IO(LinkResult) {
   fields(a, x.name, x.length_m, x.sections, x.has_section, x.max_von_mises_Pa, x.yield_Pa, x.ultimate_Pa, x.margin_yield,
          x.margin_ultimate, x.buckling);
