@@ -1,4 +1,5 @@
 // type: quasi_static: reading the case, and its sections of every report.
+#include <array>
 #include <fmt/format.h>
 
 #include "geometry/units.h"
@@ -11,6 +12,17 @@
 
 namespace stewie::studies {
 namespace {
+// A link's largest axial force (N), bending moment (N m) and torsion (N m) over its sections.
+std::array<double, 3> section_peaks(const loads::LinkResult& L) {
+  std::array<double, 3> p{0, 0, 0};
+  for (const auto& x : L.sections) {
+    p[0] = std::max(p[0], std::abs(x.axial_N));
+    p[1] = std::max(p[1], std::hypot(x.bending_Nm[0], x.bending_Nm[1]));
+    p[2] = std::max(p[2], std::abs(x.torsion_Nm));
+  }
+  return p;
+}
+
 using loads::QuasiStaticOutcome;
 using nlohmann::json;
 using units::Nm_to_kgcm;
@@ -258,12 +270,7 @@ class QuasiStaticKind final : public CaseKind {
       md += "\n| link | max axial (N) | max bending (N m) | max torsion (N m) | max von Mises (MPa) | yield margin | ultimate "
             "margin | buckling margin |\n|---|---|---|---|---|---|---|---|\n";
       for (const loads::LinkResult& L : c.links) {
-        double n = 0, b = 0, t = 0;
-        for (const auto& x : L.sections) {
-          n = std::max(n, std::abs(x.axial_N));
-          b = std::max(b, std::hypot(x.bending_Nm[0], x.bending_Nm[1]));
-          t = std::max(t, std::abs(x.torsion_Nm));
-        }
+        const auto [n, b, t] = section_peaks(L);
         md += fmt::format("| {} | {:.2f} | {:.4f} | {:.4f} | {} | {} | {} | {} |\n", L.name, n, b, t,
                           L.has_section ? fmt::format("{:.2f}", L.max_von_mises_Pa * 1e-6) : "-",
                           L.has_section ? md_margin(L.margin_yield) : "-", L.has_section ? md_margin(L.margin_ultimate) : "-",
@@ -359,12 +366,7 @@ class QuasiStaticKind final : public CaseKind {
       h += "<table><tr><th>link</th><th>max axial (N)</th><th>max bending (N m)</th><th>max torsion (N m)</th>"
            "<th>max von Mises (MPa)</th><th>yield margin</th><th>ultimate margin</th><th>buckling margin</th></tr>";
       for (const loads::LinkResult& L : c.links) {
-        double n = 0, b = 0, t = 0;
-        for (const auto& x : L.sections) {
-          n = std::max(n, std::abs(x.axial_N));
-          b = std::max(b, std::hypot(x.bending_Nm[0], x.bending_Nm[1]));
-          t = std::max(t, std::abs(x.torsion_Nm));
-        }
+        const auto [n, b, t] = section_peaks(L);
         h += fmt::format("<tr><td>{}</td><td>{:.2f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                          L.name, n, b, t, L.has_section ? fmt::format("{:.2f}", L.max_von_mises_Pa * 1e-6) : "-",
                          L.has_section ? html_margin(L.margin_yield) : "-", L.has_section ? html_margin(L.margin_ultimate) : "-",
