@@ -68,6 +68,10 @@ struct ServoSpec {
   double allowable_torque_Nm() const {
     return holding_fraction * (allowable_from_datasheet ? datasheet_stall_torque_Nm : stall_torque_Nm);
   }
+  /// The gear train's strength: the output shaft's torque (the gears', not the motor's) that
+  /// strips it. Gear margins are taken against it; RobotBuilder fills the default (2 x stall,
+  /// an ASSUMPTION: default_gear_strength_Nm) when it is 0.
+  double gear_strength_Nm = 0.0;
   double no_load_speed_radps = 0.0;  ///< infinite: no torque-speed limit (tests only)
   double min_angle_rad = 0.0;  ///< travel limits, measured from the crank's zero direction
   double max_angle_rad = 0.0;

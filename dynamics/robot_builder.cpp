@@ -20,6 +20,14 @@ constexpr double kProportionalBand_rad = 5.0 * units::kPi / 180.0;
 // reflected inertia is (stall / no-load speed) x 5 ms: 1.2e-4 kg m^2 for the SG-90, some 100
 // times the crank's own inertia about its axis.
 constexpr double kMotorTimeConstant_s = 0.005;
+// ASSUMPTION: the gear train's strength (the output torque at which a gear strips or a tooth
+// breaks) is twice the servo's stall torque. Basis: a gear train must carry its own motor's
+// stall torque indefinitely (a stalled servo does it every time it meets a stop), so its
+// strength is above stall; nylon spur gears of SG-90 class servos are sized close to that, and
+// hobby strip tests report strip torques of roughly 1.5-3 x stall for nylon trains (metal
+// trains more). No strength is published for the SG-90's nylon gears: replace by a measured
+// strip torque (servo.gear_strength_Nm) when there is one. 0.49 N m for the SG-90.
+constexpr double kGearStrengthPerStall = 2.0;
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
@@ -31,6 +39,8 @@ double default_position_gain_Nm_per_rad(double stall_torque_Nm) { return stall_t
 double default_rotor_inertia_kgm2(double stall_torque_Nm, double no_load_speed_radps) {
   return stall_torque_Nm / no_load_speed_radps * kMotorTimeConstant_s;
 }
+
+double default_gear_strength_Nm(double stall_torque_Nm) { return kGearStrengthPerStall * stall_torque_Nm; }
 
 double default_hard_stop_rad(double pwm_range_rad) { return 0.5 * pwm_range_rad + units::deg_to_rad(5.0); }
 
@@ -50,6 +60,7 @@ ServoSpec sg90_servo() {
   s.damping_Nms_per_rad = 0.0;
   s.deadband_us = kDefaultDeadband_us;
   s.rotor_inertia_kgm2 = default_rotor_inertia_kgm2(s.stall_torque_Nm, s.no_load_speed_radps);
+  s.gear_strength_Nm = default_gear_strength_Nm(s.stall_torque_Nm);
   s.frame_hz = kDefaultFrame_hz;
   s.hard_stop_rad = default_hard_stop_rad(s.pwm_range_rad);
   return s;
@@ -74,6 +85,8 @@ RobotBuilder& RobotBuilder::layout(const RadialLayout& layout) {
 }
 RobotBuilder& RobotBuilder::servo(const ServoSpec& servo) {
   robot_.servo = servo;
+  // A servo built in C++ without a gear strength takes the default (robot files always give one).
+  if (!(robot_.servo.gear_strength_Nm > 0.0)) robot_.servo.gear_strength_Nm = default_gear_strength_Nm(servo.stall_torque_Nm);
   has_servo_ = true;
   return *this;
 }

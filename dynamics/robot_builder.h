@@ -22,6 +22,9 @@ namespace stewie::dynamics {
 // robot_builder.cpp).
 double default_position_gain_Nm_per_rad(double stall_torque_Nm);
 double default_rotor_inertia_kgm2(double stall_torque_Nm, double no_load_speed_radps);
+/// The gear train's strength where the robot file gives none: 2 x stall torque (ASSUMPTION for
+/// nylon gears; the basis is in robot_builder.cpp and docs/loads.md).
+double default_gear_strength_Nm(double stall_torque_Nm);
 inline constexpr double kDefaultDeadband_us = 10.0;  ///< SG-90 datasheet: "dead band 10 us"
 inline constexpr double kDefaultFrame_hz = 50.0;     ///< the standard 20 ms servo frame
 /// The gear train's end stops: 5 deg beyond the ends of the pulse range (an SG-90's output

@@ -421,6 +421,8 @@ dynamics::Robot load_robot(const std::string& path) {
   s.deadband_us = servo.number_in("deadband_us", 0.0, 1000.0, dynamics::kDefaultDeadband_us);
   s.rotor_inertia_kgm2 = servo.number_in("rotor_inertia_kgm2", 0.0, 100.0,
                                          dynamics::default_rotor_inertia_kgm2(s.stall_torque_Nm, s.no_load_speed_radps));
+  s.gear_strength_Nm =
+      servo.number_in("gear_strength_Nm", 1e-6, 1e4, dynamics::default_gear_strength_Nm(s.stall_torque_Nm));
   s.frame_hz = servo.number_in("frame_hz", 1.0, 10000.0, dynamics::kDefaultFrame_hz);
   s.backlash_rad = deg_to_rad(servo.number_in("backlash_deg", 0.0, 90.0, 0.0));
   s.friction_Nm = servo.number_in("friction_Nm", 0.0, 1e4, 0.0);

@@ -64,7 +64,13 @@ const MapSpec& servo() {
        number("damping_Nms_per_rad", "N m s/rad", 0.0, 1e4, 0.0, "loop damping, beyond the motor's back-EMF"),
        number("deadband_us", "us", 0.0, 1000.0, 10.0, "dead band of the pulse (SG-90 datasheet: 10 us)"),
        number_computed("rotor_inertia_kgm2", "kg m^2", 0.0, 100.0, "from stall torque and speed",
-                       "motor and gear-train inertia at the output shaft"),
+                       "motor and gear-train inertia reflected to the output shaft (N^2 J_motor): turns about the "
+                       "servo axis only, on the motor side of the output shaft"),
+       number_computed("gear_strength_Nm", "N m", 1e-6, 1e4, "2 x stall torque (ASSUMPTION)",
+                       "the output torque that strips the gear train; gear margins (the torque between crank and gears) "
+                       "are taken against it. The default assumes nylon gears: a train carries its own stall torque "
+                       "indefinitely and hobby strip tests put nylon trains at about 1.5-3 x stall; give a measured "
+                       "strip torque when there is one"),
        number("frame_hz", "Hz", 1.0, 10000.0, 50.0, "the command is sampled and held once per PWM frame"),
        number("backlash_deg", "deg", 0.0, 90.0, 0.0, "gear backlash"),
        number("friction_Nm", "N m", 0.0, 1e4, 0.0, "Coulomb friction at the output"),

@@ -49,6 +49,10 @@ servo:
   # ASSUMPTION: motor and gears reflected to the output = (stall / no-load speed) x the ~5 ms
   # mechanical time constant of a micro DC gear motor. About 100 times the crank's own inertia.
   rotor_inertia_kgm2: 1.17e-4
+  # ASSUMPTION: the nylon gear train strips at 2 x stall (2 x 0.245 N m): a train carries its
+  # own stall torque indefinitely, and hobby strip tests put nylon trains at ~1.5-3 x stall. No
+  # SG-90 strip torque is published. Gear margins (the output shaft's torque) are against it.
+  gear_strength_Nm: 0.49
   frame_hz: 50                      # the standard 20 ms servo frame: one command per frame
   backlash_deg: 0                   # ASSUMPTION: none modelled (the SG-90's nylon gears have ~1 deg)
   friction_Nm: 0                    # ASSUMPTION: none beyond the back-EMF
