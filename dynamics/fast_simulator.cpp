@@ -130,6 +130,7 @@ class FastSimulator final : public Simulator {
       out.plate = model_.predicted_motion(k_, q, qd, qdd, out.base, &out.config.plate);
       out.servo_rate_radps = qd;
       out.servo_accel_radps2 = qdd;
+      out.gear_torque_Nm = out.servo_torque_Nm - masses_.rotor_inertia_kgm2 * qdd;
       return out;
     }
     MechanismKinematics k = k_;  // the last right-hand side's state: the predictor's start
@@ -147,6 +148,7 @@ class FastSimulator final : public Simulator {
     out.servo_rate_radps = qd;
     out.servo_accel_radps2 = qdd;
     out.servo_torque_Nm = tau;
+    out.gear_torque_Nm = tau - masses_.rotor_inertia_kgm2 * qdd;
     out.plate = model_.plate_motion(k, out.base, qdd);
     if (!reactions) return out;
     out.joints = solve_reactions(JointGeometry::of(model_.kinematics(), k.config),

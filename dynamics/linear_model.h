@@ -23,9 +23,12 @@ namespace stewie::dynamics {
 /// The outputs of a linear model, in order.
 namespace linear_output {
 inline constexpr int kPlateAccel = 0;   ///< 3: the plate's specific force at its origin, B (an accelerometer on it)
-inline constexpr int kServoTorque = 3;  ///< 3: each servo's torque, N m
-inline constexpr int kJointForce = 6;   ///< 9 x 3: each joint's force (parent on child), B
-inline constexpr int kCount = 6 + 3 * kNumJoints;
+inline constexpr int kServoTorque = 3;  ///< 3: each servo motor's torque (the servo law's), N m
+/// 3: each output shaft's torque, the gear train's on the crank: the motor's less the rotor's
+/// inertia torque J_rotor servo_accel, N m
+inline constexpr int kGearTorque = 6;
+inline constexpr int kJointForce = 9;   ///< 9 x 3: each joint's force (parent on child), B
+inline constexpr int kCount = 9 + 3 * kNumJoints;
 }  // namespace linear_output
 
 /// A moving body's small motion per unit of the reduced coordinates: rows 0-2 its rotation

@@ -181,8 +181,8 @@ MjcfDocument mjcf_document(const Robot& robot, const MjcfOptions& o, const std::
   const Kinematics kin(robot);
   const Configuration home = kin.complete(Vector3d::Zero(), kin.home());
   const BodyPoses X = kin.body_poses(home);
-  // The plants' own mass properties (MovingMasses adds the rotor to the crank; the export puts
-  // the rotor on the hinge as armature instead, so the crank is the geometry's alone).
+  // The plants' own mass properties: the crank is the geometry's alone, and the rotor is the
+  // hinge's armature, as in every plant (MovingMasses::rotor_inertia_kgm2).
   const MovingMasses masses = MovingMasses::of(robot, o.payload);
   const geometry::MassProperties crank_mp = geometry::body_mass_properties(robot.crank);
   const geometry::MassProperties base_mp = geometry::body_mass_properties(robot.base);

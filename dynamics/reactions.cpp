@@ -23,12 +23,10 @@ JointGeometry JointGeometry::of(const Kinematics& kin, const Configuration& conf
 MovingMasses MovingMasses::of(const Robot& robot, const Payload& payload) {
   MovingMasses m;
   m.crank = geometry::body_mass_properties(robot.crank);
-  // The rotor's reflected inertia turns with the crank about the servo axis (C's z through its
-  // origin). It is lumped in as a thin disc on that axis, J about it and J/2 about the two
-  // others (the least a body of axial inertia J can have: a valid inertia for Simbody); it has
-  // no mass here, so the centre of mass does not move.
-  const double J = robot.servo.rotor_inertia_kgm2;
-  m.crank.I_Bcm_B += Eigen::Vector3d(0.5 * J, 0.5 * J, J).asDiagonal();
+  // The rotor's reflected inertia turns with the servo angle about the servo axis alone (a
+  // geared motor has no reflected inertia about the other two axes): it is armature on the
+  // servo coordinate, on the motor side of the output shaft, never part of the crank.
+  m.rotor_inertia_kgm2 = robot.servo.rotor_inertia_kgm2;
   m.rod = geometry::body_mass_properties(robot.rod);
   m.plate = geometry::body_mass_properties(robot.plate);
   m.payload = payload;

@@ -69,7 +69,11 @@ ReactionSolution solve_reactions(const JointGeometry& geometry, const MechanismL
 /// Mass properties of the moving bodies, each in its own frame (C, R, P), computed once per
 /// robot and payload.
 struct MovingMasses {
-  geometry::MassProperties crank;  ///< with the servo rotor's reflected inertia about its axis
+  geometry::MassProperties crank;  ///< the crank alone (the rotor is not part of it)
+  /// The servo rotor's reflected inertia (N^2 J_motor), kg m^2: armature on each servo
+  /// coordinate, about the servo axis only, on the motor side of the output shaft. Its inertia
+  /// torque J alpha is carried by the motor, not by the gear train's output shaft.
+  double rotor_inertia_kgm2 = 0.0;
   geometry::MassProperties rod;
   geometry::MassProperties plate;              ///< the plate alone
   geometry::MassProperties plate_and_payload;  ///< the plate with the payload fixed to it

@@ -97,6 +97,7 @@ bool ReducedModel::evaluate(const MovingMasses& masses, const Vector3d& q, const
   k.config.servo_rad = q;
   k.config.plate = *plate;
   k.qdot = qd;
+  k.rotor_inertia_kgm2 = masses.rotor_inertia_kgm2;
   const Vector3d& p = plate->p_BP_B;
   const Matrix3d& R_BP = plate->R_BP;
   // B has one entry per column, B(3 + i, i) = d_i . t_i: each column of J_P is a column of
@@ -213,6 +214,10 @@ void ReducedModel::dynamics_terms(const MechanismKinematics& k, const BaseState&
     *h -= b.Jv.transpose() * (b.mass_kg * abs.a0) +
           b.Jw.transpose() * (b.I_cm_B * abs.alpha0 + abs.w_abs.cross(b.I_cm_B * abs.w_abs));
   });
+  // The rotors: armature on the servo coordinates (their reflected inertia about the servo
+  // axis, driven by the servo angle relative to the base; the base's own rotation reaches a
+  // motor divided by the gear ratio, and is left out as MuJoCo's armature leaves it out).
+  M->diagonal().array() += k.rotor_inertia_kgm2;
   *h += k.J_P.topRows<3>().transpose() * plate_force;
 }
 
@@ -277,7 +282,7 @@ PlateMotion ReducedModel::predicted_motion(const MechanismKinematics& k, const V
 double ReducedModel::kinetic_energy_J(const MechanismKinematics& k) const {
   double T = 0.0;
   for_each_body(k, [&](const BodyKinematics& b) { T += 0.5 * (b.mass_kg * b.v.squaredNorm() + b.w.dot(b.I_cm_B * b.w)); });
-  return T;
+  return T + 0.5 * k.rotor_inertia_kgm2 * k.qdot.squaredNorm();
 }
 
 double ReducedModel::potential_energy_J(const MechanismKinematics& k, const Vector3d& f) const {

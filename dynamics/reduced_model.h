@@ -42,6 +42,7 @@ struct MechanismKinematics {
   Eigen::Matrix<double, 6, 3> J_P;  ///< [v_P; w_P] of the plate origin per unit qdot
   Eigen::Matrix<double, 6, 1> c_P;  ///< [a_P; alpha_P] at qddot = 0
   Eigen::Vector3d qdot = Eigen::Vector3d::Zero();
+  double rotor_inertia_kgm2 = 0.0;  ///< armature on each servo coordinate (MovingMasses)
   bool valid = false;  ///< set by a successful ReducedModel::evaluate
 };
 

@@ -288,9 +288,11 @@ class Linearizer {
     y.segment<3>(linear_output::kPlateAccel) = to_eigen(a) + f_base;
     for (int i = 0; i < kNumLegs; ++i) {
       const SimTK::MobilizedBody& c = sys_.crank[i];
-      y[linear_output::kServoTorque + i] =
+      const double tau =
           servo_torque(sys_.servo_spec, command_[i], c.getOneQ(s, SimTK::MobilizerQIndex(0)), c.getOneU(s, SimTK::MobilizerUIndex(0)))
               .torque_Nm;
+      y[linear_output::kServoTorque + i] = tau;
+      y[linear_output::kGearTorque + i] = tau - sys_.servo_spec.rotor_inertia_kgm2 * c.getOneUDot(s, SimTK::MobilizerUIndex(0));
     }
     const JointReactions r = sys_.reactions(s);
     for (int j = 0; j < kNumJoints; ++j) y.segment<3>(linear_output::kJointForce + 3 * j) = r[j].force_B_N;

@@ -177,7 +177,7 @@ SimbodyModel::System::System(const Robot& r, const Payload& p, bool flex) : robo
   if (base_mp.mass_kg <= 0.0) base_mp = {1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 1e-3};
   base = MobilizedBody::Ball(matter.Ground(), Transform(), rigid_body(base_mp), Transform());
   SimTK::Motion::Custom(base, new BaseRotation(this));
-  const SimTK::Body::Rigid crank_body = rigid_body(masses.crank);  // with the rotor's inertia
+  const SimTK::Body::Rigid crank_body = rigid_body(masses.crank);  // the crank alone
   const SimTK::Body::Rigid rod_body = rigid_body(masses.rod);
 
   // The series stiffness of each joint's non-free coordinates (bushing order: the two rotations
@@ -225,6 +225,23 @@ SimbodyModel::System::System(const Robot& r, const Payload& p, bool flex) : robo
     if (!flexible) lock[i] = SimTK::Motion::Steady(crank[i], 0.0);
     moving.push_back(crank[i]);
     moving.push_back(rod[i]);
+  }
+  // Each rotor: J about its Pin's axis (the J/2 about the others only make the inertia valid;
+  // a Pin on Ground cannot tilt). Its nominal 1 g sits on the fixed axis, so it never moves and
+  // does nothing (Simbody keeps inertia per unit mass, so a body with inertia needs a mass);
+  // it is not among the moving bodies, so neither gravity nor the base's field acts on it.
+  has_rotor = masses.rotor_inertia_kgm2 > 0.0;
+  if (has_rotor) {
+    const double J = masses.rotor_inertia_kgm2;
+    const SimTK::Body::Rigid rotor_body(SimTK::MassProperties(1e-3, Vec3(0), SimTK::Inertia(0.5 * J, 0.5 * J, J)));
+    for (int i = 0; i < kNumLegs; ++i) {
+      rotor[i] = MobilizedBody::Pin(matter.Ground(), Transform(), rotor_body, Transform());
+      SimTK::Vector coefficients(3);
+      coefficients[0] = 1.0, coefficients[1] = -1.0, coefficients[2] = 0.0;
+      SimTK::Array_<SimTK::MobilizedBodyIndex> bodies{rotor[i].getMobilizedBodyIndex(), crank[i].getMobilizedBodyIndex()};
+      SimTK::Array_<SimTK::MobilizerQIndex> coords{SimTK::MobilizerQIndex(0), SimTK::MobilizerQIndex(0)};
+      SimTK::Constraint::CoordinateCoupler(matter, new SimTK::Function::Linear(coefficients), bodies, coords);
+    }
   }
   plate = MobilizedBody::Free(base, Transform(), rigid_body(masses.plate), Transform());
   moving.push_back(plate);
@@ -281,6 +298,7 @@ State SimbodyModel::System::state_at(const Configuration& c, bool driven, const 
   for (int i = 0; i < kNumLegs; ++i) {
     crank[i].setOneQ(s, SimTK::MobilizerQIndex(0), c.servo_rad[i]);
     rod[i].setOneQ(s, SimTK::MobilizerQIndex(0), c.elbow_rad[i]);
+    if (has_rotor) rotor[i].setOneQ(s, SimTK::MobilizerQIndex(0), c.servo_rad[i]);
   }
   // The Free mobilizer's q may hold a quaternion: set the whole transform, never one entry.
   plate.setQToFitTransform(s, Transform(Rotation(to_simtk(c.plate.R_BP), true), to_simtk(c.plate.p_BP_B)));
@@ -317,6 +335,8 @@ void SimbodyModel::System::set_speeds(State& s, const Eigen::Vector3d& servo_rat
   matter.calcG(s, G);
   std::vector<int> unknown;
   for (int i = 0; i < kNumLegs; ++i) unknown.push_back(rod[i].getFirstUIndex(s));
+  if (has_rotor)
+    for (int i = 0; i < kNumLegs; ++i) unknown.push_back(rotor[i].getFirstUIndex(s));
   for (int k = 0; k < 6; ++k) unknown.push_back(plate.getFirstUIndex(s) + k);
   Eigen::MatrixXd Gu(G.nrow(), unknown.size());
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(G.nrow());
@@ -479,6 +499,7 @@ DynamicSolution SimbodyModel::solve_dynamics(const Configuration& config, const 
   for (int i = 0; i < kNumLegs; ++i) {
     out.servo_accel_radps2[i] = m.crank[i].getOneUDot(s, SimTK::MobilizerUIndex(0));
     out.servo_torque_Nm[i] = servo_torque(impl_->robot.servo, command[i], config.servo_rad[i], servo_rate[i]).torque_Nm;
+    out.gear_torque_Nm[i] = out.servo_torque_Nm[i] - impl_->robot.servo.rotor_inertia_kgm2 * out.servo_accel_radps2[i];
   }
   out.joints = m.reactions(s);
   const SimTK::Vector& udot = s.getUDot();
@@ -599,6 +620,7 @@ class SimbodySimulator final : public Simulator {
       const ServoTorque t =
           servo_torque(robot_.servo, states_[i], out.command_rad[i], out.config.servo_rad[i], out.servo_rate_radps[i]);
       out.servo_torque_Nm[i] = t.torque_Nm;
+      out.gear_torque_Nm[i] = t.torque_Nm - robot_.servo.rotor_inertia_kgm2 * out.servo_accel_radps2[i];
       out.saturated[i] = t.saturated;
     }
     if (reactions) out.joints = sys_.reactions(s);

@@ -42,6 +42,7 @@ struct StaticSolution {
 struct DynamicSolution {
   Eigen::Vector3d servo_accel_radps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d servo_torque_Nm = Eigen::Vector3d::Zero();  ///< what the servo law applied
+  Eigen::Vector3d gear_torque_Nm = Eigen::Vector3d::Zero();   ///< the output shaft's: servo_torque - J_rotor servo_accel
   JointReactions joints;
   Eigen::Vector3d a_BP_B = Eigen::Vector3d::Zero();      ///< plate origin, relative to B
   Eigen::Vector3d alpha_BP_B = Eigen::Vector3d::Zero();  ///< plate, relative to B

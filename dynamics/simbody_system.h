@@ -58,6 +58,12 @@ struct SimbodyModel::System {
   SimTK::Force::DiscreteForces discrete{forces, matter};
   SimTK::MobilizedBody::Ball base;
   SimTK::MobilizedBody crank[kNumLegs];  // Pin, or Bushing (q0: the servo angle)
+  // The servo rotors (when the rotor inertia is not zero): a flywheel of the reflected inertia
+  // on a Pin from Ground, its angle coupled to the servo angle (crank q0). Turning about its
+  // axis alone and driven by the servo angle relative to the base, it is armature on the servo
+  // coordinate (as MuJoCo's), on the motor side of the output shaft's springs.
+  SimTK::MobilizedBody rotor[kNumLegs];
+  bool has_rotor = false;
   SimTK::MobilizedBody rod[kNumLegs];    // Pin, or Bushing (q0: the elbow angle)
   SimTK::MobilizedBody::Free plate;
   SimTK::MobilizedBody::Weld payload;  // only when the payload has mass

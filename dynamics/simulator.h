@@ -44,7 +44,10 @@ struct SimSample {
   Eigen::Vector3d servo_rate_radps = Eigen::Vector3d::Zero();
   Eigen::Vector3d servo_accel_radps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d command_rad = Eigen::Vector3d::Zero();  ///< the commands the servos hold now
-  Eigen::Vector3d servo_torque_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d servo_torque_Nm = Eigen::Vector3d::Zero();  ///< the motor's (the servo law's), on the servo coordinate
+  /// The torque the output shaft carries from the gear train into the crank: the motor's less
+  /// the rotor's inertia torque, servo_torque - J_rotor servo_accel (equal at rest).
+  Eigen::Vector3d gear_torque_Nm = Eigen::Vector3d::Zero();
   std::array<bool, kNumLegs> saturated = {false, false, false};
   PlateMotion plate;
   BaseState base;
