@@ -746,6 +746,8 @@ void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const 
     sv.name = robot.legs[i].name;
     sv.torque_Nm = w.servo[i].signed_value;
     sv.margin = margin_of_safety(out.allowable_torque_Nm, c.factor_of_safety, w.servo[i].value);
+    sv.gear_torque_Nm = sv.torque_Nm;  // at rest the gears carry the motor's torque
+    sv.gear_margin = margin_of_safety(robot.servo.gear_strength_Nm, c.factor_of_safety, w.servo[i].value);
     sv.at = envelope_point(c, w.servo[i].index);
     if (w.servo[worst_leg].beats(w.servo[i].value, w.servo[i].index)) worst_leg = i;
   }
@@ -798,8 +800,9 @@ void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const 
   out.self_check_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   if (progress) progress->update(1.0);
 
-  bool pass = out.worst_servo.margin >= 0.0;
+  bool pass = out.worst_servo.margin >= 0.0 && out.worst_servo.gear_margin >= 0.0;
   out.governing.consider("servo", out.worst_servo.name, out.worst_servo.margin);
+  out.governing.consider("gear", out.worst_servo.name, out.worst_servo.gear_margin);
   if (out.link) {
     pass = pass && out.link->margin_yield >= 0.0;
     out.governing.consider("link_stress", out.link->name, out.link->margin_yield);

@@ -71,8 +71,12 @@ EnvelopePoint envelope_point(const EnvelopeCase& c, long long index);
 
 struct EnvelopeServo {
   std::string name;        ///< "leg2"
-  double torque_Nm = 0.0;  ///< the largest |torque| over the envelope, with its sign
+  double torque_Nm = 0.0;  ///< the largest |torque| over the envelope, with its sign (the motor's)
   double margin = std::numeric_limits<double>::infinity();
+  /// The output shaft's (gear train's) torque: quasi-static, so the motor's (the rotor does
+  /// not accelerate), against the gear strength.
+  double gear_torque_Nm = 0.0;
+  double gear_margin = std::numeric_limits<double>::infinity();
   EnvelopePoint at;
 };
 

@@ -41,6 +41,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   out.input = c;
   const dynamics::Robot& robot = plant.robot();
   out.stall_torque_Nm = robot.servo.allowable_torque_Nm();
+  out.gear_strength_Nm = robot.servo.gear_strength_Nm;
   auto error = [&](const std::string& why) {
     out.verdict = Verdict::kError;
     out.error = fmt::format("case '{}': {}", c.name, why);
@@ -135,6 +136,8 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
       FlightServoPeak& p = out.servos[i];
       const double tau = s.servo_torque_Nm[i];
       if (std::abs(tau) > std::abs(p.peak_torque_Nm)) p.peak_torque_Nm = tau, p.at_s = t;
+      const double gear = s.gear_torque_Nm[i];
+      if (std::abs(gear) > std::abs(p.gear_peak_torque_Nm)) p.gear_peak_torque_Nm = gear, p.gear_at_s = t;
       if (k > 0 && s.saturated[i]) p.saturated_s += dt;
       if (ph) ph->peak_servo_torque_Nm = std::max(ph->peak_servo_torque_Nm, std::abs(tau));
     }
@@ -201,8 +204,10 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   bool pass = true;
   for (FlightServoPeak& p : out.servos) {
     p.margin = margin_of_safety(robot.servo.allowable_torque_Nm(), c.factor_of_safety, std::abs(p.peak_torque_Nm));
+    p.gear_margin = margin_of_safety(robot.servo.gear_strength_Nm, c.factor_of_safety, std::abs(p.gear_peak_torque_Nm));
     out.governing.consider("servo", p.name, p.margin);
-    pass = pass && p.margin >= 0.0;
+    out.governing.consider("gear", p.name, p.gear_margin);
+    pass = pass && p.margin >= 0.0 && p.gear_margin >= 0.0;
   }
   double worst_tilt = -1.0;
   for (const FlightPhaseStats& ph : out.phases) {

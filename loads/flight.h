@@ -71,9 +71,14 @@ struct FlightPhaseStats {
 
 struct FlightServoPeak {
   std::string name;
-  double peak_torque_Nm = 0.0;  ///< the largest |torque|, with its sign
+  double peak_torque_Nm = 0.0;  ///< the motor's largest |torque|, with its sign
   double at_s = 0.0;
-  double margin = 0.0;
+  double margin = 0.0;          ///< the motor's, against stall
+  /// The output shaft's (gear train's) largest |torque|, with its sign: the motor's less the
+  /// rotor's inertia torque; its margin is against the gear strength.
+  double gear_peak_torque_Nm = 0.0;
+  double gear_at_s = 0.0;
+  double gear_margin = 0.0;
   double saturated_s = 0.0;
 };
 
@@ -120,6 +125,7 @@ struct FlightOutcome : Outcome {
   std::vector<FlightEvent> events;
   std::vector<std::string> notes;
   double stall_torque_Nm = 0.0;
+  double gear_strength_Nm = 0.0;  ///< what gear margins are against
   double wall_s = 0.0, simulated_s = 0.0;
   long plant_steps = 0;
   std::string plant_failure;  ///< the plant, or the link to the processor in the loop, could not go on (the flight stops there)

@@ -248,7 +248,10 @@ STEWIE_IO(Sizing) { fields(a, x.servo_torque_needed_Nm, x.max_payload_kg, x.max_
 STEWIE_IO(dynamics::PlatePose) { fields(a, x.p_BP_B, x.R_BP); }
 STEWIE_IO(dynamics::Configuration) { fields(a, x.servo_rad, x.elbow_rad, x.plate); }
 STEWIE_IO(dynamics::JointReaction) { fields(a, x.id, x.p_BJ_B, x.axis_B, x.force_B_N, x.moment_B_Nm); }
-STEWIE_IO(ServoMargin) { fields(a, x.name, x.torque_Nm, x.stall_torque_Nm, x.margin, x.deflection_rad); }
+STEWIE_IO(ServoMargin) {
+  fields(a, x.name, x.torque_Nm, x.stall_torque_Nm, x.margin, x.deflection_rad, x.gear_torque_Nm, x.gear_strength_Nm,
+         x.gear_margin);
+}
 STEWIE_IO(Capacity) {
   fields(a, x.basis, x.includes_factor_of_safety, x.allowable_N, x.applied_N, x.lateral_N, x.applied_where, x.margin,
          x.model_limited_N, x.limiting);
@@ -269,11 +272,12 @@ STEWIE_IO(CompliantResult) {
   fields(a, x.equilibrium, x.reason, x.back_driven_rest, x.commanded, x.iterations, x.sag_m, x.tilt_change_rad);
 }
 STEWIE_IO(TransientSample) {
-  fields(a, x.t_s, x.p_BP_B, x.rpy_rad, x.servo_rad, x.command_rad, x.rate_radps, x.torque_Nm, x.joint_force_B_N);
+  fields(a, x.t_s, x.p_BP_B, x.rpy_rad, x.servo_rad, x.command_rad, x.rate_radps, x.torque_Nm, x.joint_force_B_N,
+         x.gear_torque_Nm);
 }
 STEWIE_IO(TransientServoPeak) {
   fields(a, x.name, x.torque_Nm, x.at_s, x.margin, x.saturated_s, x.max_deflection_rad, x.min_angle_rad, x.max_angle_rad,
-         x.beyond_travel);
+         x.beyond_travel, x.gear_torque_Nm, x.gear_at_s, x.gear_margin);
 }
 STEWIE_IO(TransientJointPeak) { fields(a, x.name, x.force_N, x.at_s); }
 STEWIE_IO(PlantSelfCheck) { fields(a, x.against, x.sampled, x.worst_relative_difference); }
@@ -283,7 +287,8 @@ STEWIE_IO(SkeletonSegment) { fields(a, x.a_B, x.b_B, x.body); }
 STEWIE_IO(ScenePart) { fields(a, x.name, x.mesh, x.X_BS, x.body); }
 STEWIE_IO(SweepPeak) { fields(a, x.name, x.value, x.at_Hz); }
 STEWIE_IO(RandomServo) {
-  fields(a, x.name, x.torque_static_Nm, x.torque_rms_Nm, x.torque_3sigma_Nm, x.stall_torque_Nm, x.margin);
+  fields(a, x.name, x.torque_static_Nm, x.torque_rms_Nm, x.torque_3sigma_Nm, x.stall_torque_Nm, x.margin,
+         x.gear_torque_rms_Nm, x.gear_torque_3sigma_Nm, x.gear_strength_Nm, x.gear_margin);
 }
 STEWIE_IO(RandomJoint) { fields(a, x.name, x.force_static_N, x.force_rms_N, x.force_3sigma_N); }
 STEWIE_IO(MilesCheck) {
@@ -294,7 +299,7 @@ STEWIE_IO(EnvelopePoint) {
   fields(a, x.index, x.pose, x.payload, x.direction, x.magnitude, x.roll_rad, x.pitch_rad, x.heave_m, x.load_factor_g,
          x.payload_kg);
 }
-STEWIE_IO(EnvelopeServo) { fields(a, x.name, x.torque_Nm, x.margin, x.at); }
+STEWIE_IO(EnvelopeServo) { fields(a, x.name, x.torque_Nm, x.margin, x.at, x.gear_torque_Nm, x.gear_margin); }
 STEWIE_IO(EnvelopeJoint) { fields(a, x.name, x.force_N, x.at); }
 STEWIE_IO(EnvelopeLink) { fields(a, x.name, x.von_mises_Pa, x.margin_yield, x.at, x.evaluations, x.candidates); }
 STEWIE_IO(EnvelopeSelfCheck) {
@@ -308,7 +313,9 @@ STEWIE_IO(FlightPhaseStats) {
   fields(a, x.name, x.start_s, x.end_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.base_tilt_max_rad, x.max_load_g,
          x.peak_servo_torque_Nm, x.saturation_s, x.limited);
 }
-STEWIE_IO(FlightServoPeak) { fields(a, x.name, x.peak_torque_Nm, x.at_s, x.margin, x.saturated_s); }
+STEWIE_IO(FlightServoPeak) {
+  fields(a, x.name, x.peak_torque_Nm, x.at_s, x.margin, x.saturated_s, x.gear_peak_torque_Nm, x.gear_at_s, x.gear_margin);
+}
 STEWIE_IO(FlightJointPeak) { fields(a, x.name, x.peak_force_N, x.at_s); }
 STEWIE_IO(control::FaultCounters) {
   fields(a, x.imu_stale, x.imu_nan, x.imu_range, x.imu_stuck, x.output_saturated, x.deadline_missed, x.held_steps,
@@ -345,7 +352,7 @@ void io_results(A& a, QuasiStaticOutcome& x) {
 template <class A>
 void io_results(A& a, TransientOutcome& x) {
   fields(a, x.samples, x.servo_peaks, x.joint_peaks, x.self_check, x.stall_torque_Nm, x.integrator_steps, x.simulated_s,
-         x.wall_s);
+         x.wall_s, x.gear_strength_Nm);
 }
 template <class A>
 void io_results(A& a, ModalOutcome& x) {
@@ -355,7 +362,7 @@ void io_results(A& a, ModalOutcome& x) {
 template <class A>
 void io_results(A& a, SineSweepOutcome& x) {
   fields(a, x.f_Hz, x.input_g, x.plate_rel_accel_g, x.servo_torque_Nm, x.joint_force_N, x.plate_peak, x.servo_peaks,
-         x.joint_peaks, x.servos, x.joint_peak_loads, x.static_servo_torque_Nm);
+         x.joint_peaks, x.servos, x.joint_peak_loads, x.static_servo_torque_Nm, x.gear_torque_Nm, x.gear_peaks);
 }
 template <class A>
 void io_results(A& a, RandomVibrationOutcome& x) {
@@ -380,7 +387,7 @@ template <class A>
 void io_results(A& a, FlightOutcome& x) {
   fields(a, x.duration_s, x.max_load_g, x.max_load_at_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.tilt_worst_phase,
          x.phases, x.saturation_s, x.servos, x.joints, x.counters, x.bus_errors, x.safety, x.samples, x.events, x.notes,
-         x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.link_failure, x.pil);
+         x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.link_failure, x.pil, x.gear_strength_Nm);
 }
 template <class A>
 void io_results(A& a, TuningOutcome& x) {

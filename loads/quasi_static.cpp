@@ -235,9 +235,12 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
     s.torque_Nm = sol.servo_torque_Nm[i];
     s.stall_torque_Nm = robot.servo.allowable_torque_Nm();
     s.margin = margin_of_safety(s.stall_torque_Nm, c.factor_of_safety, std::abs(s.torque_Nm));
+    // At rest the rotor does not accelerate: the gears carry the motor's torque.
+    set_gear_margin(&s, robot.servo.gear_strength_Nm, c.factor_of_safety, s.torque_Nm);
     if (eq && eq->ok) s.deflection_rad = out.config.servo_rad[i] - pose.config.servo_rad[i];
-    pass = pass && s.margin >= 0.0;
+    pass = pass && s.margin >= 0.0 && s.gear_margin >= 0.0;
     out.governing.consider("servo", s.name, s.margin);
+    out.governing.consider("gear", s.name, s.gear_margin);
     out.servos.push_back(s);
   }
   const LinkModel link_model(kin);

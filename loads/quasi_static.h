@@ -4,6 +4,7 @@
 // default (the servos locked at the pose); with `compliant`, the servos hold the pose's
 // commands through their position loops and the plate sags into the compliant equilibrium.
 
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
@@ -44,9 +45,14 @@ struct QuasiStaticCase {
 
 struct ServoMargin {
   std::string name;
-  double torque_Nm = 0.0;        ///< torque the servo applies to its crank, about its axis
+  double torque_Nm = 0.0;        ///< the motor's torque on the servo coordinate (what back-drives or stalls it)
   double stall_torque_Nm = 0.0;
-  double margin = 0.0;
+  double margin = 0.0;           ///< the motor's: against stall_torque_Nm
+  /// The output shaft's torque on the crank, between crank and gears: the motor's less the
+  /// rotor's inertia torque J_rotor servo_accel (equal to torque_Nm at rest).
+  double gear_torque_Nm = 0.0;
+  double gear_strength_Nm = 0.0;  ///< servo.gear_strength_Nm
+  double gear_margin = 0.0;       ///< the gear train's: against gear_strength_Nm
   /// Compliant cases: the servo's angle less its command (negative: the load pushed it down).
   double deflection_rad = std::numeric_limits<double>::quiet_NaN();
 };
@@ -114,6 +120,14 @@ struct QuasiStaticOutcome final : Outcome {
 inline double margin_of_safety(double allowable, double fos, double applied) {
   if (applied <= 0.0) return std::numeric_limits<double>::infinity();
   return allowable / (fos * applied) - 1.0;
+}
+
+/// Fills a servo's gear-train check: the output shaft's torque |gear_torque_Nm| (a peak or a
+/// static plus 3 sigma, as the case takes its motor torque) against the gear strength.
+inline void set_gear_margin(ServoMargin* s, double gear_strength_Nm, double fos, double gear_torque_Nm) {
+  s->gear_torque_Nm = gear_torque_Nm;
+  s->gear_strength_Nm = gear_strength_Nm;
+  s->gear_margin = margin_of_safety(gear_strength_Nm, fos, std::abs(gear_torque_Nm));
 }
 
 /// Pose for a case, by inverse or forward kinematics, or the reason it has none.

@@ -66,8 +66,14 @@ RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const Rand
     s.torque_3sigma_Nm = 3.0 * s.torque_rms_Nm;
     s.stall_torque_Nm = robot.servo.allowable_torque_Nm();
     s.margin = margin_of_safety(s.stall_torque_Nm, c.base.factor_of_safety, std::abs(s.torque_static_Nm) + s.torque_3sigma_Nm);
+    s.gear_torque_rms_Nm = std::sqrt(variance[lo::kGearTorque + i]);
+    s.gear_torque_3sigma_Nm = 3.0 * s.gear_torque_rms_Nm;
+    s.gear_strength_Nm = robot.servo.gear_strength_Nm;
+    s.gear_margin = margin_of_safety(s.gear_strength_Nm, c.base.factor_of_safety,
+                                     std::abs(model.y0[lo::kGearTorque + i]) + s.gear_torque_3sigma_Nm);
     out.governing.consider("servo", s.name, s.margin);
-    pass = pass && s.margin >= 0.0;
+    out.governing.consider("gear", s.name, s.gear_margin);
+    pass = pass && s.margin >= 0.0 && s.gear_margin >= 0.0;
     out.servos.push_back(s);
   }
   for (int j = 0; j < dynamics::kNumJoints; ++j) {
@@ -99,10 +105,13 @@ RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const Rand
   }
   out.verdict = pass ? Verdict::kPass : Verdict::kFail;
   const auto& ws = *std::min_element(out.servos.begin(), out.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
+  const auto& wg = *std::min_element(out.servos.begin(), out.servos.end(),
+                                     [](const auto& a, const auto& b) { return a.gear_margin < b.gear_margin; });
   out.headline = fmt::format("{} {:.2f} Grms in: plate {:.2f} / {:.2f} / {:.2f} Grms; worst servo {} {:.4f} N m 3-sigma "
-                             "(margin {:+.2f} at static + 3 sigma)",
+                             "(margin {:+.2f} at static + 3 sigma); worst gear train {} {:.4f} N m 3-sigma (margin {:+.2f})",
                              c.psd.name(), out.input_grms, out.plate_accel_grms.x(), out.plate_accel_grms.y(),
-                             out.plate_accel_grms.z(), ws.name, ws.torque_3sigma_Nm, ws.margin);
+                             out.plate_accel_grms.z(), ws.name, ws.torque_3sigma_Nm, ws.margin, wg.name,
+                             wg.gear_torque_3sigma_Nm, wg.gear_margin);
   return out;
 }
 

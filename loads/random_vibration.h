@@ -24,6 +24,12 @@ struct RandomServo {
   double torque_3sigma_Nm = 0.0;
   double stall_torque_Nm = 0.0;
   double margin = 0.0;  ///< stall / (fos (|static| + 3 sigma)) - 1
+  /// The output shaft's torque (between crank and gears): the motor's less the rotor's inertia
+  /// torque. Its static value is the motor's.
+  double gear_torque_rms_Nm = 0.0;
+  double gear_torque_3sigma_Nm = 0.0;
+  double gear_strength_Nm = 0.0;
+  double gear_margin = 0.0;  ///< gear strength / (fos (|static| + gear 3 sigma)) - 1
 };
 
 struct RandomJoint {

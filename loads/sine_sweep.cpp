@@ -39,6 +39,7 @@ SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c
   const double g0 = units::kStandardGravity_mps2;
   out.f_Hz = frequency_grid(c.f_min_Hz, c.f_max_Hz, c.points_per_decade, solve_modes(model));
   std::vector<double> worst_servo(dynamics::kNumLegs, 0.0), worst_servo_f(dynamics::kNumLegs, 0.0);
+  std::vector<double> worst_gear(dynamics::kNumLegs, 0.0);
   out.joint_peak_loads.resize(dynamics::kNumJoints);
   for (int j = 0; j < dynamics::kNumJoints; ++j) out.joint_peak_loads[j].name = dynamics::joint_name(j);
   for (int i = 0; i < dynamics::kNumLegs; ++i) out.static_servo_torque_Nm.push_back(model.y0[lo::kServoTorque + i]);
@@ -54,6 +55,9 @@ SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c
       out.servo_torque_Nm[i].push_back(amp);
       const double total = std::abs(model.y0[lo::kServoTorque + i]) + amp;
       if (total > worst_servo[i]) worst_servo[i] = total, worst_servo_f[i] = f;
+      const double gear_amp = std::abs(y[lo::kGearTorque + i]);
+      out.gear_torque_Nm[i].push_back(gear_amp);
+      worst_gear[i] = std::max(worst_gear[i], std::abs(model.y0[lo::kGearTorque + i]) + gear_amp);
     }
     for (int j = 0; j < dynamics::kNumJoints; ++j) {
       const Eigen::Vector3cd F1 = y.segment<3>(lo::kJointForce + 3 * j);
@@ -73,13 +77,16 @@ SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c
   bool pass = true;
   for (int i = 0; i < dynamics::kNumLegs; ++i) {
     out.servo_peaks.push_back(peak_of(robot.legs[i].name, out.servo_torque_Nm[i]));
+    out.gear_peaks.push_back(peak_of(robot.legs[i].name, out.gear_torque_Nm[i]));
     ServoMargin s;
     s.name = robot.legs[i].name;
     s.torque_Nm = worst_servo[i];
     s.stall_torque_Nm = robot.servo.allowable_torque_Nm();
     s.margin = margin_of_safety(s.stall_torque_Nm, c.base.factor_of_safety, s.torque_Nm);
+    set_gear_margin(&s, robot.servo.gear_strength_Nm, c.base.factor_of_safety, worst_gear[i]);
     out.governing.consider("servo", s.name, s.margin);
-    pass = pass && s.margin >= 0.0;
+    out.governing.consider("gear", s.name, s.gear_margin);
+    pass = pass && s.margin >= 0.0 && s.gear_margin >= 0.0;
     out.servos.push_back(s);
   }
   for (int j = 0; j < dynamics::kNumJoints; ++j) out.joint_peaks.push_back(peak_of(dynamics::joint_name(j), out.joint_force_N[j]));

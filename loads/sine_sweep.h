@@ -32,11 +32,14 @@ struct SineSweepOutcome final : Outcome {
   SineSweepCase input;
   std::vector<double> f_Hz, input_g;
   std::vector<double> plate_rel_accel_g;  ///< |amplitude| of the plate's acceleration relative to the base
-  std::array<std::vector<double>, dynamics::kNumLegs> servo_torque_Nm;  ///< amplitudes
+  std::array<std::vector<double>, dynamics::kNumLegs> servo_torque_Nm;  ///< amplitudes, the motors'
+  std::array<std::vector<double>, dynamics::kNumLegs> gear_torque_Nm;   ///< amplitudes, the output shafts' (gear trains')
   std::array<std::vector<double>, dynamics::kNumJoints> joint_force_N;  ///< |amplitude| (vector)
   SweepPeak plate_peak;
-  std::vector<SweepPeak> servo_peaks, joint_peaks;
-  std::vector<ServoMargin> servos;  ///< at the peak load: |static| + amplitude, at its worst frequency
+  std::vector<SweepPeak> servo_peaks, gear_peaks, joint_peaks;
+  /// At the peak load: |static| + amplitude, at its worst frequency (the motor's in torque_Nm,
+  /// the gear train's in gear_torque_Nm, each at its own worst frequency).
+  std::vector<ServoMargin> servos;
   std::vector<SweepPeak> joint_peak_loads;  ///< max over frequency and phase of |static + dynamic|
   std::vector<double> static_servo_torque_Nm;
 };

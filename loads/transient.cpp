@@ -23,6 +23,7 @@ TransientSample row(const dynamics::SimSample& s) {
   r.command_rad = s.command_rad;
   r.rate_radps = s.servo_rate_radps;
   r.torque_Nm = s.servo_torque_Nm;
+  r.gear_torque_Nm = s.gear_torque_Nm;
   for (int j = 0; j < dynamics::kNumJoints; ++j) r.joint_force_B_N[j] = s.joints[j].force_B_N;
   return r;
 }
@@ -59,6 +60,7 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
   out.type = "transient";
   out.input = c;
   out.stall_torque_Nm = plant.robot().servo.allowable_torque_Nm();
+  out.gear_strength_Nm = plant.robot().servo.gear_strength_Nm;
   auto error = [&](const std::string& why) {
     out.verdict = Verdict::kError;
     out.error = fmt::format("case '{}': {}", c.name, why);
@@ -117,6 +119,7 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
       TransientServoPeak& p = out.servo_peaks[i];
       if (std::abs(s.servo_torque_Nm[i]) > std::abs(p.torque_Nm)) p.torque_Nm = s.servo_torque_Nm[i], p.at_s = t;
+      if (std::abs(s.gear_torque_Nm[i]) > std::abs(p.gear_torque_Nm)) p.gear_torque_Nm = s.gear_torque_Nm[i], p.gear_at_s = t;
       if (s.saturated[i] && k > 0) p.saturated_s += dt;
       p.max_deflection_rad = std::max(p.max_deflection_rad, std::abs(s.config.servo_rad[i] - s.command_rad[i]));
       p.min_angle_rad = std::min(p.min_angle_rad, s.config.servo_rad[i]);
@@ -144,13 +147,15 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
   std::string beyond;
   for (auto& p : out.servo_peaks) {
     p.margin = margin_of_safety(robot.servo.allowable_torque_Nm(), c.factor_of_safety, std::abs(p.torque_Nm));
+    p.gear_margin = margin_of_safety(robot.servo.gear_strength_Nm, c.factor_of_safety, std::abs(p.gear_torque_Nm));
     out.governing.consider("servo", p.name, p.margin);
+    out.governing.consider("gear", p.name, p.gear_margin);
     p.beyond_travel = p.min_angle_rad < robot.servo.min_angle_rad - 1e-9 || p.max_angle_rad > robot.servo.max_angle_rad + 1e-9;
     if (p.beyond_travel) {
       beyond += fmt::format("; {} swept [{:.1f}, {:.1f}] deg, beyond its travel", p.name, units::rad_to_deg(p.min_angle_rad),
                             units::rad_to_deg(p.max_angle_rad));
     }
-    pass = pass && p.margin >= 0.0 && !p.beyond_travel;
+    pass = pass && p.margin >= 0.0 && p.gear_margin >= 0.0 && !p.beyond_travel;
   }
   out.verdict = pass ? Verdict::kPass : Verdict::kFail;
   const TransientSample& last = out.samples.back();

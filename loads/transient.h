@@ -38,7 +38,8 @@ struct TransientSample {
   Eigen::Vector3d servo_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d command_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d rate_radps = Eigen::Vector3d::Zero();
-  Eigen::Vector3d torque_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_Nm = Eigen::Vector3d::Zero();       ///< the motors'
+  Eigen::Vector3d gear_torque_Nm = Eigen::Vector3d::Zero();  ///< the output shafts' (gear trains')
   std::array<Eigen::Vector3d, dynamics::kNumJoints> joint_force_B_N;
 };
 
@@ -47,6 +48,11 @@ struct TransientServoPeak {
   double torque_Nm = 0.0;  ///< the largest |torque|, with its sign
   double at_s = 0.0;
   double margin = 0.0;     ///< stall / (fos |torque|) - 1
+  /// The output shaft's (gear train's) largest |torque|, with its sign: the motor's less the
+  /// rotor's inertia torque; against the gear strength.
+  double gear_torque_Nm = 0.0;
+  double gear_at_s = 0.0;
+  double gear_margin = 0.0;
   double saturated_s = 0.0;         ///< time the servo's drive spent at its stall torque
   double max_deflection_rad = 0.0;  ///< largest |angle - command|
   double min_angle_rad = 0.0, max_angle_rad = 0.0;  ///< the range its crank swept
@@ -77,6 +83,7 @@ struct TransientOutcome final : Outcome {
   std::vector<TransientJointPeak> joint_peaks;
   PlantSelfCheck self_check;
   double stall_torque_Nm = 0.0;
+  double gear_strength_Nm = 0.0;  ///< what gear margins are against
   long integrator_steps = 0;
   double simulated_s = 0.0;
   double wall_s = 0.0;

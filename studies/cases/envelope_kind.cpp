@@ -293,7 +293,12 @@ class EnvelopeKind final : public CaseKind {
     c["worst"] = worst;
     json servos = json::array(), joints = json::array();
     for (const auto& s : r.servos) {
-      servos.push_back({{"name", s.name}, {"value_Nm", s.torque_Nm}, {"margin", json_number(s.margin)}, {"case", case_json(s.at)}});
+      servos.push_back({{"name", s.name},
+                        {"value_Nm", s.torque_Nm},
+                        {"margin", json_number(s.margin)},
+                        {"gear_torque_Nm", s.gear_torque_Nm},
+                        {"gear_margin", json_number(s.gear_margin)},
+                        {"case", case_json(s.at)}});
     }
     for (const auto& j : r.joints) joints.push_back({{"name", j.name}, {"value_N", j.force_N}, {"case", case_json(j.at)}});
     c["servos"] = servos;
@@ -344,6 +349,7 @@ class EnvelopeKind final : public CaseKind {
     md += "| worst | value | margin | case |\n|---|---|---|---|\n";
     for (const auto& s : c.servos) {
       md += fmt::format("| servo {} | {:.4f} N m | {} | {} |\n", s.name, s.torque_Nm, md_margin(s.margin), case_text(s.at));
+      md += fmt::format("| gear train {} | {:.4f} N m | {} | the same |\n", s.name, s.gear_torque_Nm, md_margin(s.gear_margin));
     }
     for (const auto& j : c.joints) md += fmt::format("| joint {} | {:.2f} N | | {} |\n", j.name, j.force_N, case_text(j.at));
     if (c.link) {
@@ -389,6 +395,8 @@ class EnvelopeKind final : public CaseKind {
     for (const auto& s : c.servos) {
       h += fmt::format("<tr><td>servo {}</td><td>{:.4f} N m</td><td>{}</td><td>{}</td></tr>", escape_html(s.name), s.torque_Nm,
                        html_margin(s.margin), escape_html(case_text(s.at)));
+      h += fmt::format("<tr><td>gear train {}</td><td>{:.4f} N m</td><td>{}</td><td>the same</td></tr>", escape_html(s.name),
+                       s.gear_torque_Nm, html_margin(s.gear_margin));
     }
     for (const auto& j : c.joints) {
       h += fmt::format("<tr><td>joint {}</td><td>{:.2f} N</td><td></td><td>{}</td></tr>", escape_html(j.name), j.force_N,

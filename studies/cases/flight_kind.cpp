@@ -253,7 +253,9 @@ class FlightKind final : public CaseKind {
     for (const auto& s : r.servos) {
       servos.push_back({{"name", s.name}, {"peak_torque_Nm", s.peak_torque_Nm}, {"at_s", s.at_s},
                         {"stall_torque_Nm", r.stall_torque_Nm}, {"margin", json_number(s.margin)},
-                        {"saturated_s", s.saturated_s}});
+                        {"saturated_s", s.saturated_s}, {"gear_peak_torque_Nm", s.gear_peak_torque_Nm},
+                        {"gear_at_s", s.gear_at_s}, {"gear_strength_Nm", r.gear_strength_Nm},
+                        {"gear_margin", json_number(s.gear_margin)}});
     }
     for (const auto& j : r.joints) joints.push_back({{"name", j.name}, {"peak_force_N", j.peak_force_N}, {"at_s", j.at_s}});
     c["servos"] = servos;
@@ -336,9 +338,11 @@ class FlightKind final : public CaseKind {
                         p.limited ? " (limited)" : "", p.start_s, p.end_s, rad_to_deg(p.tilt_max_rad), rad_to_deg(p.tilt_rms_rad),
                         rad_to_deg(p.base_tilt_max_rad), p.max_load_g, p.peak_servo_torque_Nm, p.saturation_s);
     }
-    md += "\n| servo | peak torque (N m) | at (s) | margin | saturated (s) |\n|---|---|---|---|---|\n";
+    md += "\n| servo | peak torque (N m) | at (s) | margin | gear peak torque (N m) | at (s) | gear margin | saturated (s) |\n"
+          "|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : c.servos) {
-      md += fmt::format("| {} | {:.4f} | {:.3f} | {} | {:.3f} |\n", s.name, s.peak_torque_Nm, s.at_s, md_margin(s.margin), s.saturated_s);
+      md += fmt::format("| {} | {:.4f} | {:.3f} | {} | {:.4f} | {:.3f} | {} | {:.3f} |\n", s.name, s.peak_torque_Nm, s.at_s,
+                        md_margin(s.margin), s.gear_peak_torque_Nm, s.gear_at_s, md_margin(s.gear_margin), s.saturated_s);
     }
     md += "\n| joint | peak force (N) | at (s) |\n|---|---|---|\n";
     for (const auto& j : c.joints) md += fmt::format("| {} | {:.2f} | {:.3f} |\n", j.name, j.peak_force_N, j.at_s);
@@ -396,6 +400,14 @@ class FlightKind final : public CaseKind {
                        p.name, p.limited ? " (limited)" : "", p.start_s, p.end_s, over ? " class=err" : "",
                        rad_to_deg(p.tilt_max_rad), rad_to_deg(p.tilt_rms_rad), rad_to_deg(p.base_tilt_max_rad), p.max_load_g,
                        p.peak_servo_torque_Nm, p.saturation_s);
+    }
+    h += "</table>";
+    h += "<table><tr><th>servo</th><th>peak torque (N m)</th><th>margin</th><th>gear peak torque (N m)</th>"
+         "<th>gear strength (N m)</th><th>gear margin</th><th>saturated (s)</th></tr>";
+    for (const auto& s : c.servos) {
+      h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{}</td><td>{:.3f}</td></tr>",
+                       escape_html(s.name), s.peak_torque_Nm, html_margin(s.margin), s.gear_peak_torque_Nm, c.gear_strength_Nm,
+                       html_margin(s.gear_margin), s.saturated_s);
     }
     h += "</table>";
     if (c.pil) h += "<p>" + escape_html(pil_text(*c.pil)) + ".</p>";

@@ -116,7 +116,13 @@ class QuasiStaticKind final : public CaseKind {
     c["joints"] = joints;
     json servos = json::array();
     for (const auto& s : r.servos) {
-      json sj = {{"name", s.name}, {"torque_Nm", s.torque_Nm}, {"stall_torque_Nm", s.stall_torque_Nm}, {"margin", json_number(s.margin)}};
+      json sj = {{"name", s.name},
+                 {"torque_Nm", s.torque_Nm},
+                 {"stall_torque_Nm", s.stall_torque_Nm},
+                 {"margin", json_number(s.margin)},
+                 {"gear_torque_Nm", s.gear_torque_Nm},
+                 {"gear_strength_Nm", s.gear_strength_Nm},
+                 {"gear_margin", json_number(s.gear_margin)}};
       if (std::isfinite(s.deflection_rad)) sj["deflection_rad"] = s.deflection_rad;
       servos.push_back(sj);
     }
@@ -232,11 +238,14 @@ class QuasiStaticKind final : public CaseKind {
                         j.force_B_N.y(), j.force_B_N.z(), j.force_B_N.norm(), j.moment_B_Nm.x(), j.moment_B_Nm.y(),
                         j.moment_B_Nm.z());
     }
-    md += "\n| servo | torque (N m) | torque (kg-cm) | stall (kg-cm) | margin |";
-    md += c.compliant && c.compliant->equilibrium ? " deflection (deg) |\n|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|\n";
+    md += "\n| servo | torque (N m) | torque (kg-cm) | stall (kg-cm) | margin | gear torque (N m) | gear strength (N m) | "
+          "gear margin |";
+    md += c.compliant && c.compliant->equilibrium ? " deflection (deg) |\n|---|---|---|---|---|---|---|---|---|\n"
+                                                  : "\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : c.servos) {
-      md += fmt::format("| {} | {:.4f} | {:.3f} | {:.2f} | {} |", s.name, s.torque_Nm, Nm_to_kgcm(s.torque_Nm),
-                        Nm_to_kgcm(s.stall_torque_Nm), md_margin(s.margin));
+      md += fmt::format("| {} | {:.4f} | {:.3f} | {:.2f} | {} | {:.4f} | {:.3f} | {} |", s.name, s.torque_Nm,
+                        Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), md_margin(s.margin), s.gear_torque_Nm,
+                        s.gear_strength_Nm, md_margin(s.gear_margin));
       md += std::isfinite(s.deflection_rad) ? fmt::format(" {:+.3f} |\n", rad_to_deg(s.deflection_rad)) : "\n";
     }
     md += fmt::format("\nRated capacity ({}{}): {:.2f} N applied ({}) against {:.2f} N ({:.2f} kgf): margin {}. The model "
@@ -292,11 +301,14 @@ class QuasiStaticKind final : public CaseKind {
       const dynamics::JointReaction& j = c.most_loaded_joint();
       h += robot_svg(*c.robot, c.config, {j.p_BJ_B, fmt::format("{} {:.1f} N", j.name(), j.force_B_N.norm())});
     }
-    h += "<table><tr><th>servo</th><th>torque (N m)</th><th>torque (kg-cm)</th><th>stall (kg-cm)</th><th>margin</th>";
+    h += "<table><tr><th>servo</th><th>torque (N m)</th><th>torque (kg-cm)</th><th>stall (kg-cm)</th><th>margin</th>"
+         "<th>gear torque (N m)</th><th>gear strength (N m)</th><th>gear margin</th>";
     h += c.compliant && c.compliant->equilibrium ? "<th>deflection (deg)</th></tr>" : "</tr>";
     for (const auto& s : c.servos) {
-      h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{:.2f}</td><td>{}</td>", s.name, s.torque_Nm,
-                       Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), html_margin(s.margin));
+      h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{:.2f}</td><td>{}</td><td>{:.4f}</td><td>{:.3f}</td>"
+                       "<td>{}</td>",
+                       s.name, s.torque_Nm, Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), html_margin(s.margin),
+                       s.gear_torque_Nm, s.gear_strength_Nm, html_margin(s.gear_margin));
       h += std::isfinite(s.deflection_rad) ? fmt::format("<td>{:+.3f}</td></tr>", rad_to_deg(s.deflection_rad)) : "</tr>";
     }
     h += "</table>";

@@ -75,8 +75,16 @@ class RandomVibrationKind final : public CaseKind {
     if (!r.ok()) return c;
     json servos = json::array(), joints = json::array(), miles = json::array();
     for (const auto& s : r.servos) {
-      servos.push_back({{"name", s.name}, {"torque_static_Nm", s.torque_static_Nm}, {"torque_rms_Nm", s.torque_rms_Nm},
-                        {"torque_3sigma_Nm", s.torque_3sigma_Nm}, {"stall_torque_Nm", s.stall_torque_Nm}, {"margin", json_number(s.margin)}});
+      servos.push_back({{"name", s.name},
+                        {"torque_static_Nm", s.torque_static_Nm},
+                        {"torque_rms_Nm", s.torque_rms_Nm},
+                        {"torque_3sigma_Nm", s.torque_3sigma_Nm},
+                        {"stall_torque_Nm", s.stall_torque_Nm},
+                        {"margin", json_number(s.margin)},
+                        {"gear_torque_rms_Nm", s.gear_torque_rms_Nm},
+                        {"gear_torque_3sigma_Nm", s.gear_torque_3sigma_Nm},
+                        {"gear_strength_Nm", s.gear_strength_Nm},
+                        {"gear_margin", json_number(s.gear_margin)}});
     }
     for (const auto& j : r.joints) {
       joints.push_back({{"name", j.name}, {"force_static_N", j.force_static_N}, {"force_rms_N", json_vec(j.force_rms_N)},
@@ -117,10 +125,14 @@ class RandomVibrationKind final : public CaseKind {
     std::string md = fmt::format("## {}\n\n", c.name);
     if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
     md += c.headline + fmt::format(". Spectra: `{}`.\n\n", csv_name(o));
-    md += "| servo | static (N m) | RMS (N m) | 3 sigma (N m) | stall (N m) | margin |\n|---|---|---|---|---|---|\n";
+    md += "Motor: the servo law's torque (against stall); gear train: the output shaft's, between crank and gears (the "
+          "motor's less the rotor's inertia torque; against the gear strength). The static torque is the same for both.\n\n";
+    md += "| servo | static (N m) | RMS (N m) | 3 sigma (N m) | stall (N m) | margin | gear RMS (N m) | gear 3 sigma (N m) | "
+          "gear strength (N m) | gear margin |\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : c.servos) {
-      md += fmt::format("| {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {} |\n", s.name, s.torque_static_Nm, s.torque_rms_Nm,
-                        s.torque_3sigma_Nm, s.stall_torque_Nm, md_margin(s.margin));
+      md += fmt::format("| {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {} | {:.4f} | {:.4f} | {:.3f} | {} |\n", s.name,
+                        s.torque_static_Nm, s.torque_rms_Nm, s.torque_3sigma_Nm, s.stall_torque_Nm, md_margin(s.margin),
+                        s.gear_torque_rms_Nm, s.gear_torque_3sigma_Nm, s.gear_strength_Nm, md_margin(s.gear_margin));
     }
     md += "\n| joint | static (N) | RMS x, y, z (N) | 3 sigma (N) |\n|---|---|---|---|\n";
     for (const auto& j : c.joints) {
@@ -187,6 +199,14 @@ class RandomVibrationKind final : public CaseKind {
       bars.values.push_back({std::abs(s.torque_static_Nm) + s.torque_3sigma_Nm});
       bars.limit.push_back(s.stall_torque_Nm / c.input.base.factor_of_safety);
     }
+    std::string gears = "<table><tr><th>servo</th><th>motor RMS (N m)</th><th>margin</th><th>gear RMS (N m)</th>"
+                        "<th>gear 3&sigma; (N m)</th><th>gear strength (N m)</th><th>gear margin</th></tr>";
+    for (const auto& s : c.servos) {
+      gears += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.3f}</td><td>{}</td></tr>",
+                           escape_html(s.name), s.torque_rms_Nm, html_margin(s.margin), s.gear_torque_rms_Nm,
+                           s.gear_torque_3sigma_Nm, s.gear_strength_Nm, html_margin(s.gear_margin));
+    }
+    gears += "</table>";
     std::string joints = "<table><tr><th>joint</th><th>static (N)</th><th>3&sigma; (N)</th><th>static + 3&sigma; (N)</th></tr>";
     for (const auto& j : c.joints) {
       joints += fmt::format("<tr><td>{}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td></tr>", j.name, j.force_static_N,
@@ -203,7 +223,8 @@ class RandomVibrationKind final : public CaseKind {
       }
       miles += "</table>";
     }
-    return h + "<p>" + svg_line_plot(accel) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_bars(bars) + "</p>" + joints + miles;
+    return h + "<p>" + svg_line_plot(accel) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_bars(bars) + "</p>" + gears + joints +
+           miles;
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {

@@ -73,7 +73,12 @@ class SineSweepKind final : public CaseKind {
                         {"static_torque_Nm", r.static_servo_torque_Nm[i]},
                         {"peak_load_Nm", r.servos[i].torque_Nm},
                         {"stall_torque_Nm", r.servos[i].stall_torque_Nm},
-                        {"margin", json_number(r.servos[i].margin)}});
+                        {"margin", json_number(r.servos[i].margin)},
+                        {"gear_peak_torque_Nm", r.gear_peaks[i].value},
+                        {"gear_at_Hz", r.gear_peaks[i].at_Hz},
+                        {"gear_peak_load_Nm", r.servos[i].gear_torque_Nm},
+                        {"gear_strength_Nm", r.servos[i].gear_strength_Nm},
+                        {"gear_margin", json_number(r.servos[i].gear_margin)}});
     }
     for (int j = 0; j < dynamics::kNumJoints; ++j) {
       joints.push_back({{"name", r.joint_peaks[j].name},
@@ -112,10 +117,15 @@ class SineSweepKind final : public CaseKind {
     std::string md = fmt::format("## {}\n\n", c.name);
     if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
     md += c.headline + fmt::format(". Curves: `{}`.\n\n", csv_name(o));
-    md += "| servo | peak amplitude (N m) | at (Hz) | static (N m) | peak load (N m) | margin |\n|---|---|---|---|---|---|\n";
+    md += "Motor: the servo law's torque (against stall); gear train: the output shaft's, between crank and gears (the "
+          "motor's less the rotor's inertia torque; against the gear strength).\n\n";
+    md += "| servo | peak amplitude (N m) | at (Hz) | static (N m) | peak load (N m) | margin | gear peak amplitude (N m) | "
+          "at (Hz) | gear peak load (N m) | gear margin |\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
-      md += fmt::format("| {} | {:.4f} | {:.1f} | {:.4f} | {:.4f} | {} |\n", c.servos[i].name, c.servo_peaks[i].value,
-                        c.servo_peaks[i].at_Hz, c.static_servo_torque_Nm[i], c.servos[i].torque_Nm, md_margin(c.servos[i].margin));
+      md += fmt::format("| {} | {:.4f} | {:.1f} | {:.4f} | {:.4f} | {} | {:.4f} | {:.1f} | {:.4f} | {} |\n", c.servos[i].name,
+                        c.servo_peaks[i].value, c.servo_peaks[i].at_Hz, c.static_servo_torque_Nm[i], c.servos[i].torque_Nm,
+                        md_margin(c.servos[i].margin), c.gear_peaks[i].value, c.gear_peaks[i].at_Hz, c.servos[i].gear_torque_Nm,
+                        md_margin(c.servos[i].gear_margin));
     }
     md += "\n| joint | peak amplitude (N) | at (Hz) | peak load (N) |\n|---|---|---|---|\n";
     for (int j = 0; j < dynamics::kNumJoints; ++j) {
@@ -148,7 +158,7 @@ class SineSweepKind final : public CaseKind {
     if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
     h += "<p>" + escape_html(c.headline) + ". Curves: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
     LinePlot accel = line_plot("Plate acceleration relative to the base, and the input", "frequency (Hz)", "amplitude (g)");
-    LinePlot torque = line_plot("Servo torque amplitude", "frequency (Hz)", "torque (N m)");
+    LinePlot torque = line_plot("Servo torque amplitude: motor (solid) and gear train (dashed)", "frequency (Hz)", "torque (N m)");
     LinePlot force = line_plot("Joint force amplitude", "frequency (Hz)", "force (N)");
     for (LinePlot* p : {&accel, &torque, &force}) p->log_x = p->log_y = true;
     PlotSeries plate, in;
@@ -160,6 +170,9 @@ class SineSweepKind final : public CaseKind {
       PlotSeries s;
       s.name = c.servos[i].name, s.x = c.f_Hz, s.y = c.servo_torque_Nm[i];
       torque.series.push_back(s);
+      PlotSeries g;
+      g.name = c.servos[i].name + " gears", g.x = c.f_Hz, g.y = c.gear_torque_Nm[i], g.dashed = true;
+      torque.series.push_back(g);
     }
     for (int j = 0; j < dynamics::kNumJoints; ++j) {
       if (dynamics::joint_type(j) == dynamics::JointType::kElbow) continue;
@@ -167,6 +180,14 @@ class SineSweepKind final : public CaseKind {
       s.name = dynamics::joint_name(j), s.x = c.f_Hz, s.y = c.joint_force_N[j];
       force.series.push_back(s);
     }
+    h += "<table><tr><th>servo</th><th>peak load (N m)</th><th>margin</th><th>gear peak load (N m)</th><th>gear strength (N m)"
+         "</th><th>gear margin</th></tr>";
+    for (const auto& s : c.servos) {
+      h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{}</td></tr>",
+                       escape_html(s.name), s.torque_Nm, html_margin(s.margin), s.gear_torque_Nm, s.gear_strength_Nm,
+                       html_margin(s.gear_margin));
+    }
+    h += "</table>";
     return h + "<p>" + svg_line_plot(accel) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_line_plot(force) + "</p>";
   }
 
@@ -175,11 +196,13 @@ class SineSweepKind final : public CaseKind {
     if (!c.ok()) return;
     std::string csv = "f_Hz,input_g,plate_rel_accel_g";
     for (int i = 1; i <= dynamics::kNumLegs; ++i) csv += fmt::format(",servo{}_torque_Nm", i);
+    for (int i = 1; i <= dynamics::kNumLegs; ++i) csv += fmt::format(",servo{}_gear_torque_Nm", i);
     for (int j = 0; j < dynamics::kNumJoints; ++j) csv += "," + dynamics::joint_name(j) + "_force_N";
     csv += "\n";
     for (std::size_t k = 0; k < c.f_Hz.size(); ++k) {
       csv += fmt::format("{:.6g},{:.6g},{:.6g}", c.f_Hz[k], c.input_g[k], c.plate_rel_accel_g[k]);
       for (int i = 0; i < dynamics::kNumLegs; ++i) csv += fmt::format(",{:.6g}", c.servo_torque_Nm[i][k]);
+      for (int i = 0; i < dynamics::kNumLegs; ++i) csv += fmt::format(",{:.6g}", c.gear_torque_Nm[i][k]);
       for (int j = 0; j < dynamics::kNumJoints; ++j) csv += fmt::format(",{:.6g}", c.joint_force_N[j][k]);
       csv += "\n";
     }

@@ -113,7 +113,10 @@ class TransientKind final : public CaseKind {
     const loads::TransientSample& f = r.samples.back();
     json servos = json::array();
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
-      servos.push_back({{"name", r.servo_peaks[i].name}, {"angle_rad", f.servo_rad[i]}, {"torque_Nm", f.torque_Nm[i]}});
+      servos.push_back({{"name", r.servo_peaks[i].name},
+                        {"angle_rad", f.servo_rad[i]},
+                        {"torque_Nm", f.torque_Nm[i]},
+                        {"gear_torque_Nm", f.gear_torque_Nm[i]}});
     }
     c["final"] = {{"t_s", f.t_s},
                   {"pose", {{"plate_origin_m", json_vec(f.p_BP_B)}, {"plate_rpy_rad", json_vec(f.rpy_rad)},
@@ -123,7 +126,9 @@ class TransientKind final : public CaseKind {
     for (const auto& p : r.servo_peaks) {
       ps.push_back({{"name", p.name}, {"torque_Nm", p.torque_Nm}, {"at_s", p.at_s}, {"margin", json_number(p.margin)},
                     {"saturated_s", p.saturated_s}, {"max_deflection_rad", p.max_deflection_rad},
-                    {"angle_range_rad", {p.min_angle_rad, p.max_angle_rad}}, {"beyond_travel", p.beyond_travel}});
+                    {"angle_range_rad", {p.min_angle_rad, p.max_angle_rad}}, {"beyond_travel", p.beyond_travel},
+                    {"gear_torque_Nm", p.gear_torque_Nm}, {"gear_at_s", p.gear_at_s},
+                    {"gear_strength_Nm", r.gear_strength_Nm}, {"gear_margin", json_number(p.gear_margin)}});
     }
     for (const auto& p : r.joint_peaks) pj.push_back({{"name", p.name}, {"force_N", p.force_N}, {"at_s", p.at_s}});
     c["peak"] = {{"servos", ps}, {"joints", pj}};
@@ -168,13 +173,14 @@ class TransientKind final : public CaseKind {
     std::string md = fmt::format("## {}\n\n", c.name);
     if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
     md += c.headline + fmt::format(". Samples: `{}`.\n\n", csv_name(o));
-    md += "| servo | peak torque (N m) | at (s) | margin | saturated (s) | max deflection (deg) | final angle (deg) |\n"
-          "|---|---|---|---|---|---|---|\n";
+    md += "| servo | peak torque (N m) | at (s) | margin | gear peak torque (N m) | at (s) | gear margin | saturated (s) | "
+          "max deflection (deg) | final angle (deg) |\n|---|---|---|---|---|---|---|---|---|---|\n";
     const loads::TransientSample& f = c.samples.back();
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
       const auto& p = c.servo_peaks[i];
-      md += fmt::format("| {} | {:.4f} | {:.3f} | {} | {:.3f} | {:.3f} | {:.3f} |\n", p.name, p.torque_Nm, p.at_s,
-                        md_margin(p.margin), p.saturated_s, rad_to_deg(p.max_deflection_rad), rad_to_deg(f.servo_rad[i]));
+      md += fmt::format("| {} | {:.4f} | {:.3f} | {} | {:.4f} | {:.3f} | {} | {:.3f} | {:.3f} | {:.3f} |\n", p.name, p.torque_Nm,
+                        p.at_s, md_margin(p.margin), p.gear_torque_Nm, p.gear_at_s, md_margin(p.gear_margin), p.saturated_s,
+                        rad_to_deg(p.max_deflection_rad), rad_to_deg(f.servo_rad[i]));
     }
     md += "\n| joint | peak force (N) | at (s) |\n|---|---|---|\n";
     for (const auto& p : c.joint_peaks) md += fmt::format("| {} | {:.3f} | {:.3f} |\n", p.name, p.force_N, p.at_s);
@@ -213,7 +219,7 @@ class TransientKind final : public CaseKind {
     h += "<p>" + escape_html(c.headline) + ". Samples: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
     std::vector<std::pair<double, std::string>> events;
     if (c.input.servo_step) events.push_back({c.input.servo_step->at_s, "servo step"});
-    LinePlot torque = line_plot("Servo torque", "time (s)", "torque (N m)");
+    LinePlot torque = line_plot("Servo torque: motor (solid) and gear train (dashed)", "time (s)", "torque (N m)");
     LinePlot angle = line_plot("Servo angle and command", "time (s)", "angle (deg)");
     LinePlot plate = line_plot("Plate: heave from start (mm) and tilt (deg)", "time (s)", "mm / deg");
     LinePlot joints = line_plot("Joint forces", "time (s)", "|force| (N)");
@@ -228,12 +234,18 @@ class TransientKind final : public CaseKind {
       cmd.name = c.servo_peaks[i].name + " command";
       cmd.dashed = true;
       t.colour = a.colour = cmd.colour = i;
+      PlotSeries g;
+      g.name = c.servo_peaks[i].name + " gears";
+      g.dashed = true;
+      g.colour = i;
       for (const auto& s : c.samples) {
+        g.x.push_back(s.t_s), g.y.push_back(s.gear_torque_Nm[i]);
         t.x.push_back(s.t_s), t.y.push_back(s.torque_Nm[i]);
         a.x.push_back(s.t_s), a.y.push_back(rad_to_deg(s.servo_rad[i]));
         cmd.x.push_back(s.t_s), cmd.y.push_back(rad_to_deg(s.command_rad[i]));
       }
       torque.series.push_back(std::move(t));
+      torque.series.push_back(std::move(g));
       angle.series.push_back(std::move(a));
       angle.series.push_back(std::move(cmd));
     }
@@ -263,14 +275,15 @@ class TransientKind final : public CaseKind {
     if (c.samples.empty()) return;
     std::string csv = "t_s,plate_x_m,plate_y_m,plate_z_m,roll_rad,pitch_rad,yaw_rad";
     for (int i = 1; i <= dynamics::kNumLegs; ++i)
-      csv += fmt::format(",servo{0}_angle_rad,servo{0}_command_rad,servo{0}_rate_radps,servo{0}_torque_Nm", i);
+      csv += fmt::format(",servo{0}_angle_rad,servo{0}_command_rad,servo{0}_rate_radps,servo{0}_torque_Nm,servo{0}_gear_torque_Nm", i);
     for (int j = 0; j < dynamics::kNumJoints; ++j) csv += fmt::format(",{0}_fx_N,{0}_fy_N,{0}_fz_N", dynamics::joint_name(j));
     csv += "\n";
     for (const auto& s : c.samples) {
       csv += fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", s.t_s, s.p_BP_B.x(), s.p_BP_B.y(), s.p_BP_B.z(),
                          s.rpy_rad.x(), s.rpy_rad.y(), s.rpy_rad.z());
       for (int i = 0; i < dynamics::kNumLegs; ++i)
-        csv += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g}", s.servo_rad[i], s.command_rad[i], s.rate_radps[i], s.torque_Nm[i]);
+        csv += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", s.servo_rad[i], s.command_rad[i], s.rate_radps[i], s.torque_Nm[i],
+                           s.gear_torque_Nm[i]);
       for (const auto& F : s.joint_force_B_N) csv += fmt::format(",{:.7g},{:.7g},{:.7g}", F.x(), F.y(), F.z());
       csv += "\n";
     }
