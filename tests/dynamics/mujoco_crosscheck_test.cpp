@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "dynamics/linear_model.h"
 #include "dynamics/reactions.h"
 #include "geometry/units.h"
 #include "tests/support/mujoco_support.h"
@@ -499,6 +500,83 @@ TEST(MujocoCrossCheck, StiffServoTransientMatchesBothPlants) {
   const TraceDifference heavier = difference(run_mujoco(mj, plant, pad, 0.2, 1e-4), run_stewie(plant, PlantKind::kFast, pad, 0.2));
   std::printf("  negative control: plate +1 %% -> heave %.2e m, servo %.2e rad\n", heavier.heave_m, heavier.servo_rad);
   EXPECT_GT(heavier.heave_m, 3 * kHeaveTol_m) << "a 1 % heavier plate went unnoticed";
+}
+
+// ---- Modes ----------------------------------------------------------------------------------
+
+// MuJoCo's undamped servo modes of the rigid mechanism at rest at home with no gravity (no
+// preload, so no geometric stiffness): its joint-space mass matrix (mj_fullM, with the hinge's
+// armature) and its actuators' stiffness -biasprm[1] moment moment', both on the null space of
+// the connects' Jacobian, then K phi = w^2 M phi. Sorted, Hz.
+Eigen::VectorXd mujoco_servo_modes_Hz(MujocoRobot& mj, const Plant& plant) {
+  mjModel* m = mj.model();
+  mjData* d = mj.data();
+  const int nv = m->nv;
+  m->opt.jacobian = mjJAC_DENSE;
+  mju_zero3(m->opt.gravity);
+  mj.set_configuration(plant.kinematics().complete(Vector3d::Zero(), plant.kinematics().home()));
+  mj_forward(m, d);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> M(nv, nv);
+  mj_fullM(m, M.data(), d->qM);
+  Eigen::MatrixXd J(0, nv), K = Eigen::MatrixXd::Zero(nv, nv);
+  for (int r = 0; r < d->nefc; ++r) {
+    if (d->efc_type[r] != mjCNSTR_EQUALITY) continue;
+    J.conservativeResize(J.rows() + 1, nv);
+    J.row(J.rows() - 1) = Eigen::Map<const Eigen::RowVectorXd>(d->efc_J + r * nv, nv);
+  }
+  for (int a = 0; a < m->nu; ++a) {
+    const Eigen::Map<const Eigen::VectorXd> moment(d->actuator_moment + a * nv, nv);
+    K += -m->actuator_biasprm[a * mjNBIAS + 1] * moment * moment.transpose();
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+  svd.setThreshold(1e-9);
+  const Eigen::MatrixXd N = svd.matrixV().rightCols(nv - svd.rank());
+  const Eigen::MatrixXd Mr = N.transpose() * M * N, Kr = N.transpose() * K * N;
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Kr + Kr.transpose()), 0.5 * (Mr + Mr.transpose()));
+  Eigen::VectorXd f = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() / (2.0 * M_PI);
+  std::sort(f.data(), f.data() + f.size());
+  return f;
+}
+
+// stewie's: the linear model of the same rigid robot (Simbody's mass matrix with the rotors as
+// flywheels coupled to the servo angles, the servo stiffness by differences of the servo law).
+Eigen::VectorXd stewie_servo_modes_Hz(const Plant& plant, const Payload& payload) {
+  const LinearModel lm = linearize(plant, Vector3d::Zero(), Vector3d::Zero(), payload);
+  EXPECT_TRUE(lm.ok) << lm.error;
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(lm.K, lm.M);
+  Eigen::VectorXd f = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() / (2.0 * M_PI);
+  std::sort(f.data(), f.data() + f.size());
+  return f;
+}
+
+TEST(MujocoCrossCheck, RigidServoModesMatchWithTheRotorAsArmatureOnly) {
+  // The servo modes of the rigid reference robot (structure off: MuJoCo's export is rigid) with
+  // a 0.612 kg payload, from MuJoCo's mass matrix (the rotor as the hinge's armature, which acts
+  // about the servo axis alone) and from stewie's linear model. Independent mass matrices and
+  // stiffnesses: they agree to round-off and the differencing error of stewie's K (central
+  // differences at 1e-7: ~1e-9 relative), so 1e-6 of each frequency. The rotor is most of the
+  // servo-coordinate inertia (1.2e-4 kg m^2 against the crank's ~1e-6 and the reflected plate's),
+  // so leaving it out, or counting it twice, moves the modes by far more (checked below).
+  Structure rigid;
+  const Robot robot = RobotBuilder(reference_robot()).structure(rigid).build();
+  const Plant plant(robot);
+  const Payload payload = Payload::point(0.612);
+  MujocoRobot mj(robot, with_payload(payload), scratch_dir("modes"));
+  const Eigen::VectorXd f_mj = mujoco_servo_modes_Hz(mj, plant), f_st = stewie_servo_modes_Hz(plant, payload);
+  ASSERT_EQ(f_mj.size(), 3);
+  ASSERT_EQ(f_st.size(), 3);
+  std::printf("  servo modes: MuJoCo [%.6f %.6f %.6f] Hz, stewie [%.6f %.6f %.6f] Hz\n", f_mj[0], f_mj[1], f_mj[2], f_st[0],
+              f_st[1], f_st[2]);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(f_st[k], f_mj[k], 1e-6 * f_mj[k]) << "mode " << k;
+  // Negative controls: MuJoCo without the armature, and with twice it, differ by percents.
+  const double J = robot.servo.rotor_inertia_kgm2;
+  ASSERT_GT(J, 0.0);
+  for (const double factor : {0.0, 2.0}) {
+    for (int i = 0; i < kNumLegs; ++i) mj.model()->dof_armature[mj.servo_dof(i)] = factor * J;
+    const Eigen::VectorXd f = mujoco_servo_modes_Hz(mj, plant);
+    std::printf("  negative control: armature x %.0f -> [%.4f %.4f %.4f] Hz\n", factor, f[0], f[1], f[2]);
+    EXPECT_GT((f - f_st).cwiseAbs().maxCoeff(), 1e-2 * f_st.minCoeff()) << "armature x " << factor << " went unnoticed";
+  }
 }
 
 }  // namespace

@@ -109,8 +109,11 @@ TEST(Plant, ReducedModelMatchesSimbodyForwardDynamics) {
     for (int j = 0; j < kNumJoints; ++j) {
       EXPECT_LT((fast.joints[j].force_B_N - ref.joints[j].force_B_N).norm(), 1e-9 * f_scale) << joint_name(j);
     }
-    // The kernel's servo torque (what the motion needs) is the torque the servo law applied.
-    EXPECT_LT((fast.servo_torque_Nm - ref.servo_torque_Nm).cwiseAbs().maxCoeff(), 1e-9 * f_scale * 0.05);
+    // The kernel's servo torque (what the crank alone needs, the rotor not being part of it) is
+    // the output shaft's: the servo law's torque less the rotor's inertia torque J qddot.
+    EXPECT_LT((fast.servo_torque_Nm - ref.gear_torque_Nm).cwiseAbs().maxCoeff(), 1e-9 * f_scale * 0.05);
+    EXPECT_LT((fast.servo_torque_Nm + masses.rotor_inertia_kgm2 * qdd - ref.servo_torque_Nm).cwiseAbs().maxCoeff(),
+              1e-9 * f_scale * 0.05);
   }
 }
 
@@ -292,6 +295,40 @@ TEST_P(BothPlants, ALoadAboveStallBackDrivesTheServo) {
     const double rate = prev.servo_rate_radps[i] + u * (s.servo_rate_radps[i] - prev.servo_rate_radps[i]);
     EXPECT_NEAR(rate, predicted[i], 0.01 * std::abs(predicted[i])) << "leg" << i + 1;
   }
+}
+
+TEST_P(BothPlants, TheGearTorqueIsTheOutputShaftsReactionAboutTheServoAxis) {
+  // A 60 deg step of the reference robot with its SG-90 rotors, 1 g and the 0.612 kg payload:
+  // the cranks accelerate hard, so the motor's torque and the gears' differ by J alpha. Two
+  // independent answers for the torque the output shaft carries into the crank: the plant's
+  // tau_motor - J alpha, and the servo joint's reaction moment about the servo axis (the crank
+  // alone, without the rotor, in its equilibrium with the rod: reactions.h for the fast plant,
+  // Simbody's mobilizer reaction for Simbody). Round-off and the plant's own accuracy: 1e-6 of
+  // the motor's torque scale (stall). The split is real (checked): J alpha reaches a large
+  // fraction of stall during the step.
+  const Plant& plant = reference_plant();
+  const ServoSpec& servo = plant.robot().servo;
+  ASSERT_GT(servo.rotor_inertia_kgm2, 0.0);
+  SimSetup setup;
+  setup.payload = Payload::point(0.612);
+  setup.base = constant_g({0, 0, -1});
+  setup.initial = plant.kinematics().forward(Vector3d::Constant(deg_to_rad(-20))).config;
+  setup.initial_command_rad = Vector3d::Constant(deg_to_rad(-20));
+  auto sim = plant.simulator(GetParam(), setup);
+  sim->set_command(Vector3d(deg_to_rad(20), deg_to_rad(10), deg_to_rad(-5)));
+  double largest_split = 0.0;
+  for (int i = 1; i <= 100; ++i) {
+    ASSERT_TRUE(sim->advance_to(0.02 + i * 1e-3)) << sim->error();
+    const SimSample s = sim->sample(true);
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const JointReaction& j = s.joints[joint_id(leg, JointType::kServo)];
+      const double shaft = j.axis_B.dot(j.moment_B_Nm);
+      EXPECT_NEAR(s.gear_torque_Nm[leg], s.servo_torque_Nm[leg] - servo.rotor_inertia_kgm2 * s.servo_accel_radps2[leg], 1e-15);
+      EXPECT_NEAR(shaft, s.gear_torque_Nm[leg], 1e-6 * servo.stall_torque_Nm) << "leg" << leg + 1 << " at " << s.t_s << " s";
+      largest_split = std::max(largest_split, std::abs(s.gear_torque_Nm[leg] - s.servo_torque_Nm[leg]));
+    }
+  }
+  EXPECT_GT(largest_split, 0.1 * servo.stall_torque_Nm);
 }
 
 INSTANTIATE_TEST_SUITE_P(Plants, BothPlants, ::testing::Values(PlantKind::kSimbody, PlantKind::kFast),

@@ -7,6 +7,7 @@
 #include <fftw3.h>
 
 #include <cmath>
+#include <complex>
 
 #include "dynamics/servo_model.h"
 #include "geometry/units.h"
@@ -79,6 +80,58 @@ TEST(Modal, TheHeaveFrequencyIsTheHandFormulaForLightLinks) {
                                       [](const auto& a, const auto& b) { return a.effective_mass[2] < b.effective_mass[2]; });
   EXPECT_NEAR(heave->frequency_Hz, hand, 1e-5 * hand);
   EXPECT_NEAR(heave->effective_mass[2], m, 1e-4 * m);  // the whole plate heaves
+}
+
+TEST(SineSweep, TheRotorSplitsTheTorqueBetweenMotorAndGearsAsTwoInertiasDo) {
+  // A two-inertia system per leg: the rotor J_r (the motor's inertia reflected through an ideal
+  // gear) on the motor side, driven by the servo loop (gain k, back-EMF damping c), and through
+  // the rigid output shaft its share of the heaving plate, J_L = m r^2 / 3 (light links at home:
+  // cranks level, rods vertical, so a heave dz turns each crank by dz / r), zero g. For a base
+  // acceleration a e^(i w t) along +z (q > 0 raises the crank tip):
+  //   (J_r + J_L) q'' + c q' + k q = -(m r / 3) a
+  //   tau_motor = -(k + i w c) q                   (the servo law: what stalls or back-drives)
+  //   tau_gear  = tau_motor - J_r q'' = tau_motor + J_r w^2 q   (what the gears carry)
+  // so f_n = sqrt(k / (J_r + J_L)) / 2 pi and tau_gear / tau_motor = 1 - J_r w^2 / (k + i w c):
+  // equal at low frequency, apart above f_n, where the rotor's inertia torque is carried by the
+  // gears. The 1 mg links and the linearisation's differences (1e-9) leave 1e-5.
+  dynamics::ServoSpec s = dynamics::sg90_servo();
+  s.deadband_us = 0.0;
+  const double k = s.position_gain_Nm_per_rad, c = s.damping_Nms_per_rad + s.back_emf_damping_Nms_per_rad();
+  const double J_r = s.rotor_inertia_kgm2, m = 0.5, r = 0.015, J_L = m * r * r / 3.0;
+  ASSERT_GT(J_r, J_L);  // the SG-90's rotor outweighs its share of a 0.5 kg plate: the split is large
+  const dynamics::Plant plant(testing::stewie_like(1e-6, 1e-6, m, s).build());
+  VibrationBase base = pad(0.0, 0.0);
+  ModalCase mc;
+  mc.name = "two-inertia";
+  mc.base = base;
+  const ModalOutcome modes = modal_analysis(plant, mc);
+  ASSERT_TRUE(modes.ok()) << modes.error;
+  const auto heave = std::max_element(modes.modes.begin(), modes.modes.end(),
+                                      [](const auto& a, const auto& b) { return a.effective_mass[2] < b.effective_mass[2]; });
+  const double w_n = std::sqrt(k / (J_r + J_L));
+  EXPECT_NEAR(heave->frequency_Hz, w_n / (2.0 * units::kPi), 1e-5 * w_n / (2.0 * units::kPi));
+
+  const dynamics::LinearModel model = linearize_case(plant, base);
+  ASSERT_TRUE(model.ok) << model.error;
+  namespace lo = dynamics::linear_output;
+  using C = std::complex<double>;
+  for (const double ratio : {0.2, 1.0, 3.0}) {
+    const double w = ratio * w_n;
+    const C q = -(m * r / 3.0) / (k - w * w * (J_r + J_L) + C(0, w * c));
+    const C motor = -(k + C(0, w * c)) * q, gear = motor + J_r * w * w * q;
+    const Eigen::VectorXcd y = frequency_response(model, Excitation::translation(Vector3d::UnitZ()), w / (2.0 * units::kPi));
+    std::printf("  f/f_n %.1f: motor %.5f%+.5fi (closed form %.5f%+.5fi), gears %.5f%+.5fi (%.5f%+.5fi) N m per m/s^2\n",
+                ratio, y[lo::kServoTorque].real(), y[lo::kServoTorque].imag(), motor.real(), motor.imag(),
+                y[lo::kGearTorque].real(), y[lo::kGearTorque].imag(), gear.real(), gear.imag());
+    for (int i = 0; i < dynamics::kNumLegs; ++i) {
+      EXPECT_LT(std::abs(y[lo::kServoTorque + i] - motor), 1e-5 * std::abs(motor)) << "leg " << i << " at " << ratio << " f_n";
+      EXPECT_LT(std::abs(y[lo::kGearTorque + i] - gear), 1e-5 * std::abs(gear)) << "leg " << i << " at " << ratio << " f_n";
+    }
+  }
+  // The split is real: at 3 f_n the gears carry about twice the motor's torque (1.9 x: the
+  // back-EMF damping keeps the motor's own torque up).
+  const Eigen::VectorXcd y3 = frequency_response(model, Excitation::translation(Vector3d::UnitZ()), 3.0 * w_n / (2.0 * units::kPi));
+  EXPECT_GT(std::abs(y3[lo::kGearTorque]), 1.5 * std::abs(y3[lo::kServoTorque]));
 }
 
 TEST(Modal, FourTimesTheServoGainDoublesTheServoModes) {
