@@ -110,7 +110,8 @@ TEST_F(FlightStudy, TheControllerLevelsATiltedPadAndTheServosHoldingHomeDoNot) {
     for (const char* f : {"max", "rms", "phases", "worst_phase"}) EXPECT_TRUE(k->at("tilt_deg").contains(f)) << f;
     EXPECT_TRUE(k->at("saturation_s").is_number());
     ASSERT_EQ(k->at("servos").size(), 3u);
-    for (const char* f : {"name", "peak_torque_Nm", "margin"}) EXPECT_TRUE(k->at("servos")[0].contains(f)) << f;
+    for (const char* f : {"name", "peak_torque_Nm", "margin", "gear_peak_torque_Nm", "gear_margin"})
+      EXPECT_TRUE(k->at("servos")[0].contains(f)) << f;
     ASSERT_EQ(k->at("joints").size(), 9u);
     for (const char* f : {"name", "peak_force_N"}) EXPECT_TRUE(k->at("joints")[0].contains(f)) << f;
     for (const char* f : {"imu_nan", "imu_stale", "imu_stuck", "resets", "steps"}) EXPECT_TRUE(k->at("faults").contains(f)) << f;

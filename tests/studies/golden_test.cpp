@@ -56,27 +56,30 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
         for (const auto& m : c.at("modes")) f.push_back(m.at("frequency_Hz"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"frequencies_Hz", f}});
       } else if (c.at("type") == "sine_sweep") {
-        json t = json::array();
-        for (const auto& s : c.at("response").at("servos")) t.push_back(s.at("peak_load_Nm"));
+        json t = json::array(), gear = json::array();
+        for (const auto& s : c.at("response").at("servos")) t.push_back(s.at("peak_load_Nm")), gear.push_back(s.at("gear_peak_load_Nm"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
-                              {"plate_peak_g", c.at("response").at("plate_rel_accel_g").at("peak")}, {"servo_peak_load_Nm", t}});
+                              {"plate_peak_g", c.at("response").at("plate_rel_accel_g").at("peak")}, {"servo_peak_load_Nm", t},
+                              {"gear_peak_load_Nm", gear}});
       } else if (c.at("type") == "random_vibration") {
-        json t = json::array();
-        for (const auto& s : c.at("response").at("servos")) t.push_back(s.at("torque_3sigma_Nm"));
+        json t = json::array(), gear = json::array();
+        for (const auto& s : c.at("response").at("servos"))
+          t.push_back(s.at("torque_3sigma_Nm")), gear.push_back(s.at("gear_torque_3sigma_Nm"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
-                              {"plate_accel_grms", c.at("response").at("plate_accel_grms")}, {"servo_3sigma_Nm", t}});
+                              {"plate_accel_grms", c.at("response").at("plate_accel_grms")}, {"servo_3sigma_Nm", t},
+                              {"gear_3sigma_Nm", gear}});
       } else if (c.at("type") == "transient") {
-        json peak = json::array(), final_angle = json::array();
-        for (const auto& s : c.at("peak").at("servos")) peak.push_back(s.at("torque_Nm"));
+        json peak = json::array(), gear = json::array(), final_angle = json::array();
+        for (const auto& s : c.at("peak").at("servos")) peak.push_back(s.at("torque_Nm")), gear.push_back(s.at("gear_torque_Nm"));
         for (const auto& s : c.at("final").at("servos")) final_angle.push_back(s.at("angle_rad"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"peak_servo_torque_Nm", peak},
-                              {"final_servo_angle_rad", final_angle}});
+                              {"peak_gear_torque_Nm", gear}, {"final_servo_angle_rad", final_angle}});
       } else if (c.at("type") == "flight") {
-        json peak = json::array();
-        for (const auto& s : c.at("servos")) peak.push_back(s.at("peak_torque_Nm"));
+        json peak = json::array(), gear = json::array();
+        for (const auto& s : c.at("servos")) peak.push_back(s.at("peak_torque_Nm")), gear.push_back(s.at("gear_peak_torque_Nm"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"max_load_g", c.at("flight").at("max_load_g")},
                               {"tilt_max_deg", c.at("tilt_deg").at("max")}, {"tilt_rms_deg", c.at("tilt_deg").at("rms")},
-                              {"flight_peak_servo_torque_Nm", peak}});
+                              {"flight_peak_servo_torque_Nm", peak}, {"flight_gear_peak_torque_Nm", gear}});
       } else if (c.at("type") == "tuning") {
         json ku = json::array();
         for (const auto& m : c.at("methods"))
@@ -126,6 +129,8 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
       for (int s = 0; s < 3; ++s) {
         const double t = g.at("servo_peak_load_Nm")[s].get<double>();
         EXPECT_NEAR(c.at("response").at("servos")[s].at("peak_load_Nm").get<double>(), t, kLinearRelative * t);
+        const double gt = g.at("gear_peak_load_Nm")[s].get<double>();
+        EXPECT_NEAR(c.at("response").at("servos")[s].at("gear_peak_load_Nm").get<double>(), gt, kLinearRelative * gt);
       }
     } else if (g.contains("plate_accel_grms")) {
       for (int a = 0; a < 3; ++a) {
@@ -133,11 +138,15 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
         EXPECT_NEAR(c.at("response").at("plate_accel_grms")[a].get<double>(), v, kLinearRelative * v + 1e-9);
         const double t = g.at("servo_3sigma_Nm")[a].get<double>();
         EXPECT_NEAR(c.at("response").at("servos")[a].at("torque_3sigma_Nm").get<double>(), t, kLinearRelative * t);
+        const double gt = g.at("gear_3sigma_Nm")[a].get<double>();
+        EXPECT_NEAR(c.at("response").at("servos")[a].at("gear_torque_3sigma_Nm").get<double>(), gt, kLinearRelative * gt);
       }
     } else if (g.contains("peak_servo_torque_Nm")) {
       for (int s = 0; s < 3; ++s) {
         EXPECT_NEAR(c.at("peak").at("servos")[s].at("torque_Nm").get<double>(), g.at("peak_servo_torque_Nm")[s].get<double>(),
                     kTransientRelative * std::abs(g.at("peak_servo_torque_Nm")[s].get<double>()));
+        const double gt = g.at("peak_gear_torque_Nm")[s].get<double>();
+        EXPECT_NEAR(c.at("peak").at("servos")[s].at("gear_torque_Nm").get<double>(), gt, kTransientRelative * std::abs(gt));
         EXPECT_NEAR(c.at("final").at("servos")[s].at("angle_rad").get<double>(), g.at("final_servo_angle_rad")[s].get<double>(),
                     kTransient_rad);
       }
@@ -151,6 +160,8 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
       for (int s = 0; s < 3; ++s) {
         const double t = g.at("flight_peak_servo_torque_Nm")[s].get<double>();
         EXPECT_NEAR(c.at("servos")[s].at("peak_torque_Nm").get<double>(), t, kFlightRelative * t);
+        const double gt = std::abs(g.at("flight_gear_peak_torque_Nm")[s].get<double>());
+        EXPECT_NEAR(std::abs(c.at("servos")[s].at("gear_peak_torque_Nm").get<double>()), gt, kFlightRelative * gt);
       }
     } else if (g.contains("ku_rad_per_m")) {
       std::size_t i = 0;

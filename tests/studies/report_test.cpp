@@ -40,8 +40,10 @@ TEST(Report, JsonHasTheContractFields) {
     if (c.at("type") == "transient") {
       ++transient;
       for (const char* k : {"pose", "servos"}) EXPECT_TRUE(c.at("final").contains(k)) << k;
-      for (const char* k : {"name", "angle_rad", "torque_Nm"}) EXPECT_TRUE(c.at("final").at("servos")[0].contains(k)) << k;
-      for (const char* k : {"name", "torque_Nm"}) EXPECT_TRUE(c.at("peak").at("servos")[0].contains(k)) << k;
+      for (const char* k : {"name", "angle_rad", "torque_Nm", "gear_torque_Nm"})
+        EXPECT_TRUE(c.at("final").at("servos")[0].contains(k)) << k;
+      for (const char* k : {"name", "torque_Nm", "gear_torque_Nm", "gear_margin"})
+        EXPECT_TRUE(c.at("peak").at("servos")[0].contains(k)) << k;
       for (const char* k : {"name", "force_N"}) EXPECT_TRUE(c.at("peak").at("joints")[0].contains(k)) << k;
       EXPECT_TRUE(c.at("samples_csv").is_string());
       continue;
@@ -60,7 +62,10 @@ TEST(Report, JsonHasTheContractFields) {
     EXPECT_EQ(c.at("joints")[2].at("name"), "leg1.ball");
     EXPECT_EQ(c.at("joints")[2].at("child"), "plate");
     ASSERT_EQ(c.at("servos").size(), 3u);
-    for (const char* k : {"name", "torque_Nm", "stall_torque_Nm", "margin"}) EXPECT_TRUE(c.at("servos")[0].contains(k));
+    for (const char* k : {"name", "torque_Nm", "stall_torque_Nm", "margin", "gear_torque_Nm", "gear_strength_Nm", "gear_margin"})
+      EXPECT_TRUE(c.at("servos")[0].contains(k)) << k;
+    // At rest the gears carry exactly the motor's torque.
+    for (const auto& s : c.at("servos")) EXPECT_EQ(s.at("gear_torque_Nm"), s.at("torque_Nm"));
     for (const char* k : {"allowable_N", "applied_N", "margin"}) EXPECT_TRUE(c.at("capacity").contains(k));
     EXPECT_TRUE(c.at("pass").is_boolean());
   }

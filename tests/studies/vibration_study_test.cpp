@@ -36,12 +36,20 @@ cases:
   const auto& sine = j.at("cases")[1];
   ASSERT_TRUE(sine.at("ok").get<bool>()) << sine.dump();
   EXPECT_TRUE(sine.at("response").at("plate_rel_accel_g").contains("at_Hz"));
-  for (const char* k : {"peak_torque_Nm", "at_Hz", "peak_load_Nm", "margin"}) EXPECT_TRUE(sine.at("response").at("servos")[0].contains(k)) << k;
+  for (const char* k : {"peak_torque_Nm", "at_Hz", "peak_load_Nm", "margin", "gear_peak_torque_Nm", "gear_peak_load_Nm",
+                        "gear_strength_Nm", "gear_margin"})
+    EXPECT_TRUE(sine.at("response").at("servos")[0].contains(k)) << k;
   const auto& random = j.at("cases")[2];
   ASSERT_TRUE(random.at("ok").get<bool>()) << random.dump();
   EXPECT_NEAR(random.at("input_grms").get<double>(), 10.0, 0.05);
   EXPECT_EQ(random.at("response").at("plate_accel_grms").size(), 3u);
-  for (const char* k : {"name", "torque_rms_Nm", "torque_3sigma_Nm", "margin"}) EXPECT_TRUE(random.at("response").at("servos")[0].contains(k)) << k;
+  for (const char* k : {"name", "torque_rms_Nm", "torque_3sigma_Nm", "margin", "gear_torque_rms_Nm", "gear_torque_3sigma_Nm",
+                        "gear_strength_Nm", "gear_margin"})
+    EXPECT_TRUE(random.at("response").at("servos")[0].contains(k)) << k;
+  // Along x with the SG-90's rotor the gears carry more than the motor (the rotor's inertia
+  // torque goes through them), and the static load is the same for both.
+  for (const auto& s : random.at("response").at("servos"))
+    EXPECT_GT(s.at("gear_torque_rms_Nm").get<double>(), s.at("torque_rms_Nm").get<double>()) << s.dump();
   for (const char* k : {"name", "force_rms_N", "force_3sigma_N"}) EXPECT_TRUE(random.at("response").at("joints")[0].contains(k)) << k;
   EXPECT_EQ(random.at("response").at("joints")[0].at("force_rms_N").size(), 3u);
   // A flat 0.01 g^2/Hz from 20 to 2000 Hz: sqrt(0.01 x 1980) = 4.45 Grms.
