@@ -88,6 +88,12 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
           if (m.at("method") == "ziegler_nichols")
             for (const auto& l : m.at("legs")) ku.push_back(l.at("ku_rad_per_m"));
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"ku_rad_per_m", ku}});
+      } else if (c.at("type") == "envelope") {
+        const json& w = c.at("worst");
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
+                              {"envelope_servo_torque_Nm", w.at("servo_torque").at("value_Nm")},
+                              {"envelope_joint_force_N", w.at("joint_force").at("value_N")},
+                              {"envelope_cases_evaluated", c.at("cases_evaluated")}});
       } else {
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
                               {"min_clearance_m", c.at("clearance").at("min_clearance_m")},
@@ -171,6 +177,13 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
         const double gt = std::abs(g.at("flight_gear_peak_torque_Nm")[s].get<double>());
         EXPECT_NEAR(std::abs(c.at("servos")[s].at("gear_peak_torque_Nm").get<double>()), gt, kFlightRelative * gt);
       }
+    } else if (g.contains("envelope_servo_torque_Nm")) {
+      // The kernel's exact statics (superposition): deterministic to round-off, as the statics.
+      const json& w = c.at("worst");
+      const double t = g.at("envelope_servo_torque_Nm").get<double>(), f = g.at("envelope_joint_force_N").get<double>();
+      EXPECT_NEAR(w.at("servo_torque").at("value_Nm").get<double>(), t, kStaticsRelative * std::abs(t));
+      EXPECT_NEAR(w.at("joint_force").at("value_N").get<double>(), f, kStaticsRelative * f);
+      EXPECT_EQ(c.at("cases_evaluated"), g.at("envelope_cases_evaluated"));
     } else if (g.contains("ku_rad_per_m")) {
       std::size_t i = 0;
       for (const auto& m : c.at("methods"))
