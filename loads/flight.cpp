@@ -104,6 +104,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   // The firmware's counters when the rocket lands: what happens on the ground after it is
   // reported, not counted as a fault in the air.
   std::optional<control::FaultCounters> at_landing;
+  double excursion_used = 0.0;  // the largest |angle| / travel on its side so far
   for (long k = 0; k <= n_ticks; ++k) {
     if (k > 0 && !sitl->tick()) {
       out.plant_failure = sitl->error();
@@ -135,9 +136,14 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     }
     // The crank's excursion, the end stops, and the plate's drop.
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
-      const double a = std::abs(s.config.servo_rad[i]);
-      if (in_range && a > out.crank_excursion_rad) {
+      // Against the servo's travel on the side it went: [min_angle, max_angle].
+      const double a = s.config.servo_rad[i];
+      const double limit = a >= 0.0 ? robot.servo.max_angle_rad : -robot.servo.min_angle_rad;
+      const double used = limit > 0.0 ? std::abs(a) / limit : 0.0;
+      if (in_range && used > excursion_used) {
+        excursion_used = used;
         out.crank_excursion_rad = a, out.crank_excursion_at_s = t, out.crank_excursion_leg = robot.legs[i].name;
+        out.crank_travel_rad = limit;
       }
     }
     bool on_stop = false;
@@ -292,9 +298,8 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     out.governing.consider("end_stop", fmt::format("{:.3f} s on a gear train's end stop", fd.end_stop_s), -1.0);
     pass = false;
   }
-  out.crank_travel_rad = 0.5 * robot.servo.pwm_range_rad;
-  if (out.crank_excursion_rad > 0.0) {
-    out.crank_excursion_margin = out.crank_travel_rad / out.crank_excursion_rad - 1.0;
+  if (excursion_used > 0.0) {
+    out.crank_excursion_margin = 1.0 / excursion_used - 1.0;
     out.governing.consider("crank_excursion", out.crank_excursion_leg, out.crank_excursion_margin);
     pass = pass && out.crank_excursion_margin >= 0.0;
   }
@@ -338,8 +343,9 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
     if (fd.safe_mode_s > 0) add(fmt::format("{:.2f} s in safe mode", fd.safe_mode_s));
     if (fd.end_stop_s > 0) add(fmt::format("{:.2f} s on an end stop", fd.end_stop_s));
     if (fd.resets) add(fmt::format("{} reset(s) in flight", fd.resets));
-    out.headline += fmt::format("; crank excursion {:.1f} deg ({}, margin {:+.2f}), plate drop {:.2f} mm{}",
-                                units::rad_to_deg(out.crank_excursion_rad), out.crank_excursion_leg, out.crank_excursion_margin,
+    out.headline += fmt::format("; crank excursion {:+.1f} deg ({}, travel {:.0f} deg, margin {:+.2f}), plate drop {:.2f} mm{}",
+                                units::rad_to_deg(out.crank_excursion_rad), out.crank_excursion_leg,
+                                units::rad_to_deg(out.crank_travel_rad), out.crank_excursion_margin,
                                 units::m_to_mm(out.plate_drop_m), wrong.empty() ? "" : "; WENT WRONG: " + wrong);
   }
   if (!std::isnan(out.outside_range_from_s)) {

@@ -153,10 +153,10 @@ struct FlightOutcome : Outcome {
     double end_stop_s = 0.0;         ///< time any crank was on its gear train's end stop
     uint32_t resets = 0;             ///< resets in flight (the power-up is not one)
   } findings;
-  /// The crank's largest excursion from its zero |angle| (rad) and when, against the travel
-  /// the pulses reach (half the PWM range): margin = travel / excursion - 1.
+  /// The crank angle (rad, signed) that used most of the servo's travel on its side, and when:
+  /// margin = travel / |angle| - 1, travel being max_angle or -min_angle.
   double crank_excursion_rad = 0.0, crank_excursion_at_s = 0.0, crank_excursion_margin = 0.0;
-  double crank_travel_rad = 0.0;  ///< half the PWM range: the largest angle a pulse commands
+  double crank_travel_rad = 0.0;  ///< the servo's travel on that side
   std::string crank_excursion_leg;
   /// The plate's largest drop below its home height (m) and when (in the model's range).
   double plate_drop_m = 0.0, plate_drop_at_s = 0.0;
