@@ -580,10 +580,12 @@ TEST(Sitl, AWrongServoSignInTheFirmwareFailsThroughThePlant) {
 TEST(Sitl, TheMotionOnlySampleMatchesTheFullSolve) {
   // The sensors' sample expands the plate about the integrator's last evaluation and takes the
   // accelerations from its interpolant; a full sample solves the plant. Across a boost they agree
-  // to 1e-6 rad in attitude and to 2e-2 m/s^2 (2 mg) in the plate IMU's specific force. The
+  // to 1e-6 rad in attitude and to 3e-2 m/s^2 (3 mg) in the plate IMU's specific force. The
   // residual is the interpolant's, largest where a 50 Hz frame steps the servo torque (1.4e-2
-  // measured); it stays under the accelerometer's own noise (400 ug/sqrt(Hz) over the 44 Hz
-  // DLPF: 3.3 mg rms) and its least count at 16 g (4.8 mg), so the firmware cannot tell.
+  // measured with the rotor lumped on the crank, 2.03e-2 once it became armature on the servo
+  // axis and the Altair pulses were derived); it stays under the accelerometer's own noise
+  // (400 ug/sqrt(Hz) over the 44 Hz DLPF: 3.3 mg rms) and its least count at 16 g (4.8 mg), so
+  // the firmware cannot tell.
   const dynamics::Plant& plant = testing::reference_plant();
   const FlightProfile p = altair_profile(2.0);
   SitlConfig sc;
@@ -604,7 +606,7 @@ TEST(Sitl, TheMotionOnlySampleMatchesTheFullSolve) {
   }
   EXPECT_GT(compared, 100);
   EXPECT_LT(worst_angle, 1e-6);
-  EXPECT_LT(worst_f, 2e-2);
+  EXPECT_LT(worst_f, 3e-2);
 }
 
 TEST(Flight, TighterTolerancesAndTheSimbodyPlantGiveTheSameFlight) {

@@ -117,6 +117,28 @@ std::vector<std::string> stewie_files_in_tmp() {
   return out;
 }
 
+// Progress on a long case (issue 16, item 10): away from a terminal, one line per 10 % once the
+// case has run 2 s, each with the time left; a short case stays one line.
+TEST(Progress, ALongCaseLogsEveryTenPercentWithItsTimeLeft) {
+  const std::string work = fresh_dir("progress_lines");
+  write_text(work + "/study.yaml",
+             "study: prog\nrobot: stewie\ncases:\n  - {name: quick, type: quasi_static, load_factor_g: [0, 0, -1]}\n"
+             "  - {name: settle, type: transient, duration_s: 3, load_factor_g: [0, 0, -12], plant: simbody}\n");
+  const Result r = run_stewie({"run", "study.yaml", "--out", "out"}, work, 300.0);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::regex line(R"(\[2/2\] settle +([0-9]+)%  ETA [0-9]+ (s|min))");
+  int lines = 0, last = 0;
+  for (std::sregex_iterator it(r.output.begin(), r.output.end(), line), end; it != end; ++it) {
+    const int percent = std::stoi((*it)[1]);
+    EXPECT_EQ(percent % 10, 0) << it->str();
+    EXPECT_GT(percent, last) << it->str();  // each step once, in order
+    last = percent;
+    ++lines;
+  }
+  EXPECT_GE(lines, 1) << r.output;
+  EXPECT_EQ(r.output.find("[1/2] quick                          0%"), std::string::npos) << r.output;
+}
+
 class StopSignal : public ::testing::TestWithParam<int> {};
 
 TEST_P(StopSignal, StopsCleanlyAndSaysWhatWasKept) {
