@@ -237,7 +237,13 @@ void check_off_body(const std::string& path, const std::string& buf, const OffHe
     // vertex, silently: refused here.
     for (Count c = 0; c < corners; ++c) {
       while (*q == ' ' || *q == '\t') ++q;
-      if (*q < '0' || *q > '9') break;
+      if (*q < '0' || *q > '9') {
+        // Fewer indices on the line than its count: assimp reads on past the line's end and
+        // out of its buffer (a fuzz finding, tests/fuzz/findings). Refused.
+        throw CadError(fmt::format("{}: face {} of the OFF file (line {} after the header) has {} corners but {} "
+                                   "indices: found '{}'",
+                                   path, i + 1, number, corners, c, printable(std::string(line, length), 40)));
+      }
       Count index = 0;
       while (*q >= '0' && *q <= '9') index = saturating_add(saturating_mul(index, 10), static_cast<Count>(*q++ - '0'));
       if (index >= h.vertices) {

@@ -698,6 +698,10 @@ TEST(BrokenFiles, MeshesThatCrashedAssimpAreClearErrors) {
       {"assimp-ply-huge-list-hang.ply", "PLY element face 3 (of 4) has a list of 333333333333 items, but its line has only 0 numbers after the length"},
       // both faces have a corner count assimp skips (0, then none at all): SEGV on the empty mesh
       {"assimp-off-every-face-skipped-segv.off", "face 1 of the OFF file (line 4 after the header) has 0 corners: expected 1 to 9"},
+      // a face line "6" with no indices after it, among faces assimp skips: assimp read on past
+      // the line and out of its buffer (SEGV; the CI fuzz smoke's finding after the OFF checks
+      // were loosened to let the corpus's invalid.off through)
+      {"assimp-off-face-without-its-indices-segv.off", "face 1 of the OFF file (line 5 after the header) has 6 corners but 0 indices"},
       // "nOFF"'s dimension written as 8888888 and 98 zeros: assimp's strtoul10 wraps it to 0 (10^32
       // is 0 modulo 2^32), takes the next numbers for 404634779 vertices and asked for 4.9 GB
       {"assimp-off-wrapped-dimension-oom.off", "the nOFF header's dimension is past 2^32 (assimp would read it as 0"},
