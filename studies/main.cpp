@@ -90,9 +90,8 @@ int run_command(const std::vector<std::string>& studies_in, const studies::RunOp
         fmt::print(stderr, "study {}{}\n", path,
                    processes && processes->size() > 1 ? fmt::format(" (over {} MPI ranks)", processes->size()) : "");
       }
-      studies::RunOptions mine = options;
-      if (!writes) mine.out_dir.clear();
-      const studies::StudyReport report = studies::run_study(path, stderr, processes, mine);
+      // run_study checks the destination on rank 0 only (the rank that writes).
+      const studies::StudyReport report = studies::run_study(path, stderr, processes, options);
       if (!writes) continue;
       loads::throw_if_stopped();  // not after the report: a report, once begun, is written whole
       const std::string dir = studies::write_report(report, out_dir);
