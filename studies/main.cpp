@@ -274,6 +274,10 @@ int main(int argc, char** argv) {
   run->add_option("--max-cases", run_options.max_cases, "Refuse a case whose grid has more evaluations than this")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  run->add_option("--progress-after", run_options.progress_after_s,
+                  "Away from a terminal, log a case's progress every 10 % once it has run this many seconds")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
 
   std::string robot_arg = "stewie";
   auto* describe = app.add_subcommand("describe", "Print a robot's topology, mobility, bodies and limits");

@@ -25,8 +25,12 @@ namespace {
 // stay one line each.
 class TerminalProgress final : public loads::Progress {
  public:
-  TerminalProgress(std::FILE* out, std::string label)
-      : out_(out), label_(std::move(label)), tty_(out && isatty(fileno(out))), start_(std::chrono::steady_clock::now()) {}
+  TerminalProgress(std::FILE* out, std::string label, double quiet_s)
+      : out_(out),
+        label_(std::move(label)),
+        tty_(out && isatty(fileno(out))),
+        quiet_s_(quiet_s),
+        start_(std::chrono::steady_clock::now()) {}
   void update(double fraction) override {
     if (!out_) return;
     const int percent = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * 100.0);
@@ -39,7 +43,7 @@ class TerminalProgress final : public loads::Progress {
       fmt::print(out_, "{}", line);
       std::fflush(out_);
       width_ = line.size();
-    } else if (elapsed > 2.0 && percent / 10 > logged_ / 10 && percent < 100) {
+    } else if (elapsed >= quiet_s_ && percent / 10 > logged_ / 10 && percent < 100) {
       logged_ = percent;
       fmt::print(out_, "{} {:3d}%  {}\n", label_, percent / 10 * 10, eta);
       std::fflush(out_);
@@ -58,6 +62,7 @@ class TerminalProgress final : public loads::Progress {
   std::FILE* out_;
   std::string label_;
   bool tty_;
+  double quiet_s_;
   std::chrono::steady_clock::time_point start_;
   std::size_t width_ = 0;
   int last_ = -1, logged_ = 0;
@@ -118,8 +123,8 @@ std::shared_ptr<const dynamics::Plant> load_all(const std::string& study_path, c
 // Runs one case, timed, with a bar while it runs (on a terminal) and its line after.
 std::unique_ptr<loads::Outcome> run_case(const loads::Analysis& analysis, const loads::RunContext& context,
                                          CurrentProgress& current, std::FILE* progress, const std::string& label,
-                                         const std::string& prefix = "") {
-  TerminalProgress bar(prefix.empty() ? progress : nullptr, label);
+                                         double quiet_s, const std::string& prefix = "") {
+  TerminalProgress bar(prefix.empty() ? progress : nullptr, label, quiet_s);
   current.target = &bar;
   const auto tc = std::chrono::steady_clock::now();
   std::unique_ptr<loads::Outcome> outcome = analysis.run(context);
@@ -231,7 +236,7 @@ std::unique_ptr<loads::Outcome> run_envelope_everywhere(const loads::EnvelopeCas
 // must not leave the others waiting for results it will never send).
 std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, const loads::RunContext& context,
                                                            CurrentProgress& current, std::FILE* progress,
-                                                           Communicator& processes) {
+                                                           Communicator& processes, double quiet_s) {
   const int rank = processes.rank(), size = processes.size();
   const std::size_t n = study.cases.size();
   const std::string prefix = rank == 0 ? "" : fmt::format("rank {}: ", rank);
@@ -242,7 +247,7 @@ std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, 
     const loads::Analysis& analysis = *study.cases[i];
     const std::string label = fmt::format("[{}/{}] {:<28}", i + 1, n, analysis.name());
     if (const auto* envelope = dynamic_cast<const loads::EnvelopeAnalysis*>(&analysis)) {
-      TerminalProgress bar(rank == 0 ? progress : nullptr, label);
+      TerminalProgress bar(rank == 0 ? progress : nullptr, label, quiet_s);
       const auto tc = std::chrono::steady_clock::now();
       std::unique_ptr<loads::Outcome> o = run_envelope_everywhere(envelope->spec(), context, processes, &bar);
       bar.clear();
@@ -258,7 +263,7 @@ std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, 
     if (static_cast<int>(dealt++ % size) != rank) continue;
     std::unique_ptr<loads::Outcome> o;
     try {
-      o = run_case(analysis, context, current, progress, label, prefix);
+      o = run_case(analysis, context, current, progress, label, quiet_s, prefix);
     } catch (const std::exception& e) {
       o = analysis.blank_outcome(context);
       if (!o) throw;
@@ -362,14 +367,14 @@ StudyReport run_study(const std::string& study_path, std::FILE* progress, Commun
   CurrentProgress current;
   const loads::RunContext context(*plant, &current);
   if (processes && processes->size() > 1) {
-    report.cases = run_everywhere(report.study, context, current, progress, *processes);
+    report.cases = run_everywhere(report.study, context, current, progress, *processes, options.progress_after_s);
   } else {
     for (std::size_t i = 0; i < n; ++i) {
       const loads::Analysis& analysis = *report.study.cases[i];
       const std::string label = fmt::format("[{}/{}] {:<28}", i + 1, n, analysis.name());
       try {
         loads::throw_if_stopped();  // a case boundary
-        report.cases.push_back(run_case(analysis, context, current, progress, label));
+        report.cases.push_back(run_case(analysis, context, current, progress, label, options.progress_after_s));
       } catch (loads::Interrupted& stop) {
         stop.case_name = analysis.name();
         throw;

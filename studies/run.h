@@ -23,6 +23,9 @@ struct RunOptions {
   double max_cases = 1e10;
   /// A case that would hold more memory than this is refused; 0: the machine's physical memory.
   double max_memory_bytes = 0.0;
+  /// Away from a terminal, a case logs its progress every 10 % once it has run this long
+  /// (`--progress-after`); shorter cases stay one line each.
+  double progress_after_s = 2.0;
 };
 
 /// The limits a study's cases must fit in before any of them runs: each case's estimate

@@ -118,13 +118,16 @@ std::vector<std::string> stewie_files_in_tmp() {
 }
 
 // Progress on a long case (issue 16, item 10): away from a terminal, one line per 10 % once the
-// case has run 2 s, each with the time left; a short case stays one line.
+// case has run --progress-after seconds (2 s by default), each with the time left; a short case
+// stays one line. The threshold is set to 0.2 s here so that the check does not hang on the
+// machine's speed: the 3 s transient takes about 1 s on CI, 2-5 s on a loaded machine, and the
+// 2-ms quasi-static case stays under it everywhere.
 TEST(Progress, ALongCaseLogsEveryTenPercentWithItsTimeLeft) {
   const std::string work = fresh_dir("progress_lines");
   write_text(work + "/study.yaml",
              "study: prog\nrobot: stewie\ncases:\n  - {name: quick, type: quasi_static, load_factor_g: [0, 0, -1]}\n"
              "  - {name: settle, type: transient, duration_s: 3, load_factor_g: [0, 0, -12], plant: simbody}\n");
-  const Result r = run_stewie({"run", "study.yaml", "--out", "out"}, work, 300.0);
+  const Result r = run_stewie({"run", "study.yaml", "--out", "out", "--progress-after", "0.2"}, work, 300.0);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::regex line(R"(\[2/2\] settle +([0-9]+)%  ETA [0-9]+ (s|min))");
   int lines = 0, last = 0;
