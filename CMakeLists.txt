@@ -28,7 +28,7 @@ find_package(fmt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET GLOBAL fftw3)  # PSD synthesis (loads/psd.cpp)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET GLOBAL fftw3)  # PSD synthesis (loads/vibration/psd.cpp)
 
 # Every target includes from the project root: #include "dynamics/kinematics.h".
 set(STEWIE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
@@ -39,7 +39,7 @@ enable_testing()
 add_subdirectory(control)    # freestanding flight controller (host build)
 add_subdirectory(geometry)   # shapes, materials, mass properties
 add_subdirectory(dynamics)   # robot description, kinematics, Simbody model
-add_subdirectory(loads)      # load cases -> joint reactions, margins
-add_subdirectory(studies)    # study and robot files, reports, the stewie CLI
 add_subdirectory(firmware)   # flight application; Cortex-M7 build run under QEMU
+add_subdirectory(loads)      # load cases -> joint reactions, margins; loads/loop: SITL and PIL
+add_subdirectory(studies)    # study and robot files, reports, the stewie CLI
 add_subdirectory(tests)

@@ -1,6 +1,6 @@
 #pragma once
 // The plant linearised about a loaded equilibrium: what modal, sine and random vibration
-// analyses need (loads/vibration.h). Built from the Simbody model with the robot's structural
+// analyses need (loads/vibration/vibration.h). Built from the Simbody model with the robot's structural
 // compliance (links as beams, joints as bushings, Structure in robot.h), or from the rigid
 // mechanism when the structure is rigid. Simbody gives the mass matrix M and the constraint
 // Jacobian G; the stiffness K (with the geometric stiffness of the preload) and the damping C

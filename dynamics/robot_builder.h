@@ -1,5 +1,5 @@
 #pragma once
-// Builds a Robot in C++: the robot file's reader (studies/robot_file.cpp) and the tests both
+// Builds a Robot in C++: the robot file's reader (studies/input/robot_file.cpp) and the tests both
 // go through it, so a robot made in code and one read from YAML are the same kind of thing.
 //
 //   Robot r = RobotBuilder("bench-rig")

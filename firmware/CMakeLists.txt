@@ -48,6 +48,3 @@ set(STEWIE_PIL_ELF ${STEWIE_M7_BUILD_DIR}/stewie_fw_pil.elf CACHE INTERNAL "")
 add_executable(gen_imu_sequence tools/gen_imu_sequence.cpp)
 target_link_libraries(gen_imu_sequence PRIVATE stewie_firmware_app)
 set_target_properties(gen_imu_sequence PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/firmware)
-
-# Processor in the loop: `controller: pil` runs the Cortex-M7 image, so the tool needs it built.
-add_dependencies(stewie firmware_m7)

@@ -3,7 +3,7 @@
 #include <atomic>
 #include <csignal>
 
-#include "loads/clearance_sweep.h"
+#include "loads/statics/clearance_sweep.h"
 
 namespace stewie::loads {
 namespace {

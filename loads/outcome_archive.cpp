@@ -14,14 +14,14 @@
 #include <vector>
 
 #include "geometry/mesh.h"
-#include "loads/clearance_sweep.h"
-#include "loads/flight.h"
-#include "loads/modal.h"
-#include "loads/quasi_static.h"
-#include "loads/random_vibration.h"
-#include "loads/sine_sweep.h"
-#include "loads/transient.h"
-#include "loads/tuning.h"
+#include "loads/statics/clearance_sweep.h"
+#include "loads/flight/flight.h"
+#include "loads/vibration/modal.h"
+#include "loads/statics/quasi_static.h"
+#include "loads/vibration/random_vibration.h"
+#include "loads/vibration/sine_sweep.h"
+#include "loads/transient/transient.h"
+#include "loads/flight/tuning.h"
 
 namespace stewie::loads {
 namespace {

@@ -16,7 +16,7 @@
 #include <string_view>
 
 #include "loads/analysis.h"
-#include "loads/envelope.h"
+#include "loads/statics/envelope.h"
 
 namespace stewie::loads {
 
@@ -26,7 +26,7 @@ std::string save_outcome(const Outcome& o);
 /// Throws std::runtime_error when the bytes are not an outcome of that type.
 void load_outcome(std::string_view bytes, Outcome& into);
 
-/// One envelope share's reducers (loads/envelope.h), between processes.
+/// One envelope share's reducers (loads/statics/envelope.h), between processes.
 std::string save_envelope_partial(const EnvelopePartial& p);
 EnvelopePartial load_envelope_partial(std::string_view bytes);
 

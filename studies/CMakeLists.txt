@@ -1,10 +1,13 @@
 # studies: study and robot files, the case kinds (reading and rendering each case type), the
 # reports, and the stewie command line (the top layer).
 add_library(stewie_studies
-  config.cpp
-  robot_file.cpp
-  case_reading.cpp
-  case_kind.cpp
+  input/config.cpp
+  input/schema.cpp
+  input/robot_schema.cpp
+  input/robot_file.cpp
+  input/study_file.cpp
+  input/case_reading.cpp
+  cases/case_kind.cpp
   cases/quasi_static_kind.cpp
   cases/clearance_sweep_kind.cpp
   cases/transient_kind.cpp
@@ -14,17 +17,14 @@ add_library(stewie_studies
   cases/flight_kind.cpp
   cases/tuning_kind.cpp
   cases/envelope_kind.cpp
-  study_file.cpp
-  scratch_dir.cpp
-  report.cpp
-  svg_plot.cpp
-  robot_svg.cpp
-  schema.cpp
-  robot_schema.cpp
-  starter_files.cpp
-  run.cpp
-  firmware_params.cpp
-  geometry_commands.cpp)
+  report/report.cpp
+  report/svg_plot.cpp
+  report/robot_svg.cpp
+  run/run.cpp
+  run/scratch_dir.cpp
+  cli/starter_files.cpp
+  cli/firmware_params.cpp
+  cli/geometry_commands.cpp)
 target_include_directories(stewie_studies PUBLIC ${STEWIE_ROOT})
 target_compile_definitions(stewie_studies PRIVATE STEWIE_SOURCE_DIR="${STEWIE_ROOT}")
 target_link_libraries(stewie_studies PUBLIC stewie_loads yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
@@ -32,10 +32,13 @@ target_link_libraries(stewie_studies PUBLIC stewie_loads yaml-cpp nlohmann_json:
 # MPI (Debian's OpenMPI) in the binary only, and mpi.h in one file: `mpirun -np N stewie run`
 # splits a study over N ranks (docs/distributed.md); tests and libraries never see it.
 find_package(MPI REQUIRED COMPONENTS CXX)
-add_executable(stewie main.cpp mpi_world.cpp)
+add_executable(stewie cli/main.cpp run/mpi_world.cpp)
 target_compile_definitions(stewie PRIVATE STEWIE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(stewie PRIVATE stewie_studies CLI11::CLI11 MPI::MPI_CXX)
 set_target_properties(stewie PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# Processor in the loop: `controller: pil` runs the Cortex-M7 image (firmware/), found at run
+# time next to this binary (loads/loop/pil.cpp), so the tool needs it built.
+add_dependencies(stewie firmware_m7)
 
 # The reference CAD's meshes, generated at build time from the parametric robot through the
 # same STEP path (the STEP itself is committed: studies/robots/cad/stewie.step).

@@ -5,7 +5,7 @@
 #include "dynamics/plant.h"
 #include "dynamics/robot_builder.h"
 #include "geometry/units.h"
-#include "studies/robot_file.h"
+#include "studies/input/robot_file.h"
 
 namespace stewie::testing {
 

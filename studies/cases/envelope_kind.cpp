@@ -10,11 +10,11 @@
 #include <fstream>
 
 #include "geometry/units.h"
-#include "loads/envelope.h"
-#include "studies/case_reading.h"
+#include "loads/statics/envelope.h"
+#include "studies/input/case_reading.h"
 #include "studies/cases/kinds.h"
-#include "studies/report_format.h"
-#include "studies/svg_plot.h"
+#include "studies/report/report_format.h"
+#include "studies/report/svg_plot.h"
 
 namespace stewie::studies {
 namespace {

@@ -1,7 +1,7 @@
 #pragma once
 // The case kinds, one per file in this folder; case_kind.cpp lists them.
 
-#include "studies/case_kind.h"
+#include "studies/cases/case_kind.h"
 
 namespace stewie::studies {
 

@@ -6,11 +6,11 @@
 
 #include "geometry/mesh_export.h"
 #include "geometry/units.h"
-#include "loads/modal.h"
-#include "studies/case_reading.h"
+#include "loads/vibration/modal.h"
+#include "studies/input/case_reading.h"
 #include "studies/cases/kinds.h"
-#include "studies/report_format.h"
-#include "studies/svg_plot.h"
+#include "studies/report/report_format.h"
+#include "studies/report/svg_plot.h"
 
 namespace stewie::studies {
 namespace {

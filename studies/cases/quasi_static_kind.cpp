@@ -3,12 +3,12 @@
 #include <fmt/format.h>
 
 #include "geometry/units.h"
-#include "studies/case_kind.h"
-#include "studies/case_reading.h"
+#include "studies/cases/case_kind.h"
+#include "studies/input/case_reading.h"
 #include "studies/cases/kinds.h"
-#include "studies/report_format.h"
-#include "studies/robot_svg.h"
-#include "studies/svg_plot.h"
+#include "studies/report/report_format.h"
+#include "studies/report/robot_svg.h"
+#include "studies/report/svg_plot.h"
 
 namespace stewie::studies {
 namespace {

@@ -2,11 +2,11 @@
 #include <fmt/format.h>
 
 #include "geometry/units.h"
-#include "loads/sine_sweep.h"
-#include "studies/case_reading.h"
+#include "loads/vibration/sine_sweep.h"
+#include "studies/input/case_reading.h"
 #include "studies/cases/kinds.h"
-#include "studies/report_format.h"
-#include "studies/svg_plot.h"
+#include "studies/report/report_format.h"
+#include "studies/report/svg_plot.h"
 
 namespace stewie::studies {
 namespace {

@@ -7,11 +7,11 @@
 #include <cmath>
 
 #include "geometry/units.h"
-#include "loads/tuning.h"
-#include "studies/case_reading.h"
+#include "loads/flight/tuning.h"
+#include "studies/input/case_reading.h"
 #include "studies/cases/kinds.h"
-#include "studies/report_format.h"
-#include "studies/svg_plot.h"
+#include "studies/report/report_format.h"
+#include "studies/report/svg_plot.h"
 
 namespace stewie::studies {
 namespace {

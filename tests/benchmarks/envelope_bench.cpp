@@ -9,8 +9,8 @@
 #include <fmt/format.h>
 
 #include "geometry/units.h"
-#include "loads/envelope.h"
-#include "loads/quasi_static.h"
+#include "loads/statics/envelope.h"
+#include "loads/statics/quasi_static.h"
 #include "tests/test_support.h"
 
 namespace {

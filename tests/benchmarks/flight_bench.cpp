@@ -4,8 +4,8 @@
 // wall time. The goal is 250x on the fast plant with the controller on, on one core.
 #include <benchmark/benchmark.h>
 
-#include "loads/controller_config.h"
-#include "loads/flight.h"
+#include "loads/loop/controller_config.h"
+#include "loads/flight/flight.h"
 #include "tests/test_support.h"
 
 namespace {

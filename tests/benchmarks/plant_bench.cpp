@@ -7,7 +7,7 @@
 #include <chrono>
 
 #include "geometry/units.h"
-#include "loads/transient.h"
+#include "loads/transient/transient.h"
 #include "tests/test_support.h"
 
 namespace {

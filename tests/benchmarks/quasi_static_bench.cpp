@@ -4,8 +4,8 @@
 #include "geometry/cad_import.h"
 #include "geometry/mesh_health.h"
 #include "geometry/units.h"
-#include "loads/clearance_sweep.h"
-#include "loads/quasi_static.h"
+#include "loads/statics/clearance_sweep.h"
+#include "loads/statics/quasi_static.h"
 #include "tests/test_support.h"
 
 namespace {

@@ -9,7 +9,7 @@
 #include "dynamics/equilibrium.h"
 #include "dynamics/servo_model.h"
 #include "geometry/units.h"
-#include "loads/quasi_static.h"
+#include "loads/statics/quasi_static.h"
 #include "tests/test_support.h"
 
 namespace stewie::dynamics {

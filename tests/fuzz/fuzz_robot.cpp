@@ -2,8 +2,8 @@
 // file; any other exception, a crash, a hang, a leak or a sanitizer report is a finding.
 #include <cstdint>
 
-#include "studies/config.h"
-#include "studies/robot_file.h"
+#include "studies/input/config.h"
+#include "studies/input/robot_file.h"
 #include "tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -12,13 +12,13 @@
 #include <fstream>
 #include <sstream>
 
-#include "loads/envelope.h"
-#include "loads/link_loads.h"
-#include "loads/quasi_static.h"
-#include "studies/config.h"
-#include "studies/report.h"
-#include "studies/run.h"
-#include "studies/study_file.h"
+#include "loads/statics/envelope.h"
+#include "loads/statics/link_loads.h"
+#include "loads/statics/quasi_static.h"
+#include "studies/input/config.h"
+#include "studies/report/report.h"
+#include "studies/run/run.h"
+#include "studies/input/study_file.h"
 #include "tests/test_support.h"
 
 namespace stewie::loads {

@@ -12,9 +12,9 @@
 
 #include "control/estimator.h"
 #include "dynamics/imu_model.h"
-#include "loads/controller_config.h"
-#include "loads/flight.h"
-#include "loads/tuning.h"
+#include "loads/loop/controller_config.h"
+#include "loads/flight/flight.h"
+#include "loads/flight/tuning.h"
 #include "tests/test_support.h"
 
 namespace stewie::loads {

@@ -7,8 +7,8 @@
 
 #include "geometry/mass_properties.h"
 #include "geometry/units.h"
-#include "loads/link_loads.h"
-#include "loads/quasi_static.h"
+#include "loads/statics/link_loads.h"
+#include "loads/statics/quasi_static.h"
 #include "tests/test_support.h"
 
 namespace stewie::loads {

@@ -10,8 +10,8 @@
 #include "firmware/app/mpu6050.h"
 #include "firmware/app/stewie_params.h"
 #include "firmware/backends/lockstep/lockstep.h"
-#include "loads/flight.h"
-#include "loads/pil.h"
+#include "loads/flight/flight.h"
+#include "loads/loop/pil.h"
 #include "tests/test_support.h"
 
 namespace stewie::loads {

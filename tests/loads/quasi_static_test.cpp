@@ -9,7 +9,7 @@
 #include "dynamics/kinematics.h"
 #include "geometry/mass_properties.h"
 #include "geometry/units.h"
-#include "loads/quasi_static.h"
+#include "loads/statics/quasi_static.h"
 #include "tests/test_support.h"
 
 namespace stewie::loads {

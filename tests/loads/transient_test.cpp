@@ -4,7 +4,7 @@
 
 #include "dynamics/servo_model.h"
 #include "geometry/units.h"
-#include "loads/transient.h"
+#include "loads/transient/transient.h"
 #include "tests/test_support.h"
 
 namespace stewie::loads {

@@ -11,9 +11,9 @@
 
 #include "dynamics/servo_model.h"
 #include "geometry/units.h"
-#include "loads/modal.h"
-#include "loads/random_vibration.h"
-#include "loads/sine_sweep.h"
+#include "loads/vibration/modal.h"
+#include "loads/vibration/random_vibration.h"
+#include "loads/vibration/sine_sweep.h"
 #include "tests/test_support.h"
 
 namespace stewie::loads {

@@ -8,9 +8,9 @@
 #include <regex>
 
 #include "dynamics/plant.h"
-#include "loads/envelope.h"
-#include "studies/run.h"
-#include "studies/study_file.h"
+#include "loads/statics/envelope.h"
+#include "studies/run/run.h"
+#include "studies/input/study_file.h"
 #include "tests/robustness/run_support.h"
 #include "tests/test_support.h"
 

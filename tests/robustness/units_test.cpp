@@ -8,9 +8,9 @@
 #include <regex>
 #include <sstream>
 
-#include "studies/config.h"
-#include "studies/robot_file.h"
-#include "studies/study_file.h"
+#include "studies/input/config.h"
+#include "studies/input/robot_file.h"
+#include "studies/input/study_file.h"
 #include "tests/robustness/run_support.h"
 
 namespace stewie::robustness {

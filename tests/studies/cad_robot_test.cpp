@@ -13,14 +13,14 @@
 #include "dynamics/robot_builder.h"
 #include "geometry/cad_import.h"
 #include "geometry/units.h"
-#include "loads/clearance_sweep.h"
-#include "loads/quasi_static.h"
+#include "loads/statics/clearance_sweep.h"
+#include "loads/statics/quasi_static.h"
 #include "geometry/mesh_export.h"
 #include "geometry/shapes.h"
-#include "studies/config.h"
-#include "studies/geometry_commands.h"
-#include "studies/robot_file.h"
-#include "studies/run.h"
+#include "studies/input/config.h"
+#include "studies/cli/geometry_commands.h"
+#include "studies/input/robot_file.h"
+#include "studies/run/run.h"
 
 namespace stewie::studies {
 namespace {

@@ -6,10 +6,10 @@
 #include <fstream>
 #include <regex>
 
-#include "studies/config.h"
-#include "studies/robot_file.h"
-#include "studies/run.h"
-#include "studies/study_file.h"
+#include "studies/input/config.h"
+#include "studies/input/robot_file.h"
+#include "studies/run/run.h"
+#include "studies/input/study_file.h"
 
 namespace stewie::studies {
 namespace {

@@ -13,11 +13,11 @@
 #include <thread>
 #include <zlib.h>
 
-#include "loads/envelope.h"
+#include "loads/statics/envelope.h"
 #include "loads/outcome_archive.h"
-#include "loads/quasi_static.h"
-#include "studies/case_kind.h"
-#include "studies/run.h"
+#include "loads/statics/quasi_static.h"
+#include "studies/cases/case_kind.h"
+#include "studies/run/run.h"
 
 namespace stewie::studies {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "dynamics/robot_builder.h"
 #include "firmware/app/stewie_params.h"
-#include "studies/firmware_params.h"
+#include "studies/cli/firmware_params.h"
 #include "tests/test_support.h"
 
 namespace stewie::studies {

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "studies/run.h"
+#include "studies/run/run.h"
 
 namespace stewie::studies {
 namespace {

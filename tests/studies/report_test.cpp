@@ -9,7 +9,7 @@
 #include <set>
 #include <thread>
 
-#include "studies/run.h"
+#include "studies/run/run.h"
 
 namespace stewie::studies {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "dynamics/kinematics.h"
 #include "geometry/shapes.h"
-#include "studies/robot_svg.h"
+#include "studies/report/robot_svg.h"
 #include "tests/test_support.h"
 
 namespace stewie::studies {

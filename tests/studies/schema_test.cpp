@@ -11,13 +11,13 @@
 
 #include "geometry/mass_properties.h"
 #include "geometry/units.h"
-#include "studies/config.h"
-#include "studies/report.h"
-#include "studies/robot_file.h"
-#include "studies/run.h"
-#include "studies/schema.h"
-#include "studies/starter_files.h"
-#include "studies/study_file.h"
+#include "studies/input/config.h"
+#include "studies/report/report.h"
+#include "studies/input/robot_file.h"
+#include "studies/run/run.h"
+#include "studies/input/schema.h"
+#include "studies/cli/starter_files.h"
+#include "studies/input/study_file.h"
 
 namespace stewie::studies {
 namespace {

@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "studies/config.h"
-#include "studies/report.h"
-#include "studies/run.h"
+#include "studies/input/config.h"
+#include "studies/report/report.h"
+#include "studies/run/run.h"
 
 namespace stewie::studies {
 namespace {

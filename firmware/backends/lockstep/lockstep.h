@@ -1,7 +1,7 @@
 #pragma once
 // The firmware side of a closed loop with a simulator, one request per 1 ms tick. The same
 // code runs in two places:
-//   - in the simulator's own process (software in the loop, loads/sitl.cpp): called directly;
+//   - in the simulator's own process (software in the loop, loads/loop/sitl.cpp): called directly;
 //   - on the emulated Cortex-M7 (processor in the loop, qemu_mps2_an500/pil_main.cpp): each
 //     Request comes in, and each Reply goes out, as bytes over semihosting pipes.
 // Both run the unchanged FlightApp on the simulator's HAL (SimHal, its register model of the

@@ -43,7 +43,7 @@ target_link_options(stewie_fw_qemu.elf PRIVATE -nostartfiles -T ${CMAKE_CURRENT_
 target_link_libraries(stewie_fw_qemu.elf PRIVATE m)
 
 # Processor in the loop: the lockstep target on the same start-up, driven by the simulator
-# through semihosting pipes (loads/pil.cpp).
+# through semihosting pipes (loads/loop/pil.cpp).
 add_executable(stewie_fw_pil.elf
   startup.c
   pil_main.cpp

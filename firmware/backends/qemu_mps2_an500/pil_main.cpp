@@ -1,7 +1,7 @@
 // QEMU mps2-an500 backend for processor in the loop: the firmware's lockstep target
 // (firmware/backends/lockstep) driven by the simulator, one request per 1 ms tick. Requests
 // arrive on the host file "to_target" and replies leave on "from_target" (two FIFOs in QEMU's
-// working directory, made by loads/pil.cpp), through semihosting SYS_READ and SYS_WRITE called
+// working directory, made by loads/loop/pil.cpp), through semihosting SYS_READ and SYS_WRITE called
 // directly: newlib's stdio would buffer ahead and block on a pipe.
 //
 // Each control step is timed with SysTick: with -icount shift=0 one instruction is one
