@@ -16,6 +16,8 @@
 namespace stewie::loads {
 
 class ClearanceChecker;
+class ArchiveWriter;
+class ArchiveReader;
 
 /// pass: every margin >= 0. fail: evaluated, and some margin < 0. error: it could not be
 /// evaluated (unreachable, singular, no equilibrium to integrate from); its reason is given.
@@ -66,6 +68,10 @@ struct Outcome {
   double elapsed_s = 0.0;
   bool ok() const { return verdict != Verdict::kError; }
   bool pass() const { return verdict == Verdict::kPass; }
+  /// Its own results to and from another process (loads/archive.h): each kind lists its fields
+  /// once, with STEWIE_OUTCOME_FIELDS beside its run().
+  virtual void save_results(ArchiveWriter& a) const = 0;
+  virtual void load_results(ArchiveReader& a) = 0;
 };
 
 /// What a case will cost, known before it runs (from its grid and the benchmarks' rates). The

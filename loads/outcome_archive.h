@@ -5,18 +5,16 @@
 // process that writes the report. What an outcome holds of its study (its `input`, the robot
 // pointer) is not shipped: the receiver has the same study loaded and the blank carries it.
 //
-// Every field of every Outcome struct is listed once, in outcome_archive.cpp (one io()
-// function per struct). A field added to an outcome is added there too: the round-trip test
+// The common fields are written here; each kind's own by the outcome itself
+// (Outcome::save_results, loads/archive.h), so this file knows no kind. A field added to an
+// outcome is added to its STEWIE_OUTCOME_FIELDS too: the round-trip test
 // (tests/studies/distributed_test.cpp) renders every kind from both and finds a forgotten one.
-// The bytes are native (doubles and integers as in memory): the processes of one job run one
-// build on one kind of machine.
 
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
 #include "loads/analysis.h"
-#include "loads/statics/envelope.h"
 
 namespace stewie::loads {
 
@@ -25,9 +23,5 @@ std::string save_outcome(const Outcome& o);
 /// Loads what save_outcome() wrote into `into`, an outcome of the same type (a blank one).
 /// Throws std::runtime_error when the bytes are not an outcome of that type.
 void load_outcome(std::string_view bytes, Outcome& into);
-
-/// One envelope share's reducers (loads/statics/envelope.h), between processes.
-std::string save_envelope_partial(const EnvelopePartial& p);
-EnvelopePartial load_envelope_partial(std::string_view bytes);
 
 }  // namespace stewie::loads

@@ -1,4 +1,5 @@
 #include "loads/flight/flight.h"
+#include "loads/archive.h"
 
 #include <fmt/format.h>
 
@@ -38,7 +39,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   const auto wall0 = std::chrono::steady_clock::now();
   FlightOutcome out;
   out.name = c.name;
-  out.type = "flight";
+  out.type = FlightAnalysis::kType;
   out.input = c;
   const dynamics::Robot& robot = plant.robot();
   out.stall_torque_Nm = robot.servo.allowable_torque_Nm();
@@ -366,5 +367,8 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
 std::unique_ptr<Outcome> FlightAnalysis::run(const RunContext& context) const {
   return std::make_unique<FlightOutcome>(fly(context.plant(), case_, &context.progress()));
 }
+
+// The results another process gets (loads/archive.h).
+STEWIE_OUTCOME_FIELDS(FlightOutcome, x.duration_s, x.max_load_g, x.max_load_at_s, x.plate_max_load_g, x.plate_max_load_at_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.tilt_worst_phase, x.phases, x.saturation_s, x.servos, x.joints, x.counters, x.bus_errors, x.safety, x.samples, x.events, x.notes, x.stall_torque_Nm, x.wall_s, x.simulated_s, x.plant_steps, x.plant_failure, x.link_failure, x.pil, x.gear_strength_Nm, x.outside_range_s, x.outside_range_from_s, x.findings, x.crank_excursion_rad, x.crank_excursion_at_s, x.crank_excursion_margin, x.crank_travel_rad, x.crank_excursion_leg, x.plate_drop_m, x.plate_drop_at_s)
 
 }  // namespace stewie::loads

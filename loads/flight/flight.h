@@ -10,8 +10,19 @@
 #include <vector>
 
 #include "loads/analysis.h"
+#include "loads/archive.h"
 #include "loads/flight/flight_profile.h"
 #include "loads/loop/sitl.h"
+
+namespace stewie::control {
+// The controller's fault counters, which a flight outcome holds (control/ knows no archives;
+// the function sits in control's namespace so that the archive's templates find it).
+template <class A>
+void io(A& a, FaultCounters& x) {
+  loads::fields(a, x.imu_stale, x.imu_nan, x.imu_range, x.imu_stuck, x.output_saturated, x.deadline_missed, x.held_steps,
+                x.safe_steps, x.unaligned_steps, x.resets, x.steps);
+}
+}  // namespace stewie::control
 
 namespace stewie::loads {
 
@@ -59,6 +70,12 @@ struct FlightSample {
   std::string faults;   ///< the faults active
   bool in_model_range = true;  ///< false: the mechanism was outside the model's range (FlightOutcome::outside_range_s)
 };
+template <class A>
+void io(A& a, FlightSample& x) {
+  fields(a, x.t_s, x.tilt_rad, x.base_tilt_rad, x.load_g, x.servo_rad, x.command_rad, x.torque_Nm, x.plate_rpy_rad,
+         x.joint_force_N, x.status, x.faults, x.in_model_range);
+}
+
 
 struct FlightPhaseStats {
   std::string name;
@@ -71,6 +88,12 @@ struct FlightPhaseStats {
   double saturation_s = 0.0;
   bool limited = false;               ///< the tilt limit applies in this phase
 };
+template <class A>
+void io(A& a, FlightPhaseStats& x) {
+  fields(a, x.name, x.start_s, x.end_s, x.tilt_max_rad, x.tilt_rms_rad, x.tilt_max_at_s, x.base_tilt_max_rad, x.max_load_g,
+         x.plate_max_load_g, x.peak_servo_torque_Nm, x.saturation_s, x.limited);
+}
+
 
 struct FlightServoPeak {
   std::string name;
@@ -84,12 +107,20 @@ struct FlightServoPeak {
   double gear_margin = 0.0;
   double saturated_s = 0.0;
 };
+template <class A>
+void io(A& a, FlightServoPeak& x) {
+  fields(a, x.name, x.peak_torque_Nm, x.at_s, x.margin, x.saturated_s, x.gear_peak_torque_Nm, x.gear_at_s, x.gear_margin);
+}
+
 
 struct FlightJointPeak {
   std::string name;
   double peak_force_N = 0.0;
   double at_s = 0.0;
 };
+template <class A>
+void io(A& a, FlightJointPeak& x) { fields(a, x.name, x.peak_force_N, x.at_s); }
+
 
 /// Processor in the loop: what the Cortex-M7 image cost, per control step (QEMU -icount: one
 /// instruction is one nanosecond of virtual time, read through SysTick, so to 40 instructions),
@@ -108,10 +139,18 @@ struct PilCost {
   long frames_differing = 0;  ///< of them, frames with any pulse different
   double wall_s = 0.0;        ///< of the flight's wall time, blocked on the link (waiting for QEMU)
 };
+template <class A>
+void io(A& a, PilCost& x) {
+  fields(a, x.control_steps, x.instructions_max, x.instructions_mean, x.instructions_max_at_s, x.instructions_max_phase,
+         x.tick_instructions_max, x.budget_instructions, x.frames_compared, x.frames_differing, x.wall_s);
+}
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct FlightOutcome : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   FlightCase input;
   double duration_s = 0.0;
   /// The base's (the rocket's) peak |specific force| in g: the profile's own samples over what
@@ -162,6 +201,14 @@ struct FlightOutcome : Outcome {
   double plate_drop_m = 0.0, plate_drop_at_s = 0.0;
 };
 
+template <class A>
+void io(A& a, FlightOutcome::Findings& x) { fields(a, x.imu_range, x.imu_stale, x.safe_mode_s, x.end_stop_s, x.resets); }
+template <class A>
+void io(A& a, FlightEvent& x) { fields(a, x.name, x.t_s, x.source); }
+template <class A>
+void io(A& a, PulseSafety& x) { fields(a, x.pulses_written, x.pulses_out_of_range, x.non_finite_commands); }
+
+
 /// How far past its end stop a servo may be pressed before the model leaves its range: the stop
 /// is a stiff spring, which a stalled servo deflects by under 0.5 deg.
 inline constexpr double kModelRangeSlack_rad = 0.0349066;  // 2 deg
@@ -177,9 +224,11 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
 
 class FlightAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "flight";
   explicit FlightAnalysis(FlightCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "flight"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
     return make_blank_outcome<FlightOutcome>(case_, type());
   }

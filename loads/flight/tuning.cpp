@@ -1,4 +1,5 @@
 #include "loads/flight/tuning.h"
+#include "loads/archive.h"
 
 #include <fmt/format.h>
 
@@ -316,7 +317,7 @@ TuningOutcome tune(const dynamics::Plant& plant, const TuningCase& c, Progress* 
   const auto wall0 = std::chrono::steady_clock::now();
   TuningOutcome out;
   out.name = c.name;
-  out.type = "tuning";
+  out.type = TuningAnalysis::kType;
   out.input = c;
   const int total = static_cast<int>(c.methods.size()) + 2;
   int done = 0;
@@ -387,5 +388,8 @@ TuningOutcome tune(const dynamics::Plant& plant, const TuningCase& c, Progress* 
 std::unique_ptr<Outcome> TuningAnalysis::run(const RunContext& context) const {
   return std::make_unique<TuningOutcome>(tune(context.plant(), case_, &context.progress()));
 }
+
+// The results another process gets (loads/archive.h).
+STEWIE_OUTCOME_FIELDS(TuningOutcome, x.methods, x.paper_error, x.signed_error, x.wall_s)
 
 }  // namespace stewie::loads

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "loads/analysis.h"
+#include "loads/archive.h"
 #include "loads/loop/sitl.h"
 
 namespace stewie::loads {
@@ -50,6 +51,9 @@ struct LegGains {
   double ti_s() const { return ki > 0.0 ? kp / ki : 0.0; }
   double td_s() const { return kp > 0.0 ? kd / kp : 0.0; }
 };
+template <class A>
+void io(A& a, LegGains& x) { fields(a, x.kp, x.ki, x.kd); }
+
 
 struct LegIdentification {
   std::string leg;
@@ -61,6 +65,11 @@ struct LegIdentification {
   bool ok = true;
   std::string why;  ///< when !ok
 };
+template <class A>
+void io(A& a, LegIdentification& x) {
+  fields(a, x.leg, x.ku, x.tu_s, x.k, x.tau_d_s, x.tau_m_s, x.t1_s, x.t2_s, x.gains, x.ok, x.why);
+}
+
 
 struct StepResponse {
   std::string label;           ///< "ziegler_nichols", "paper |E|", ...
@@ -74,12 +83,21 @@ struct StepResponse {
   double peak_servo_torque_Nm = 0.0;
   std::vector<double> t_s, tilt_rad;  ///< the signed tilt about the step's axis, at 200 Hz
 };
+template <class A>
+void io(A& a, StepResponse& x) {
+  fields(a, x.label, x.gains, x.mode, x.overshoot, x.settling_s, x.final_tilt_rad, x.settled, x.saturated_steps,
+         x.peak_servo_torque_Nm, x.t_s, x.tilt_rad);
+}
+
 
 struct TuningMethodResult {
   std::string method;
   std::vector<LegIdentification> legs;
   StepResponse step;
 };
+template <class A>
+void io(A& a, TuningMethodResult& x) { fields(a, x.method, x.legs, x.step); }
+
 
 /// The paper's printed values, per leg (Tables 6 and 8), for the report beside ours.
 struct PaperTuningRow {
@@ -91,9 +109,11 @@ struct PaperCohenCoonRow {
 const PaperTuningRow* paper_ziegler_nichols();  ///< 3 rows
 const PaperCohenCoonRow* paper_cohen_coon();    ///< 3 rows
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct TuningOutcome : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   TuningCase input;
   std::vector<TuningMethodResult> methods;
   StepResponse paper_error;   ///< the firmware's gains with E = |Z_o - Z_p|
@@ -105,9 +125,11 @@ TuningOutcome tune(const dynamics::Plant& plant, const TuningCase& c, Progress* 
 
 class TuningAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "tuning";
   explicit TuningAnalysis(TuningCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "tuning"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
     return make_blank_outcome<TuningOutcome>(case_, type());
   }

@@ -1,4 +1,5 @@
 #include "loads/statics/clearance_sweep.h"
+#include "loads/archive.h"
 
 #include <algorithm>
 #include <map>
@@ -86,7 +87,7 @@ std::optional<SizeEstimate> ClearanceSweepAnalysis::estimate(const dynamics::Pla
 ClearanceOutcome ClearanceChecker::sweep(const ClearanceSweepCase& c, Progress* progress) const {
   ClearanceOutcome out;
   out.name = c.name;
-  out.type = "clearance_sweep";
+  out.type = ClearanceSweepAnalysis::kType;
   out.input = c;
   out.pairs = static_cast<int>(pairs_.size());
   out.min_clearance_m = std::numeric_limits<double>::infinity();
@@ -147,5 +148,8 @@ ClearanceOutcome ClearanceChecker::sweep(const ClearanceSweepCase& c, Progress* 
                              out.part_b, out.poses_checked);
   return out;
 }
+
+// The results another process gets (loads/archive.h).
+STEWIE_OUTCOME_FIELDS(ClearanceOutcome, x.poses_checked, x.poses_unreachable, x.pairs, x.min_clearance_m, x.part_a, x.part_b, x.worst, x.worst_rpy_rad, x.worst_heave_m, x.point_B, x.interference, x.margin)
 
 }  // namespace stewie::loads

@@ -26,9 +26,11 @@ struct ClearanceSweepCase {
   double allowable_m = 0.0;  ///< the smallest clearance that passes (0: only interference fails)
 };
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct ClearanceOutcome final : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   ClearanceSweepCase input;
   int poses_checked = 0;
   int poses_unreachable = 0;  ///< grid points beyond the workspace or the servo travel (skipped)
@@ -73,9 +75,11 @@ inline constexpr double kClearancePosesPerSecond = 300.0;
 
 class ClearanceSweepAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "clearance_sweep";
   explicit ClearanceSweepAnalysis(ClearanceSweepCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "clearance_sweep"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
     return make_blank_outcome<ClearanceOutcome>(case_, type());
   }

@@ -1,4 +1,5 @@
 #include "loads/statics/envelope.h"
+#include "loads/archive.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -675,7 +676,7 @@ SizeEstimate estimate_envelope(const dynamics::Plant& plant, const EnvelopeCase&
 EnvelopeOutcome start_envelope(const dynamics::Plant& plant, const EnvelopeCase& c) {
   EnvelopeOutcome out;
   out.name = c.name;
-  out.type = "envelope";
+  out.type = EnvelopeAnalysis::kType;
   out.input = c;
   out.allowable_torque_Nm = plant.robot().servo.allowable_torque_Nm();
   out.poses_total = c.pose_count();
@@ -856,5 +857,26 @@ void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const 
       out.link ? fmt::format("; link {} margin {:+.2f}", out.link->name, out.link->margin_yield) : "", out.cases_evaluated,
       out.poses_skipped, out.cases_per_s());
 }
+
+// One share of a distributed envelope, between processes.
+std::string save_envelope_partial(const EnvelopePartial& p) {
+  ArchiveWriter w;
+  io(w, const_cast<EnvelopePartial&>(p));
+  return std::move(w.out);
+}
+
+EnvelopePartial load_envelope_partial(std::string_view bytes) {
+  ArchiveReader r(bytes);
+  EnvelopePartial p;
+  io(r, p);
+  if (!r.done()) throw std::runtime_error("envelope share archive: bytes left over after its fields");
+  return p;
+}
+
+
+// The results another process gets (loads/archive.h).
+// Not results_path nor temporary_file: the rows are in a file of the sender's (a distributed
+// envelope ships its shares instead, EnvelopePartial, and its rows separately).
+STEWIE_OUTCOME_FIELDS(EnvelopeOutcome, x.allowable_torque_Nm, x.cases_total, x.cases_evaluated, x.poses_total, x.poses_evaluated, x.poses_skipped, x.skipped_beyond_travel, x.skipped_unreachable, x.skipped_singular, x.servos, x.joints, x.worst_servo, x.worst_joint, x.link, x.self_check, x.pose_margin, x.pose_margin_worst_direction, x.seconds, x.self_check_seconds, x.threads, x.results_csv)
 
 }  // namespace stewie::loads

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "loads/analysis.h"
+#include "loads/archive.h"
 #include "loads/statics/clearance_sweep.h"
 #include "loads/statics/link_loads.h"
 
@@ -74,6 +75,12 @@ struct EnvelopePoint {
   double payload_kg = 0.0;
   Eigen::Vector3d gravity_B_mps2() const;
 };
+template <class A>
+void io(A& a, EnvelopePoint& x) {
+  fields(a, x.index, x.pose, x.payload, x.direction, x.magnitude, x.roll_rad, x.pitch_rad, x.heave_m, x.load_factor_g,
+         x.payload_kg);
+}
+
 EnvelopePoint envelope_point(const EnvelopeCase& c, long long index);
 
 struct EnvelopeServo {
@@ -86,12 +93,18 @@ struct EnvelopeServo {
   double gear_margin = std::numeric_limits<double>::infinity();
   EnvelopePoint at;
 };
+template <class A>
+void io(A& a, EnvelopeServo& x) { fields(a, x.name, x.torque_Nm, x.margin, x.at, x.gear_torque_Nm, x.gear_margin); }
+
 
 struct EnvelopeJoint {
   std::string name;  ///< "leg1.ball"
   double force_N = 0.0;
   EnvelopePoint at;
 };
+template <class A>
+void io(A& a, EnvelopeJoint& x) { fields(a, x.name, x.force_N, x.at); }
+
 
 struct EnvelopeLink {
   std::string name;            ///< the link with the worst yield margin, "leg1.rod"
@@ -101,6 +114,9 @@ struct EnvelopeLink {
   long long evaluations = 0;   ///< link_stress_summary calls the branch and bound made
   long long candidates = 0;    ///< the (pose, payload, direction) triples it had to cover
 };
+template <class A>
+void io(A& a, EnvelopeLink& x) { fields(a, x.name, x.von_mises_Pa, x.margin_yield, x.at, x.evaluations, x.candidates); }
+
 
 /// Cases re-solved with Simbody (evaluate()) against the kernel.
 struct EnvelopeSelfCheck {
@@ -114,10 +130,17 @@ struct EnvelopeSelfCheck {
   int link_bound_violations = 0;
   std::string error;  ///< a sample Simbody could not evaluate
 };
+template <class A>
+void io(A& a, EnvelopeSelfCheck& x) {
+  fields(a, x.sampled, x.worst_relative_difference, x.link_stress_relative_difference, x.link_bound_violations, x.error);
+}
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct EnvelopeOutcome final : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   EnvelopeCase input;
   double allowable_torque_Nm = 0.0;  ///< what servo margins are against (ServoSpec::allowable_torque_Nm)
   long long cases_total = 0;      ///< the grid, skipped poses included
@@ -158,6 +181,9 @@ struct EnvelopeBest {
   long long index = std::numeric_limits<long long>::max();
   double signed_value = 0.0;
 };
+template <class A>
+void io(A& a, EnvelopeBest& x) { fields(a, x.value, x.index, x.signed_value); }
+
 
 /// One process's share of the grid: the poses [first_pose, end_pose), a contiguous run of the
 /// grid order, so that the shares' CSV rows, appended in share order, are the one file a
@@ -188,6 +214,12 @@ struct EnvelopePartial {
   int threads = 0;
   std::string error;  ///< the share's CSV could not be written
 };
+template <class A>
+void io(A& a, EnvelopePartial& x) {
+  fields(a, x.first_pose, x.end_pose, x.servo, x.joint, x.link, x.cases, x.poses, x.beyond_travel, x.unreachable,
+         x.singular, x.link_evaluations, x.pose_margin, x.threads, x.error);
+}
+
 
 /// The outcome before the sweep: name, input, totals and where the rows go (a temporary file
 /// unless the case names one). Verdict::kError (with the reason) when the grid is empty.
@@ -209,9 +241,11 @@ SizeEstimate estimate_envelope(const dynamics::Plant& plant, const EnvelopeCase&
 
 class EnvelopeAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "envelope";
   explicit EnvelopeAnalysis(EnvelopeCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "envelope"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
     return make_blank_outcome<EnvelopeOutcome>(case_, type());
   }
@@ -226,5 +260,9 @@ class EnvelopeAnalysis final : public Analysis {
  private:
   EnvelopeCase case_;
 };
+
+/// One envelope share's reducers, between processes (loads/archive.h).
+std::string save_envelope_partial(const EnvelopePartial& p);
+EnvelopePartial load_envelope_partial(std::string_view bytes);
 
 }  // namespace stewie::loads

@@ -29,6 +29,7 @@
 #include "dynamics/reactions.h"
 #include "geometry/mass_properties.h"
 #include "dynamics/robot.h"
+#include "loads/archive.h"
 
 namespace stewie::loads {
 
@@ -47,6 +48,9 @@ struct LinkSection {
   std::array<double, 2> bending_Nm{};
   double von_mises_Pa = 0.0;
 };
+template <class A>
+void io(A& a, LinkSection& x) { fields(a, x.s_m, x.axial_N, x.shear_N, x.torsion_Nm, x.bending_Nm, x.von_mises_Pa); }
+
 
 /// A rod's buckling, pinned at both ends (effective length L), about its weaker axis. With the
 /// radius of gyration r = sqrt(I_min / A), the slenderness L / r and the transition
@@ -63,6 +67,11 @@ struct Buckling {
   double transition_slenderness = 0.0;  ///< C_c = sqrt(2 pi^2 E / sigma_y)
   std::string formula;                  ///< "euler" or "johnson"
 };
+template <class A>
+void io(A& a, Buckling& x) {
+  fields(a, x.critical_N, x.compression_N, x.margin, x.slenderness, x.transition_slenderness, x.formula);
+}
+
 
 /// The critical load of a pinned-pinned column of length `length_m` (Buckling's formulas):
 /// Euler at or above the transition slenderness, Johnson below it. `critical_N`,
@@ -81,6 +90,12 @@ struct LinkResult {
   double margin_yield = 0.0, margin_ultimate = 0.0;
   std::optional<Buckling> buckling;  ///< rods
 };
+template <class A>
+void io(A& a, LinkResult& x) {
+  fields(a, x.name, x.length_m, x.sections, x.has_section, x.max_von_mises_Pa, x.yield_Pa, x.ultimate_Pa, x.margin_yield,
+         x.margin_ultimate, x.buckling);
+}
+
 
 struct LinkStressSummary;
 
@@ -115,6 +130,9 @@ struct ShaftResult {
   double bending_Nm = 0.0, torsion_Nm = 0.0, von_mises_Pa = 0.0;
   double margin_yield = 0.0, margin_ultimate = 0.0;
 };
+template <class A>
+void io(A& a, ShaftResult& x) { fields(a, x.name, x.bending_Nm, x.torsion_Nm, x.von_mises_Pa, x.margin_yield, x.margin_ultimate); }
+
 
 /// A joint against a declared allowable (robot file `allowables:`), with the ultimate factor.
 struct JointCheck {
@@ -122,6 +140,9 @@ struct JointCheck {
   std::string check;  ///< "pull-out", "bearing", "shear"
   double applied_N = 0.0, allowable_N = 0.0, margin = 0.0;
 };
+template <class A>
+void io(A& a, JointCheck& x) { fields(a, x.name, x.check, x.applied_N, x.allowable_N, x.margin); }
+
 
 std::vector<ShaftResult> servo_shafts(const dynamics::Robot& robot, const std::vector<dynamics::JointReaction>& joints,
                                       const StrengthFactors& factors);

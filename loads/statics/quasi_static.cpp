@@ -1,4 +1,5 @@
 #include "loads/statics/quasi_static.h"
+#include "loads/archive.h"
 
 #include <algorithm>
 #include <cmath>
@@ -163,7 +164,7 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
   QuasiStaticOutcome out;
   out.robot = &plant.robot();
   out.name = c.name;
-  out.type = "quasi_static";
+  out.type = QuasiStaticAnalysis::kType;
   out.input = c;
   const dynamics::Robot& robot = plant.robot();
   const dynamics::Kinematics& kin = plant.kinematics();
@@ -346,5 +347,8 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
 std::unique_ptr<Outcome> QuasiStaticAnalysis::run(const RunContext& context) const {
   return std::make_unique<QuasiStaticOutcome>(evaluate(context.plant(), case_));
 }
+
+// The results another process gets (loads/archive.h).
+STEWIE_OUTCOME_FIELDS(QuasiStaticOutcome, x.config, x.plate_rpy_rad, x.joints, x.servos, x.capacity, x.links, x.servo_shafts, x.joint_checks, x.checks, x.compliant)
 
 }  // namespace stewie::loads

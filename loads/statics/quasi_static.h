@@ -12,6 +12,7 @@
 
 #include "dynamics/equilibrium.h"
 #include "loads/analysis.h"
+#include "loads/archive.h"
 #include "loads/statics/link_loads.h"
 
 namespace stewie::loads {
@@ -56,6 +57,12 @@ struct ServoMargin {
   /// Compliant cases: the servo's angle less its command (negative: the load pushed it down).
   double deflection_rad = std::numeric_limits<double>::quiet_NaN();
 };
+template <class A>
+void io(A& a, ServoMargin& x) {
+  fields(a, x.name, x.torque_Nm, x.stall_torque_Nm, x.margin, x.deflection_rad, x.gear_torque_Nm, x.gear_strength_Nm,
+         x.gear_margin);
+}
+
 
 /// The rated-capacity check, and the capacity the model itself supports. A robot without a
 /// rating (Robot::capacity_N empty) has `rated` false: no basis, no allowable, no margin (it
@@ -77,6 +84,12 @@ struct Capacity {
   double model_limited_N = 0.0;
   std::string limiting;
 };
+template <class A>
+void io(A& a, Capacity& x) {
+  fields(a, x.rated, x.basis, x.includes_factor_of_safety, x.allowable_N, x.applied_N, x.lateral_N, x.applied_where, x.margin,
+         x.model_limited_N, x.limiting);
+}
+
 
 /// Independent checks computed for every case (not inputs to the verdict).
 struct CaseChecks {
@@ -87,6 +100,12 @@ struct CaseChecks {
   /// Compliant cases: |Simbody's holding torque - the servo law's torque| at the answer.
   double compliant_residual_Nm = std::numeric_limits<double>::quiet_NaN();
 };
+template <class A>
+void io(A& a, CaseChecks& x) {
+  fields(a, x.equilibrium_residual, x.plate_free_reaction_N, x.constraint_error_m, x.locked_conditioning,
+         x.compliant_residual_Nm);
+}
+
 
 struct CompliantResult {
   bool equilibrium = false;
@@ -99,10 +118,17 @@ struct CompliantResult {
   double sag_m = 0.0;                 ///< plate point drop along base z, from the commanded pose
   double tilt_change_rad = 0.0;       ///< angle between the commanded and deflected plate normals
 };
+template <class A>
+void io(A& a, CompliantResult& x) {
+  fields(a, x.equilibrium, x.reason, x.back_driven_rest, x.commanded, x.iterations, x.sag_m, x.tilt_change_rad);
+}
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct QuasiStaticOutcome final : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   QuasiStaticCase input;
   const dynamics::Robot* robot = nullptr;  ///< the plant's, for drawings: valid while the plant lives
   dynamics::Configuration config;  ///< the pose the loads act in (the deflected one if compliant)
@@ -149,9 +175,11 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
 
 class QuasiStaticAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "quasi_static";
   explicit QuasiStaticAnalysis(QuasiStaticCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "quasi_static"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext& context) const override {
     auto o = make_blank_outcome<QuasiStaticOutcome>(case_, type());
     o->robot = &context.plant().robot();

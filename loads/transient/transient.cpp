@@ -1,4 +1,5 @@
 #include "loads/transient/transient.h"
+#include "loads/archive.h"
 
 #include <chrono>
 #include <cmath>
@@ -57,7 +58,7 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
   const auto t0 = std::chrono::steady_clock::now();
   TransientOutcome out;
   out.name = c.name;
-  out.type = "transient";
+  out.type = TransientAnalysis::kType;
   out.input = c;
   out.stall_torque_Nm = plant.robot().servo.allowable_torque_Nm();
   out.gear_strength_Nm = plant.robot().servo.gear_strength_Nm;
@@ -174,5 +175,8 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
 std::unique_ptr<Outcome> TransientAnalysis::run(const RunContext& context) const {
   return std::make_unique<TransientOutcome>(simulate(context.plant(), case_, &context.progress()));
 }
+
+// The results another process gets (loads/archive.h).
+STEWIE_OUTCOME_FIELDS(TransientOutcome, x.samples, x.servo_peaks, x.joint_peaks, x.self_check, x.stall_torque_Nm, x.integrator_steps, x.simulated_s, x.wall_s, x.gear_strength_Nm)
 
 }  // namespace stewie::loads

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "loads/statics/quasi_static.h"
+#include "loads/archive.h"
 
 namespace stewie::loads {
 
@@ -42,6 +43,12 @@ struct TransientSample {
   Eigen::Vector3d gear_torque_Nm = Eigen::Vector3d::Zero();  ///< the output shafts' (gear trains')
   std::array<Eigen::Vector3d, dynamics::kNumJoints> joint_force_B_N;
 };
+template <class A>
+void io(A& a, TransientSample& x) {
+  fields(a, x.t_s, x.p_BP_B, x.rpy_rad, x.servo_rad, x.command_rad, x.rate_radps, x.torque_Nm, x.joint_force_B_N,
+         x.gear_torque_Nm);
+}
+
 
 struct TransientServoPeak {
   std::string name;
@@ -58,12 +65,21 @@ struct TransientServoPeak {
   double min_angle_rad = 0.0, max_angle_rad = 0.0;  ///< the range its crank swept
   bool beyond_travel = false;       ///< pushed outside its travel (it would hit its stops)
 };
+template <class A>
+void io(A& a, TransientServoPeak& x) {
+  fields(a, x.name, x.torque_Nm, x.at_s, x.margin, x.saturated_s, x.max_deflection_rad, x.min_angle_rad, x.max_angle_rad,
+         x.beyond_travel, x.gear_torque_Nm, x.gear_at_s, x.gear_margin);
+}
+
 
 struct TransientJointPeak {
   std::string name;
   double force_N = 0.0;  ///< largest |force|
   double at_s = 0.0;
 };
+template <class A>
+void io(A& a, TransientJointPeak& x) { fields(a, x.name, x.force_N, x.at_s); }
+
 
 /// The other plant's accelerations and reactions, recomputed at sampled states of this run:
 /// relative differences (accelerations against max(|qddot|, 1 rad/s^2), forces against
@@ -73,10 +89,15 @@ struct PlantSelfCheck {
   int sampled = 0;
   double worst_relative_difference = 0.0;
 };
+template <class A>
+void io(A& a, PlantSelfCheck& x) { fields(a, x.against, x.sampled, x.worst_relative_difference); }
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct TransientOutcome final : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   TransientCase input;
   std::vector<TransientSample> samples;
   std::vector<TransientServoPeak> servo_peaks;
@@ -91,9 +112,11 @@ struct TransientOutcome final : Outcome {
 
 class TransientAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "transient";
   explicit TransientAnalysis(TransientCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "transient"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
     return make_blank_outcome<TransientOutcome>(case_, type());
   }

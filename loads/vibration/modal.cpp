@@ -1,4 +1,5 @@
 #include "loads/vibration/modal.h"
+#include "loads/archive.h"
 
 #include <fmt/format.h>
 
@@ -24,7 +25,7 @@ std::vector<BodyShape> mode_shape(const dynamics::LinearModel& model, const Eige
 ModalOutcome modal_analysis(const dynamics::Plant& plant, const ModalCase& c) {
   ModalOutcome out;
   out.name = c.name;
-  out.type = "modal";
+  out.type = ModalAnalysis::kType;
   out.input = c;
   const dynamics::LinearModel model = linearize_case(plant, c.base);
   if (!model.ok) {
@@ -110,5 +111,8 @@ ModalOutcome modal_analysis(const dynamics::Plant& plant, const ModalCase& c) {
 std::unique_ptr<Outcome> ModalAnalysis::run(const RunContext& context) const {
   return std::make_unique<ModalOutcome>(modal_analysis(context.plant(), case_));
 }
+
+// The results another process gets (loads/archive.h).
+STEWIE_OUTCOME_FIELDS(ModalOutcome, x.equilibrium, x.body_origin_B, x.skeleton, x.scene, x.modes, x.dof, x.structural, x.moving_mass_kg, x.effective_mass_sum, x.in_band_Hz)
 
 }  // namespace stewie::loads

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "loads/vibration/vibration.h"
+#include "loads/archive.h"
 
 namespace stewie::loads {
 
@@ -23,6 +24,9 @@ struct BodyShape {
   Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();
 };
+template <class A>
+void io(A& a, BodyShape& x) { fields(a, x.body, x.translation_m, x.rotation_rad); }
+
 
 struct ModeResult {
   double frequency_Hz = 0.0;
@@ -31,12 +35,18 @@ struct ModeResult {
   std::vector<BodyShape> shape;
   bool in_band = false;
 };
+template <class A>
+void io(A& a, ModeResult& x) { fields(a, x.frequency_Hz, x.damping_ratio, x.effective_mass, x.shape, x.in_band); }
+
 
 /// A line of the robot's skeleton on one body (for drawing mode shapes).
 struct SkeletonSegment {
   Eigen::Vector3d a_B, b_B;
   int body = 0;  ///< index into each mode's shape
 };
+template <class A>
+void io(A& a, SkeletonSegment& x) { fields(a, x.a_B, x.b_B, x.body); }
+
 
 /// A placed part, for the animated glTF of the mode shapes.
 struct ScenePart {
@@ -45,10 +55,15 @@ struct ScenePart {
   Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();  ///< at the equilibrium
   int body = -1;  ///< index into each mode's shape; -1: the fixed base
 };
+template <class A>
+void io(A& a, ScenePart& x) { fields(a, x.name, x.mesh, x.X_BS, x.body); }
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct ModalOutcome final : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   ModalCase input;
   dynamics::Configuration equilibrium;
   std::vector<Eigen::Vector3d> body_origin_B;  ///< the shape bodies' origins at the equilibrium
@@ -67,9 +82,11 @@ struct ModalOutcome final : Outcome {
 
 class ModalAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "modal";
   explicit ModalAnalysis(ModalCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "modal"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
     return make_blank_outcome<ModalOutcome>(case_, type());
   }

@@ -1,4 +1,5 @@
 #include "loads/vibration/random_vibration.h"
+#include "loads/archive.h"
 
 #include <fmt/format.h>
 
@@ -18,7 +19,7 @@ constexpr double kDominantFraction = 0.1;
 RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const RandomVibrationCase& c, Progress* progress) {
   RandomVibrationOutcome out;
   out.name = c.name;
-  out.type = "random_vibration";
+  out.type = RandomVibrationAnalysis::kType;
   out.input = c;
   const dynamics::LinearModel model = linearize_case(plant, c.base);
   if (!model.ok) {
@@ -119,5 +120,8 @@ RandomVibrationOutcome random_vibration(const dynamics::Plant& plant, const Rand
 std::unique_ptr<Outcome> RandomVibrationAnalysis::run(const RunContext& context) const {
   return std::make_unique<RandomVibrationOutcome>(random_vibration(context.plant(), case_, &context.progress()));
 }
+
+// The results another process gets (loads/archive.h).
+STEWIE_OUTCOME_FIELDS(RandomVibrationOutcome, x.input_grms, x.plate_accel_grms, x.servos, x.joints, x.miles, x.f_Hz, x.input_g2_per_Hz, x.plate_g2_per_Hz, x.servo_Nm2_per_Hz)
 
 }  // namespace stewie::loads

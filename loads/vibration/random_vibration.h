@@ -6,6 +6,7 @@
 
 #include "loads/vibration/psd.h"
 #include "loads/vibration/vibration.h"
+#include "loads/archive.h"
 
 namespace stewie::loads {
 
@@ -31,6 +32,12 @@ struct RandomServo {
   double gear_strength_Nm = 0.0;
   double gear_margin = 0.0;  ///< gear strength / (fos (|static| + gear 3 sigma)) - 1
 };
+template <class A>
+void io(A& a, RandomServo& x) {
+  fields(a, x.name, x.torque_static_Nm, x.torque_rms_Nm, x.torque_3sigma_Nm, x.stall_torque_Nm, x.margin,
+         x.gear_torque_rms_Nm, x.gear_torque_3sigma_Nm, x.gear_strength_Nm, x.gear_margin);
+}
+
 
 struct RandomJoint {
   std::string name;
@@ -38,6 +45,9 @@ struct RandomJoint {
   Eigen::Vector3d force_rms_N = Eigen::Vector3d::Zero();  ///< per component, B
   double force_3sigma_N = 0.0;  ///< 3 x the RMS of the force vector's length change bound: 3 sqrt(sum of variances)
 };
+template <class A>
+void io(A& a, RandomJoint& x) { fields(a, x.name, x.force_static_N, x.force_rms_N, x.force_3sigma_N); }
+
 
 /// Miles' single-mode estimate of the plate's RMS acceleration along the excitation, beside
 /// the full integral: Grms = sqrt(pi / 2 f Q ASD(f)), Q = 1 / (2 zeta).
@@ -50,10 +60,17 @@ struct MilesCheck {
   double grms_full = 0.0;  ///< the full integral (all modes)
   double ratio = 0.0;      ///< miles / full
 };
+template <class A>
+void io(A& a, MilesCheck& x) {
+  fields(a, x.frequency_Hz, x.q, x.asd_g2_per_Hz, x.effective_mass_fraction, x.grms_miles, x.grms_full, x.ratio);
+}
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct RandomVibrationOutcome final : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   RandomVibrationCase input;
   double input_grms = 0.0;
   Eigen::Vector3d plate_accel_grms = Eigen::Vector3d::Zero();  ///< absolute, per axis of B
@@ -68,9 +85,11 @@ struct RandomVibrationOutcome final : Outcome {
 
 class RandomVibrationAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "random_vibration";
   explicit RandomVibrationAnalysis(RandomVibrationCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "random_vibration"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
     return make_blank_outcome<RandomVibrationOutcome>(case_, type());
   }

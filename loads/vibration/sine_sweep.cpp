@@ -1,4 +1,5 @@
 #include "loads/vibration/sine_sweep.h"
+#include "loads/archive.h"
 
 #include <fmt/format.h>
 
@@ -25,7 +26,7 @@ double sweep_amplitude_g(const std::vector<std::pair<double, double>>& t, double
 SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c, Progress* progress) {
   SineSweepOutcome out;
   out.name = c.name;
-  out.type = "sine_sweep";
+  out.type = SineSweepAnalysis::kType;
   out.input = c;
   const dynamics::LinearModel model = linearize_case(plant, c.base);
   if (!model.ok) {
@@ -102,5 +103,8 @@ SineSweepOutcome sine_sweep(const dynamics::Plant& plant, const SineSweepCase& c
 std::unique_ptr<Outcome> SineSweepAnalysis::run(const RunContext& context) const {
   return std::make_unique<SineSweepOutcome>(sine_sweep(context.plant(), case_, &context.progress()));
 }
+
+// The results another process gets (loads/archive.h).
+STEWIE_OUTCOME_FIELDS(SineSweepOutcome, x.f_Hz, x.input_g, x.plate_rel_accel_g, x.servo_torque_Nm, x.joint_force_N, x.plate_peak, x.servo_peaks, x.joint_peaks, x.servos, x.joint_peak_loads, x.static_servo_torque_Nm, x.gear_torque_Nm, x.gear_peaks)
 
 }  // namespace stewie::loads

@@ -5,6 +5,7 @@
 // dynamic amplitude, in the worst phase).
 
 #include "loads/vibration/vibration.h"
+#include "loads/archive.h"
 
 namespace stewie::loads {
 
@@ -25,10 +26,15 @@ struct SweepPeak {
   double value = 0.0;  ///< the largest amplitude (g, N m or N)
   double at_Hz = 0.0;
 };
+template <class A>
+void io(A& a, SweepPeak& x) { fields(a, x.name, x.value, x.at_Hz); }
 
-/// Its results are shipped between processes by loads/outcome_archive.cpp: a field added here
+
+/// Its results are shipped between processes with the fields STEWIE_OUTCOME_FIELDS lists in its .cpp: a field added here
 /// is added there too.
 struct SineSweepOutcome final : Outcome {
+  void save_results(ArchiveWriter& a) const override;
+  void load_results(ArchiveReader& a) override;
   SineSweepCase input;
   std::vector<double> f_Hz, input_g;
   std::vector<double> plate_rel_accel_g;  ///< |amplitude| of the plate's acceleration relative to the base
@@ -46,9 +52,11 @@ struct SineSweepOutcome final : Outcome {
 
 class SineSweepAnalysis final : public Analysis {
  public:
+  /// The `type:` of its cases in a study, in its outcomes and in report.json.
+  static constexpr const char* kType = "sine_sweep";
   explicit SineSweepAnalysis(SineSweepCase c) : case_(std::move(c)) {}
   const std::string& name() const override { return case_.name; }
-  const char* type() const override { return "sine_sweep"; }
+  const char* type() const override { return kType; }
   std::unique_ptr<Outcome> blank_outcome(const RunContext&) const override {
     return make_blank_outcome<SineSweepOutcome>(case_, type());
   }

@@ -17,11 +17,10 @@ const ClearanceOutcome& as_cl(const loads::Outcome& o) { return static_cast<cons
 
 class ClearanceSweepKind final : public CaseKind {
  public:
-  const char* type() const override { return "clearance_sweep"; }
+  const char* type() const override { return loads::ClearanceSweepAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "clearance_sweep", "The smallest distance between parts that should not touch, over a grid of poses.",
+    static const MapSpec m = case_spec(loads::ClearanceSweepAnalysis::kType, "The smallest distance between parts that should not touch, over a grid of poses.",
         {optional_key("roll_deg", "[min, max, steps]", "deg", "[0, 0, 1]", "-90 <= min <= max <= 90, 1 to 200 steps"),
          optional_key("pitch_deg", "[min, max, steps]", "deg", "[0, 0, 1]", "as roll_deg"),
          optional_key("heave_mm", "[min, max, steps]", "mm", "[0, 0, 1]", "-1000 to 1000"),

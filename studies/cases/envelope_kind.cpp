@@ -213,11 +213,10 @@ std::vector<int> heave_levels(const EnvelopeOutcome& o) {
 
 class EnvelopeKind final : public CaseKind {
  public:
-  const char* type() const override { return "envelope"; }
+  const char* type() const override { return loads::EnvelopeAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "envelope",
+    static const MapSpec m = case_spec(loads::EnvelopeAnalysis::kType,
         "The worst servo torque, joint force and link stress over a grid of poses, load directions and magnitudes, and "
         "payloads, with the case that produced each (docs/envelope.md).",
         [] {

@@ -132,11 +132,10 @@ std::string phase_list(const loads::FlightCase& c) {
 
 class FlightKind final : public CaseKind {
  public:
-  const char* type() const override { return "flight"; }
+  const char* type() const override { return loads::FlightAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "flight", "A whole flight with the flight firmware in the loop (docs/flight.md).",
+    static const MapSpec m = case_spec(loads::FlightAnalysis::kType, "A whole flight with the flight firmware in the loop (docs/flight.md).",
         [] {
           std::vector<KeySpec> k = {
               required_key("profile", "altair | mapping", "", "the flight: the built-in `altair`, or see `profile`"),

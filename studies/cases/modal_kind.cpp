@@ -63,11 +63,10 @@ json pose_json(const loads::PoseSpec& p) {
 
 class ModalKind final : public CaseKind {
  public:
-  const char* type() const override { return "modal"; }
+  const char* type() const override { return loads::ModalAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "modal", "Modes of the robot linearised about its loaded equilibrium (docs/vibration.md).",
+    static const MapSpec m = case_spec(loads::ModalAnalysis::kType, "Modes of the robot linearised about its loaded equilibrium (docs/vibration.md).",
         [] {
           std::vector<KeySpec> k = {load_factor_key(false), rocket_accel_key()};
           for (auto& p : payload_keys()) k.push_back(p);

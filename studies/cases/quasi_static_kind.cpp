@@ -74,11 +74,10 @@ std::string compliant_text(const QuasiStaticOutcome& c) {
 
 class QuasiStaticKind final : public CaseKind {
  public:
-  const char* type() const override { return "quasi_static"; }
+  const char* type() const override { return loads::QuasiStaticAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "quasi_static",
+    static const MapSpec m = case_spec(loads::QuasiStaticAnalysis::kType,
         "A steady load: joint reactions, servo torques and margins, the capacity check; with compliant: true, also the sag "
         "on the servos.",
         [] {

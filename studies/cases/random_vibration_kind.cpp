@@ -29,11 +29,10 @@ loads::Psd read_psd(const ConfigNode& c) {
 
 class RandomVibrationKind final : public CaseKind {
  public:
-  const char* type() const override { return "random_vibration"; }
+  const char* type() const override { return loads::RandomVibrationAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "random_vibration", "Response PSDs, RMS and 3-sigma loads under a random base acceleration.",
+    static const MapSpec m = case_spec(loads::RandomVibrationAnalysis::kType, "Response PSDs, RMS and 3-sigma loads under a random base acceleration.",
         [] {
           std::vector<KeySpec> k = {load_factor_key(false), rocket_accel_key()};
           for (auto& p : payload_keys()) k.push_back(p);

@@ -18,11 +18,10 @@ std::string csv_name(const loads::Outcome& o) { return case_file(o.name, "curves
 
 class SineSweepKind final : public CaseKind {
  public:
-  const char* type() const override { return "sine_sweep"; }
+  const char* type() const override { return loads::SineSweepAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "sine_sweep", "Frequency responses to a sinusoidal base acceleration, from the linear model.",
+    static const MapSpec m = case_spec(loads::SineSweepAnalysis::kType, "Frequency responses to a sinusoidal base acceleration, from the linear model.",
         [] {
           std::vector<KeySpec> k = {load_factor_key(false), rocket_accel_key()};
           for (auto& p : payload_keys()) k.push_back(p);

@@ -31,11 +31,10 @@ json pose_json(const loads::PoseSpec& p) {
 
 class TransientKind final : public CaseKind {
  public:
-  const char* type() const override { return "transient"; }
+  const char* type() const override { return loads::TransientAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "transient", "The plant in time: a constant load or a base motion, with an optional servo step.",
+    static const MapSpec m = case_spec(loads::TransientAnalysis::kType, "The plant in time: a constant load or a base motion, with an optional servo step.",
         [] {
           std::vector<KeySpec> k = {required_number("duration_s", "s", 1e-3, 3600.0, "simulated time"),
                                     optional_key("load_factor_g", "[x, y, z]", "g", "", "a constant load (or base_motion)"),

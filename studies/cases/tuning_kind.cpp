@@ -45,11 +45,10 @@ std::string settle_text(const loads::StepResponse& s) {
 
 class TuningKind final : public CaseKind {
  public:
-  const char* type() const override { return "tuning"; }
+  const char* type() const override { return loads::TuningAnalysis::kType; }
 
   std::vector<const MapSpec*> schema() const override {
-    static const MapSpec m = case_spec(
-        "tuning", "The paper's PID tuning methods repeated on the simulated plant (docs/flight.md).",
+    static const MapSpec m = case_spec(loads::TuningAnalysis::kType, "The paper's PID tuning methods repeated on the simulated plant (docs/flight.md).",
         [] {
           std::vector<KeySpec> k = {optional_key("methods", "list of strings", "", "[ziegler_nichols, cohen_coon, custom]",
                                                  "which methods to run")};

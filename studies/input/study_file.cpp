@@ -86,6 +86,7 @@ Study load_study(const std::string& path) {
     }
     if (!names.insert(name).second) c.fail("name", "a case name not used before in this study");
     study.cases.push_back(kind->read(c, name, defaults));
+    study.kinds.push_back(kind);
     c.finish();
   }
   root.finish();

@@ -10,12 +10,17 @@
 
 namespace stewie::studies {
 
+class CaseKind;
+
 struct Study {
   std::string name;        ///< `study:` key, else the file's stem
   std::string file;
   std::string description;
   std::string robot_path;  ///< resolved: "stewie" or a path relative to the study file
   std::vector<std::unique_ptr<loads::Analysis>> cases;
+  /// kinds[i] is the kind cases[i] was read by: the runner and the report render each case
+  /// through it, never looking its type up by string.
+  std::vector<const CaseKind*> kinds;
   /// Values that run but look wrong ("file:line:col: key.path: why"), from the study file and
   /// its robot's: in report.json `warnings`, report.md and report.html, and the run's log.
   std::vector<std::string> warnings;

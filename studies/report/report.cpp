@@ -74,10 +74,12 @@ void copy_into(const std::string& source, const fs::path& dest) {
   if (err) throw std::runtime_error(fmt::format("{}: cannot write the file: {}", dest.string(), std::strerror(err)));
 }
 
-const CaseKind& kind_of(const loads::Outcome& o) {
-  const CaseKind* k = find_case_kind(o.type);
-  if (!k) throw std::logic_error("an outcome of unknown type '" + o.type + "'");
-  return *k;
+// The kind of the report's i-th outcome: the kind its case was read by (Study::kinds).
+const CaseKind& kind_of(const StudyReport& r, std::size_t i) {
+  if (r.study.kinds.size() != r.cases.size() || !r.study.kinds[i]) {
+    throw std::logic_error("a report whose outcomes are not its study's cases");
+  }
+  return *r.study.kinds[i];
 }
 
 // The outcomes of each kind, in study order, kinds in registry order.
@@ -85,8 +87,8 @@ std::vector<std::pair<const CaseKind*, std::vector<const loads::Outcome*>>> by_k
   std::vector<std::pair<const CaseKind*, std::vector<const loads::Outcome*>>> out;
   for (const CaseKind* k : case_kinds()) {
     std::vector<const loads::Outcome*> cases;
-    for (const auto& o : r.cases)
-      if (o->type == k->type()) cases.push_back(o.get());
+    for (std::size_t i = 0; i < r.cases.size(); ++i)
+      if (&kind_of(r, i) == k) cases.push_back(r.cases[i].get());
     if (!cases.empty()) out.emplace_back(k, std::move(cases));
   }
   return out;
@@ -152,7 +154,8 @@ json report_json(const StudyReport& report) {
                 {"dof", report.topology.dof},
                 {"gruebler_dof", report.topology.gruebler_dof}};
   json cases = json::array();
-  for (const auto& o : report.cases) {
+  for (std::size_t i = 0; i < report.cases.size(); ++i) {
+    const auto& o = report.cases[i];
     json c;
     c["name"] = o->name;
     c["type"] = o->type;
@@ -167,7 +170,7 @@ json report_json(const StudyReport& report) {
       failures.push_back({{"check", f.check}, {"name", f.name}, {"margin", json_number(f.margin)}});
     }
     c["failures"] = failures;
-    c.update(kind_of(*o).to_json(*o));
+    c.update(kind_of(report, i).to_json(*o));
     if (o->sizing) {
       const loads::Sizing& z = *o->sizing;
       c["sizing"] = {{"servo_torque_needed_Nm", z.servo_torque_needed_Nm},
@@ -258,7 +261,7 @@ std::string report_markdown(const StudyReport& report) {
   }
   const auto groups = by_kind(report);
   for (const auto& [kind, cases] : groups) md += kind->markdown_summary(cases);
-  for (const auto& o : report.cases) md += kind_of(*o).markdown_section(*o);
+  for (std::size_t i = 0; i < report.cases.size(); ++i) md += kind_of(report, i).markdown_section(*report.cases[i]);
   return md;
 }
 
@@ -297,7 +300,7 @@ td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#eee}
   }
   const auto groups = by_kind(report);
   for (const auto& [kind, cases] : groups) h += kind->html_summary(cases);
-  for (const auto& o : report.cases) h += kind_of(*o).html_section(*o);
+  for (std::size_t i = 0; i < report.cases.size(); ++i) h += kind_of(report, i).html_section(*report.cases[i]);
   return h + "<p style=\"color:#666\">Base frame, SI units. Frames and signs: docs/conventions.md.</p></body></html>\n";
 }
 
@@ -402,7 +405,7 @@ std::string write_report(const StudyReport& report, const std::string& out_dir) 
     write_file(tmp_dir / "report.md", report_markdown(report));
     write_file(tmp_dir / "report.html", report_html(report));
     ReportFiles files;
-    for (const auto& o : report.cases) kind_of(*o).files(*o, files);
+    for (std::size_t i = 0; i < report.cases.size(); ++i) kind_of(report, i).files(*report.cases[i], files);
     for (const auto& [file, text] : files.files()) write_file(tmp_dir / file, text);
     for (const auto& [file, source] : files.copies()) {
       fs::create_directories((tmp_dir / file).parent_path(), ec);
