@@ -19,6 +19,7 @@ add_library(stewie_loads
   statics/clearance_sweep.cpp
   statics/link_loads.cpp
   statics/envelope.cpp
+  statics/envelope_split.cpp
   transient/transient.cpp
   vibration/psd.cpp
   vibration/vibration.cpp

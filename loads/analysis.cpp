@@ -1,5 +1,7 @@
 #include "loads/analysis.h"
 
+#include <stdexcept>
+
 #include <atomic>
 #include <csignal>
 
@@ -40,6 +42,10 @@ RunContext::~RunContext() = default;
 const ClearanceChecker& RunContext::clearance() const {
   std::call_once(clearance_once_, [&] { clearance_ = std::make_unique<ClearanceChecker>(plant_.kinematics()); });
   return *clearance_;
+}
+
+std::unique_ptr<Outcome> Analysis::run_split(const RunContext&, Collective&) const {
+  throw std::logic_error(std::string("case type '") + type() + "' does not split over processes");
 }
 
 }  // namespace stewie::loads

@@ -18,6 +18,7 @@ namespace stewie::loads {
 class ClearanceChecker;
 class ArchiveWriter;
 class ArchiveReader;
+class Collective;
 
 /// pass: every margin >= 0. fail: evaluated, and some margin < 0. error: it could not be
 /// evaluated (unreachable, singular, no equilibrium to integrate from); its reason is given.
@@ -142,6 +143,12 @@ class Analysis {
   /// Its cost before it runs, on `threads` cores, for a case whose cost grows with its input
   /// (grids, sweeps); empty for a case of bounded cost.
   virtual std::optional<SizeEstimate> estimate(const dynamics::Plant&, int /*threads*/) const { return std::nullopt; }
+  /// Whether the case splits itself over the processes of a distributed run (the envelope
+  /// sweeps a share of its grid on each); the runner deals any other case whole to one process.
+  virtual bool splits() const { return false; }
+  /// For a case that splits(): every process calls it alike, in study order (loads/collective.h);
+  /// the outcome comes back on rank 0, null on the others.
+  virtual std::unique_ptr<Outcome> run_split(const RunContext& context, Collective& processes) const;
 };
 
 /// For blank_outcome(): an outcome O of case `c` (a case type with a `name`), input set.

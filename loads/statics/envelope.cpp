@@ -858,22 +858,6 @@ void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const 
       out.poses_skipped, out.cases_per_s());
 }
 
-// One share of a distributed envelope, between processes.
-std::string save_envelope_partial(const EnvelopePartial& p) {
-  ArchiveWriter w;
-  io(w, const_cast<EnvelopePartial&>(p));
-  return std::move(w.out);
-}
-
-EnvelopePartial load_envelope_partial(std::string_view bytes) {
-  ArchiveReader r(bytes);
-  EnvelopePartial p;
-  io(r, p);
-  if (!r.done()) throw std::runtime_error("envelope share archive: bytes left over after its fields");
-  return p;
-}
-
-
 // The results another process gets (loads/archive.h).
 // Not results_path nor temporary_file: the rows are in a file of the sender's (a distributed
 // envelope ships its shares instead, EnvelopePartial, and its rows separately).

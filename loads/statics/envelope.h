@@ -253,6 +253,9 @@ class EnvelopeAnalysis final : public Analysis {
     return std::make_unique<EnvelopeOutcome>(run_envelope(context.plant(), case_, &context.progress()));
   }
   const EnvelopeCase& spec() const { return case_; }
+  /// Over several processes, each sweeps a share of the grid (loads/statics/envelope_split.cpp).
+  bool splits() const override { return true; }
+  std::unique_ptr<Outcome> run_split(const RunContext& context, Collective& processes) const override;
   std::optional<SizeEstimate> estimate(const dynamics::Plant& plant, int threads) const override {
     return estimate_envelope(plant, case_, threads);
   }

@@ -34,7 +34,7 @@ class ClearanceSweepKind final : public CaseKind {
     cs.roll_rad = read_range(c, "roll_deg", -90.0, 90.0, units::deg_to_rad(1.0));
     cs.pitch_rad = read_range(c, "pitch_deg", -90.0, 90.0, units::deg_to_rad(1.0));
     cs.heave_m = read_range(c, "heave_mm", -1000.0, 1000.0, 1e-3);
-    cs.allowable_m = units::mm_to_m(c.number_in("min_clearance_mm", 0.0, 1000.0, 0.0));
+    cs.allowable_m = units::mm_to_m(c.schema_number("min_clearance_mm"));
     return std::make_unique<loads::ClearanceSweepAnalysis>(cs);
   }
 

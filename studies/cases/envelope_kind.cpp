@@ -211,6 +211,19 @@ std::vector<int> heave_levels(const EnvelopeOutcome& o) {
   return out;
 }
 
+// The envelope's `load_factor_g` mapping: magnitudes along directions.
+const MapSpec& load_factor_spec() {
+  static const MapSpec m{
+      "load_factor_g",
+      "The cases' apparent gravity in the base frame: every magnitude along every direction (pad: 1 g along [0, 0, -1]).",
+      {required_key("magnitude", "[min, max, steps]", "g", "0 <= min <= max <= 100, 1 to 200 steps"),
+       required_key("directions", "number | list of [x, y, z]", "",
+                    fmt::format("a count (1 to {}) spread evenly over the sphere (a Fibonacci sphere), or a list of "
+                                "directions (not zero; normalised)",
+                                kMaxDirections))}};
+  return m;
+}
+
 class EnvelopeKind final : public CaseKind {
  public:
   const char* type() const override { return loads::EnvelopeAnalysis::kType; }
@@ -238,15 +251,7 @@ class EnvelopeKind final : public CaseKind {
               optional_key("results_csv", "true | false", "", "false", "stream every case to cases/<case>/results.csv.gz in the report (41 bytes a case: the run prints the rows and the size first)")};
           return k;
         }());
-    static const MapSpec load{
-        "load_factor_g",
-        "The cases' apparent gravity in the base frame: every magnitude along every direction (pad: 1 g along [0, 0, -1]).",
-        {required_key("magnitude", "[min, max, steps]", "g", "0 <= min <= max <= 100, 1 to 200 steps"),
-         required_key("directions", "number | list of [x, y, z]", "",
-                      fmt::format("a count (1 to {}) spread evenly over the sphere (a Fibonacci sphere), or a list of "
-                                  "directions (not zero; normalised)",
-                                  kMaxDirections))}};
-    return {&m, &load, &envelope_payload_spec()};
+    return {&m, &load_factor_spec(), &envelope_payload_spec()};
   }
 
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
@@ -257,7 +262,7 @@ class EnvelopeKind final : public CaseKind {
     e.heave_m = read_range(c, "heave_mm", -1000.0, 1000.0, 1e-3);
 
     const ConfigNode lf = c.map("load_factor_g");
-    lf.expect(*schema()[1]);
+    lf.expect(load_factor_spec());
     e.magnitude_g = read_range(lf, "magnitude", 0.0, 100.0, 1.0);
     if (lf.is_scalar("directions")) {
       const double n = lf.number_in("directions", 1.0, kMaxDirections);
@@ -277,14 +282,14 @@ class EnvelopeKind final : public CaseKind {
     lf.finish();
 
     read_payloads(c, e);
-    e.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
-    e.strength.yield = c.number_in("yield_factor", 1.0, 10.0, d.yield_factor);
+    e.factor_of_safety = c.schema_number("factor_of_safety", d.factor_of_safety);
+    e.strength.yield = c.schema_number("yield_factor", d.yield_factor);
     e.strength.ultimate = d.ultimate_factor;  // not used by the envelope's link check (yield only)
     e.link_stress = c.boolean("link_stress", true);
-    const double samples = c.number_in("self_check_samples", 0.0, 1000.0, 20.0);
+    const double samples = c.schema_number("self_check_samples");
     if (samples != std::floor(samples)) c.fail("self_check_samples", "a whole number from 0 to 1000");
     e.self_check_samples = static_cast<int>(samples);
-    e.seed = static_cast<std::uint64_t>(c.integer_in("seed", 0, 4294967295, 1));
+    e.seed = static_cast<std::uint64_t>(c.schema_integer("seed"));
     e.write_csv = c.boolean("results_csv", false);
     return std::make_unique<loads::EnvelopeAnalysis>(e);
   }

@@ -17,6 +17,49 @@
 
 namespace stewie::studies {
 namespace {
+
+// The flight's `profile` mapping.
+const MapSpec& profile_spec() {
+  static const MapSpec m{
+      "profile",
+      "One of altair, openrocket_csv or csv, with the time on the pad before it.",
+      {optional_key("altair", "mapping", "", "", "the built-in Altair flight (an empty mapping: {})"),
+       optional_key("openrocket_csv", "string", "", "", "an OpenRocket CSV export, relative to the study"),
+       optional_key("csv", "string", "", "", "a plain base motion: t_s, ax, ay, az, wx, wy, wz (base frame, SI)"),
+       number("pad_s", "s", 0.0, 3600.0, 60.0, "at rest on the pad before the flight starts")}};
+  return m;
+}
+
+// One entry of `faults[]`.
+const MapSpec& fault_spec() {
+  static const MapSpec m{
+      "faults[]",
+      "One injected fault.",
+      {required_key("kind", "string", "",
+                    "imu_plate_nan, imu_base_nan, imu_plate_stuck, imu_base_stuck, imu_plate_dropout, imu_base_dropout, "
+                    "imu_plate_bus_errors, imu_base_bus_errors, servo_stall, servo_jam or brownout"),
+       required_key("at_s", "number", "s", "when it starts, on the profile's clock (lift-off at 0, the pad before it)"),
+       optional_key("duration_s", "number", "s", "to the end", "how long it lasts (from 0.001 s)"),
+       optional_key("leg", "1 | 2 | 3", "", "", "the servo (servo_stall and servo_jam only; required for them)")}};
+  return m;
+}
+
+// The flight's `limits` mapping.
+const MapSpec& limits_spec() {
+  static const MapSpec m{"limits",
+                              "",
+                              {number_computed("tilt_deg", "deg", 0.0, 90.0, "none", "the largest plate tilt allowed"),
+                               optional_key("phases", "list of strings", "", "every phase",
+                                            "where the limit applies: startup, pad, boost, coast, drogue, main, landed, flight")}};
+  return m;
+}
+
+// `profile.altair`: no keys.
+const MapSpec& altair_spec() {
+  static const MapSpec m{"profile.altair", "No keys (the time on the pad is profile.pad_s).", {}};
+  return m;
+}
+
 using loads::FlightOutcome;
 using nlohmann::json;
 using units::rad_to_deg;
@@ -43,14 +86,14 @@ std::shared_ptr<const loads::FlightProfile> read_profile(const ConfigNode& c, co
     return altair(kDefaultPad_s);
   }
   const ConfigNode p = c.map("profile");
-  p.expect(*flight_kind().schema()[1]);
+  p.expect(profile_spec());
   const int given = p.has("altair") + p.has("openrocket_csv") + p.has("csv");
   if (given != 1) p.fail_message("", "one of altair, openrocket_csv: FILE or csv: FILE (t_s, ax, ay, az, wx, wy, wz)");
-  const double pad = p.number_in("pad_s", 0.0, 3600.0, kDefaultPad_s);
+  const double pad = p.schema_number("pad_s", kDefaultPad_s);
   std::shared_ptr<const loads::FlightProfile> out;
   if (p.has("altair")) {
     const ConfigNode a = p.map("altair");
-    a.expect(*flight_kind().schema()[2]);
+    a.expect(altair_spec());
     a.finish();
     *what = fmt::format("altair ({:g} s on the pad)", pad);
     out = altair(pad);
@@ -90,7 +133,7 @@ std::vector<loads::FaultSpec> read_faults(const ConfigNode& c, double start_s, d
   std::vector<loads::FaultSpec> out;
   if (!c.has("faults")) return out;
   for (const ConfigNode& f : c.list("faults")) {
-    f.expect(*flight_kind().schema()[3]);
+    f.expect(fault_spec());
     loads::FaultSpec s;
     const std::string kind = f.string("kind");
     if (!loads::parse_fault_kind(kind, &s.kind, &s.target)) {
@@ -153,29 +196,7 @@ class FlightKind final : public CaseKind {
           k.push_back(factor_of_safety_key());
           return k;
         }());
-    static const MapSpec profile{
-        "profile",
-        "One of altair, openrocket_csv or csv, with the time on the pad before it.",
-        {optional_key("altair", "mapping", "", "", "the built-in Altair flight (an empty mapping: {})"),
-         optional_key("openrocket_csv", "string", "", "", "an OpenRocket CSV export, relative to the study"),
-         optional_key("csv", "string", "", "", "a plain base motion: t_s, ax, ay, az, wx, wy, wz (base frame, SI)"),
-         number("pad_s", "s", 0.0, 3600.0, 60.0, "at rest on the pad before the flight starts")}};
-    static const MapSpec fault{
-        "faults[]",
-        "One injected fault.",
-        {required_key("kind", "string", "",
-                      "imu_plate_nan, imu_base_nan, imu_plate_stuck, imu_base_stuck, imu_plate_dropout, imu_base_dropout, "
-                      "imu_plate_bus_errors, imu_base_bus_errors, servo_stall, servo_jam or brownout"),
-         required_key("at_s", "number", "s", "when it starts, on the profile's clock (lift-off at 0, the pad before it)"),
-         optional_key("duration_s", "number", "s", "to the end", "how long it lasts (from 0.001 s)"),
-         optional_key("leg", "1 | 2 | 3", "", "", "the servo (servo_stall and servo_jam only; required for them)")}};
-    static const MapSpec limits{"limits",
-                                "",
-                                {number_computed("tilt_deg", "deg", 0.0, 90.0, "none", "the largest plate tilt allowed"),
-                                 optional_key("phases", "list of strings", "", "every phase",
-                                              "where the limit applies: startup, pad, boost, coast, drogue, main, landed, flight")}};
-    static const MapSpec altair{"profile.altair", "No keys (the time on the pad is profile.pad_s).", {}};
-    return {&m, &profile, &altair, &fault, &limits, &payload_spec()};
+    return {&m, &profile_spec(), &altair_spec(), &fault_spec(), &limits_spec(), &payload_spec()};
   }
 
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
@@ -188,7 +209,7 @@ class FlightKind final : public CaseKind {
     f.pil = controller == "pil";
     f.payload = read_payload(c);
     f.plant = c.choice("plant", {"fast", "simbody"}, "fast") == "fast" ? dynamics::PlantKind::kFast : dynamics::PlantKind::kSimbody;
-    f.seed = static_cast<uint64_t>(c.integer_in("seed", 0, 4294967295, 1));
+    f.seed = static_cast<uint64_t>(c.schema_integer("seed"));
     f.error_mode = c.choice("error_mode", {"signed", "paper"}, "signed") == "signed" ? control::ErrorMode::kSigned
                                                                                      : control::ErrorMode::kPaper;
     f.reference = c.choice("reference", {"gravity", "rocket"}, "gravity") == "gravity" ? control::LevelReference::kGravity
@@ -196,8 +217,8 @@ class FlightKind final : public CaseKind {
     if (c.has("duration_s")) f.duration_s = c.number_in("duration_s", 1e-3, span);
     f.faults = read_faults(c, f.profile->start_s(), f.profile->start_s() + f.duration_s.value_or(span));
     if (const auto lim = c.optional_map("limits")) {
-      lim->expect(*schema()[4]);
-      if (lim->has("tilt_deg")) f.tilt_limit_rad = units::deg_to_rad(lim->number_in("tilt_deg", 0.0, 90.0));
+      lim->expect(limits_spec());
+      if (lim->has("tilt_deg")) f.tilt_limit_rad = units::deg_to_rad(lim->schema_number("tilt_deg"));
       if (lim->has("phases")) {
         std::vector<std::string> known;
         for (const auto& ph : f.profile->phases()) known.push_back(ph.name);
@@ -213,7 +234,7 @@ class FlightKind final : public CaseKind {
       lim->finish();
     }
     f.output_hz = c.number_in("output_hz", 1.0, 1000.0, 100.0);
-    f.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    f.factor_of_safety = c.schema_number("factor_of_safety", d.factor_of_safety);
     return std::make_unique<loads::FlightAnalysis>(f);
   }
 

@@ -84,7 +84,7 @@ class ModalKind final : public CaseKind {
     m.base.gravity_B_mps2 = read_apparent_gravity(c, false);
     m.base.payload = read_payload(c);
     m.base.pose = read_pose(c);
-    m.count = static_cast<int>(c.integer_in("count", 1, 500, 12));
+    m.count = static_cast<int>(c.schema_integer("count"));
     if (c.has("avoid_band_Hz")) {
       const std::vector<double> b = c.numbers("avoid_band_Hz", 2);
       if (!(b[0] > 0 && b[0] < b[1])) c.fail("avoid_band_Hz", "[low, high] with 0 < low < high");

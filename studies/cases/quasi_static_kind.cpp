@@ -102,9 +102,9 @@ class QuasiStaticKind final : public CaseKind {
     qs.plate_force_B_N = c.vec3("plate_force_N", Eigen::Vector3d::Zero());
     if (qs.plate_force_B_N.cwiseAbs().maxCoeff() > 1e5) c.fail("plate_force_N", "forces within +-1e5 N");
     qs.pose = read_pose(c);
-    qs.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
-    qs.strength.yield = c.number_in("yield_factor", 1.0, 10.0, d.yield_factor);
-    qs.strength.ultimate = c.number_in("ultimate_factor", 1.0, 10.0, d.ultimate_factor);
+    qs.factor_of_safety = c.schema_number("factor_of_safety", d.factor_of_safety);
+    qs.strength.yield = c.schema_number("yield_factor", d.yield_factor);
+    qs.strength.ultimate = c.schema_number("ultimate_factor", d.ultimate_factor);
     qs.compliant = c.boolean("compliant", false);
     return std::make_unique<loads::QuasiStaticAnalysis>(qs);
   }

@@ -53,7 +53,7 @@ class RandomVibrationKind final : public CaseKind {
     r.base.gravity_B_mps2 = read_apparent_gravity(c, false);
     r.base.payload = read_payload(c);
     r.base.pose = read_pose(c);
-    r.base.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    r.base.factor_of_safety = c.schema_number("factor_of_safety", d.factor_of_safety);
     r.direction_B = read_direction(c, "direction");
     r.psd = read_psd(c);
     // GEVS qualification is 14.1 Grms; past 50 Grms a spectrum is rarely real (g^2/Hz typed for

@@ -42,7 +42,7 @@ class SineSweepKind final : public CaseKind {
     s.base.gravity_B_mps2 = read_apparent_gravity(c, false);
     s.base.payload = read_payload(c);
     s.base.pose = read_pose(c);
-    s.base.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    s.base.factor_of_safety = c.schema_number("factor_of_safety", d.factor_of_safety);
     s.direction_B = read_direction(c, "direction");
     s.amplitude_g = read_table(c, "amplitude_g", "[[Hz, g], ...]", 1e-3, 1e3);
     const std::vector<double> r = c.numbers("range_Hz", 2);

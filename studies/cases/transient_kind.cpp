@@ -29,6 +29,15 @@ json pose_json(const loads::PoseSpec& p) {
   return {{"roll_rad", p.roll_rad}, {"pitch_rad", p.pitch_rad}, {"heave_m", p.heave_m}};
 }
 
+// The transient's `servo_step` mapping.
+const MapSpec& servo_step_spec() {
+  static const MapSpec m{"servo_step",
+                            "A step of the commanded pose.",
+                            {required_number("at_s", "s", 0.0, std::numeric_limits<double>::quiet_NaN(), "when (up to duration_s)"),
+                             pose_key("the new commanded pose")}};
+  return m;
+}
+
 class TransientKind final : public CaseKind {
  public:
   const char* type() const override { return loads::TransientAnalysis::kType; }
@@ -48,17 +57,13 @@ class TransientKind final : public CaseKind {
           k.push_back(factor_of_safety_key());
           return k;
         }());
-    static const MapSpec step{"servo_step",
-                              "A step of the commanded pose.",
-                              {required_number("at_s", "s", 0.0, std::numeric_limits<double>::quiet_NaN(), "when (up to duration_s)"),
-                               pose_key("the new commanded pose")}};
-    return {&m, &step, &pose_spec(), &payload_spec()};
+    return {&m, &servo_step_spec(), &pose_spec(), &payload_spec()};
   }
 
   std::unique_ptr<loads::Analysis> read(const ConfigNode& c, const std::string& name, const CaseDefaults& d) const override {
     loads::TransientCase t;
     t.name = name;
-    t.duration_s = c.number_in("duration_s", 1e-3, 3600.0);
+    t.duration_s = c.schema_number("duration_s");
     if (c.has("load_factor_g") == c.has("base_motion")) {
       c.fail_message("", "give one of load_factor_g (a constant load) or base_motion (a CSV of t_s, ax, ay, az, wx, wy, wz)");
     }
@@ -78,7 +83,7 @@ class TransientKind final : public CaseKind {
     t.payload = read_payload(c);
     t.pose = read_pose(c);
     if (const auto step = c.optional_map("servo_step")) {
-      step->expect(*schema()[1]);
+      step->expect(servo_step_spec());
       loads::ServoStep s;
       s.at_s = step->number_in("at_s", 0.0, t.duration_s);
       s.pose = read_pose(*step);
@@ -91,7 +96,7 @@ class TransientKind final : public CaseKind {
     if (t.duration_s * t.output_hz > kMaxSamples) {
       c.fail("output_hz", fmt::format("at most {:g} output rows in all (duration_s x output_hz)", kMaxSamples));
     }
-    t.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    t.factor_of_safety = c.schema_number("factor_of_safety", d.factor_of_safety);
     return std::make_unique<loads::TransientAnalysis>(t);
   }
 

@@ -79,10 +79,10 @@ class TuningKind final : public CaseKind {
     }
     t.payload = read_payload(c);
     t.plant = c.choice("plant", {"fast", "simbody"}, "fast") == "fast" ? dynamics::PlantKind::kFast : dynamics::PlantKind::kSimbody;
-    t.seed = static_cast<uint64_t>(c.integer_in("seed", 0, 4294967295, 1));
-    t.step_deg = c.number_in("step_deg", 0.1, 10.0, 2.0);
-    t.settle_band = c.number_in("settle_band", 0.01, 0.5, 0.05);
-    t.factor_of_safety = c.number_in("factor_of_safety", 1.0, 10.0, d.factor_of_safety);
+    t.seed = static_cast<uint64_t>(c.schema_integer("seed"));
+    t.step_deg = c.schema_number("step_deg");
+    t.settle_band = c.schema_number("settle_band");
+    t.factor_of_safety = c.schema_number("factor_of_safety", d.factor_of_safety);
     return std::make_unique<loads::TuningAnalysis>(t);
   }
 

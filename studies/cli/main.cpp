@@ -10,7 +10,7 @@
 #include "dynamics/simbody_model.h"
 #include "geometry/units.h"
 #include "loads/analysis.h"
-#include "studies/run/communicator.h"
+#include "studies/run/mpi_world.h"
 #include "studies/input/config.h"
 #include "studies/cli/firmware_params.h"
 #include "studies/cli/geometry_commands.h"
@@ -54,7 +54,7 @@ void catch_stop_signals() {
 
 // `processes`: the ranks of an MPI job (null: this process alone). Rank 0 writes the reports.
 int run_command(const std::vector<std::string>& studies_in, const studies::RunOptions& options, bool strict,
-                studies::Communicator* processes = nullptr) {
+                loads::Collective* processes = nullptr) {
   const bool writes = !processes || processes->rank() == 0;
   const std::string& out_dir = options.out_dir;
   if (!processes || processes->size() == 1) {
@@ -118,7 +118,7 @@ int run_command(const std::vector<std::string>& studies_in, const studies::RunOp
 // way this is run_command, and MPI is never initialised.
 int run_distributable(const std::vector<std::string>& studies_in, const studies::RunOptions& options, bool strict,
                       double rank_timeout_s, int* argc, char*** argv) {
-  const std::unique_ptr<studies::Communicator> processes = studies::join_mpi_job(argc, argv, rank_timeout_s);
+  const std::unique_ptr<loads::Collective> processes = studies::join_mpi_job(argc, argv, rank_timeout_s);
   if (!processes || processes->size() == 1) return run_command(studies_in, options, strict, processes.get());
   try {
     return run_command(studies_in, options, strict, processes.get());

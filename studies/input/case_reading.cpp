@@ -102,9 +102,9 @@ loads::PoseSpec read_pose(const ConfigNode& c, const std::string& key) {
     }
   } else {
     pose.kind = loads::PoseSpec::Kind::kTiltHeave;
-    pose.roll_rad = deg_to_rad(p.number_in("roll_deg", -90.0, 90.0, 0.0));
-    pose.pitch_rad = deg_to_rad(p.number_in("pitch_deg", -90.0, 90.0, 0.0));
-    pose.heave_m = units::mm_to_m(p.number_in("heave_mm", -1000.0, 1000.0, 0.0));
+    pose.roll_rad = deg_to_rad(p.schema_number("roll_deg"));
+    pose.pitch_rad = deg_to_rad(p.schema_number("pitch_deg"));
+    pose.heave_m = units::mm_to_m(p.schema_number("heave_mm"));
   }
   p.finish();
   return pose;
@@ -152,13 +152,13 @@ dynamics::Payload read_payload(const ConfigNode& c) {
   if (c.has("payload_kg") && c.has("payload")) c.fail_message("payload", "give either payload_kg or payload, not both");
   if (!c.has("payload")) {
     c.optional_map("payload");
-    return dynamics::Payload::point(c.number_in("payload_kg", 0.0, 100.0, 0.0));
+    return dynamics::Payload::point(c.schema_number("payload_kg"));
   }
   c.number("payload_kg", 0.0);
   const ConfigNode p = c.map("payload");
   p.expect(payload_spec());
   dynamics::Payload out = read_payload_shape(p);
-  out.mass_kg = p.number_in("mass_kg", 0.0, 100.0);
+  out.mass_kg = p.schema_number("mass_kg");
   p.finish();
   return out;
 }

@@ -264,6 +264,31 @@ long long ConfigNode::integer_in(const std::string& key, long long lo, long long
   return fallback;
 }
 
+const KeySpec& ConfigNode::number_spec(const std::string& key) const {
+  if (!spec_) throw std::logic_error(fmt::format("{}: '{}' is read by its schema before the mapping has one (expect)", path_, key));
+  const KeySpec* k = spec_->find(key);
+  if (!k || std::isnan(k->lo) || std::isnan(k->hi)) {
+    throw std::logic_error(fmt::format("schema '{}': '{}' is read by its schema, which gives it no range", spec_->name, key));
+  }
+  return *k;
+}
+
+double ConfigNode::schema_number(const std::string& key) const {
+  const KeySpec& k = number_spec(key);
+  return std::isnan(k.def_value) ? number_in(key, k.lo, k.hi) : number_in(key, k.lo, k.hi, k.def_value);
+}
+
+double ConfigNode::schema_number(const std::string& key, double computed_default) const {
+  const KeySpec& k = number_spec(key);
+  return number_in(key, k.lo, k.hi, computed_default);  // a fixed default must equal it (check_number)
+}
+
+long long ConfigNode::schema_integer(const std::string& key) const {
+  const KeySpec& k = number_spec(key);
+  const auto lo = static_cast<long long>(k.lo), hi = static_cast<long long>(k.hi);
+  return std::isnan(k.def_value) ? integer_in(key, lo, hi) : integer_in(key, lo, hi, static_cast<long long>(k.def_value));
+}
+
 std::string ConfigNode::string(const std::string& key) const {
   const YAML::Node n = get(key);
   if (!n.IsScalar()) fail(key, "a string");

@@ -16,6 +16,7 @@
 namespace stewie::studies {
 
 struct MapSpec;
+struct KeySpec;
 
 /// Bad user input (a config file, a command-line value). Its message is the whole story.
 class InputError : public std::runtime_error {
@@ -51,6 +52,14 @@ class ConfigNode {
   /// A whole number checked against [lo, hi]: 2.5 is refused, not truncated.
   long long integer_in(const std::string& key, long long lo, long long hi) const;
   long long integer_in(const std::string& key, long long lo, long long hi, long long fallback) const;
+  /// A number whose range and default are the schema's (expect() gave the mapping its schema):
+  /// required when the schema gives no default. The second form is for a key whose default
+  /// the schema describes as computed (number_computed): the reader passes it (a fixed default
+  /// in the schema must equal it).
+  double schema_number(const std::string& key) const;
+  double schema_number(const std::string& key, double computed_default) const;
+  /// A whole number, its range and default the schema's.
+  long long schema_integer(const std::string& key) const;
   std::string string(const std::string& key) const;
   std::string string(const std::string& key, const std::string& fallback) const;
   /// A string that must be one of `choices`.
@@ -99,6 +108,7 @@ class ConfigNode {
   YAML::Node get(const std::string& key) const;  // marks the key as read; throws if missing
   void touch(const std::string& key) const;      // marks the key as read, checked against the schema
   void check_number(const std::string& key, double lo, double hi, const double* fallback) const;
+  const KeySpec& number_spec(const std::string& key) const;  // the schema's entry, with a range
   std::string where(const YAML::Node& n) const;
   std::string key_path(const std::string& key) const;
   static std::string describe(const YAML::Node& n);

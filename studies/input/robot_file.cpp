@@ -60,21 +60,21 @@ class ShapeReader {
     } else if (s.has("cylinder")) {
       const ConfigNode c = s.map("cylinder");
       c.expect(robot_schema::cylinder());
-      shape = geometry::Cylinder{mm_to_m(c.number_in("radius_mm", 1e-6, 1e4)),
-                                 mm_to_m(c.number_in("length_mm", 1e-6, 1e4)), read_axis(c)};
+      shape = geometry::Cylinder{mm_to_m(c.schema_number("radius_mm")),
+                                 mm_to_m(c.schema_number("length_mm")), read_axis(c)};
       c.finish();
     } else if (s.has("tube")) {
       const ConfigNode t = s.map("tube");
       t.expect(robot_schema::tube());
-      const double ro = t.number_in("outer_radius_mm", 1e-6, 1e4);
-      const double ri = t.number_in("inner_radius_mm", 0.0, 1e4);
+      const double ro = t.schema_number("outer_radius_mm");
+      const double ri = t.schema_number("inner_radius_mm");
       if (ri >= ro) t.fail("inner_radius_mm", fmt::format("a radius below outer_radius_mm ({})", ro));
-      shape = geometry::Tube{mm_to_m(ro), mm_to_m(ri), mm_to_m(t.number_in("length_mm", 1e-6, 1e4)), read_axis(t)};
+      shape = geometry::Tube{mm_to_m(ro), mm_to_m(ri), mm_to_m(t.schema_number("length_mm")), read_axis(t)};
       t.finish();
     } else if (s.has("sphere")) {
       const ConfigNode sp = s.map("sphere");
       sp.expect(robot_schema::sphere());
-      shape = geometry::Sphere{mm_to_m(sp.number_in("radius_mm", 1e-6, 1e4))};
+      shape = geometry::Sphere{mm_to_m(sp.schema_number("radius_mm"))};
       sp.finish();
     } else {
       shape = read_cad_shape(s.has("step") ? s.map("step") : s.map("mesh"), s.has("step"));
@@ -175,7 +175,7 @@ std::optional<dynamics::LinkBeam> read_link_beam(const ConfigNode& b, const geom
     if (sec->has("rectangle")) {
       const ConfigNode r = sec->map("rectangle");
       r.expect(robot_schema::rectangle());
-      beam.section = geometry::rectangle_section(mm_to_m(r.number_in("width_mm", 1e-3, 1e3)), mm_to_m(r.number_in("height_mm", 1e-3, 1e3)));
+      beam.section = geometry::rectangle_section(mm_to_m(r.schema_number("width_mm")), mm_to_m(r.schema_number("height_mm")));
       r.finish();
     } else if (sec->has("circle")) {
       const ConfigNode r = sec->map("circle");
@@ -185,8 +185,8 @@ std::optional<dynamics::LinkBeam> read_link_beam(const ConfigNode& b, const geom
     } else if (sec->has("tube")) {
       const ConfigNode r = sec->map("tube");
       r.expect(robot_schema::section_tube());
-      const double d_out = r.number_in("outer_diameter_mm", 1e-3, 1e3);
-      const double d_in = r.number_in("inner_diameter_mm", 0.0, 1e3);
+      const double d_out = r.schema_number("outer_diameter_mm");
+      const double d_in = r.schema_number("inner_diameter_mm");
       if (d_in >= d_out) r.fail("inner_diameter_mm", fmt::format("a diameter below outer_diameter_mm ({})", d_out));
       beam.section = geometry::tube_section(mm_to_m(d_out), mm_to_m(d_in));
       r.finish();
@@ -296,8 +296,8 @@ dynamics::JointStiffness read_joint_stiffness(const ConfigNode& st, const std::s
   dynamics::JointStiffness k{translational, rotational};
   if (const auto j = st.optional_map(key)) {
     j->expect(robot_schema::joint(key.c_str()));
-    k.translational_N_per_m = j->number_in("translational_N_per_m", 1.0, 1e12, translational);
-    if (with_rotation) k.rotational_Nm_per_rad = j->number_in("rotational_Nm_per_rad", 1e-3, 1e9, rotational);
+    k.translational_N_per_m = j->schema_number("translational_N_per_m", translational);
+    if (with_rotation) k.rotational_Nm_per_rad = j->schema_number("rotational_Nm_per_rad", rotational);
     j->finish();
   }
   return k;
@@ -313,12 +313,12 @@ dynamics::ImuSpec read_imu(const ConfigNode& imus, const std::string& key) {
     check_mm_position(*n, "position_mm", Eigen::Vector3d(p[0], p[1], p[2]), 10.0);
     s.p_mount_m = Eigen::Vector3d(p[0], p[1], p[2]) * 1e-3;
   }
-  s.gyro_noise_radps_per_rthz = deg_to_rad(n->number_in("gyro_noise_dps_per_rthz", 0.0, 10.0, rad_to_deg(s.gyro_noise_radps_per_rthz)));
+  s.gyro_noise_radps_per_rthz = deg_to_rad(n->schema_number("gyro_noise_dps_per_rthz", rad_to_deg(s.gyro_noise_radps_per_rthz)));
   s.accel_noise_mps2_per_rthz =
       units::gee_to_mps2(1e-6 * n->number_in("accel_noise_ug_per_rthz", 0.0, 1e5, 1e6 * units::mps2_to_gee(s.accel_noise_mps2_per_rthz)));
-  s.gyro_bias_radps = deg_to_rad(n->number_in("gyro_bias_dps", 0.0, 100.0, rad_to_deg(s.gyro_bias_radps)));
+  s.gyro_bias_radps = deg_to_rad(n->schema_number("gyro_bias_dps", rad_to_deg(s.gyro_bias_radps)));
   s.accel_bias_mps2 = units::gee_to_mps2(1e-3 * n->number_in("accel_bias_mg", 0.0, 1000.0, 1e3 * units::mps2_to_gee(s.accel_bias_mps2)));
-  s.sample_hz = n->number_in("sample_hz", 10.0, 10000.0, s.sample_hz);
+  s.sample_hz = n->schema_number("sample_hz", s.sample_hz);
   s.dlpf_hz = n->number_in("dlpf_hz", 0.0, 0.499 * s.sample_hz, s.dlpf_hz);
   n->finish();
   return s;
@@ -391,7 +391,7 @@ dynamics::Robot load_robot(const std::string& path) {
   if (root.has("capacity")) {
     const ConfigNode cap = root.map("capacity");
     cap.expect(robot_schema::capacity());
-    builder.capacity_N(units::kgf_to_N(cap.number_in("rated_kgf", 1e-6, 1e6)));
+    builder.capacity_N(units::kgf_to_N(cap.schema_number("rated_kgf")));
     const bool per_leg = cap.choice("basis", {"whole_robot", "per_leg"}) == "per_leg";
     builder.capacity_basis(per_leg ? dynamics::Robot::CapacityBasis::kPerLeg : dynamics::Robot::CapacityBasis::kWholeRobot,
                            cap.boolean("includes_factor_of_safety", false));
@@ -404,16 +404,16 @@ dynamics::Robot load_robot(const std::string& path) {
     root.number("capacity_kgf", 0.0);
     root.optional_map("capacity");
   }
-  builder.ground_to_base_m(mm_to_m(root.number_in("ground_to_servo_axis_mm", -1e4, 1e4, 0.0)));
+  builder.ground_to_base_m(mm_to_m(root.schema_number("ground_to_servo_axis_mm")));
 
   const ConfigNode layout = root.map("layout");
   layout.expect(robot_schema::layout());
   dynamics::RadialLayout l;
   const std::vector<double> azimuth_deg = layout.numbers("leg_azimuth_deg", dynamics::kNumLegs);
   for (int i = 0; i < dynamics::kNumLegs; ++i) l.leg_azimuth_rad[i] = deg_to_rad(azimuth_deg[i]);
-  l.servo_axis_radius_m = mm_to_m(layout.number_in("servo_axis_radius_mm", 0.0, 1e4));
-  l.ball_radius_m = mm_to_m(layout.number_in("ball_radius_mm", 0.0, 1e4));
-  l.ball_below_plate_m = mm_to_m(layout.number_in("ball_below_plate_mm", -1e4, 1e4));
+  l.servo_axis_radius_m = mm_to_m(layout.schema_number("servo_axis_radius_mm"));
+  l.ball_radius_m = mm_to_m(layout.schema_number("ball_radius_mm"));
+  l.ball_below_plate_m = mm_to_m(layout.schema_number("ball_below_plate_mm"));
   l.crank_length_m = mm_to_m(layout_length(layout, "crank_length_mm", 2000.0));
   l.rod_length_m = mm_to_m(layout_length(layout, "rod_length_mm", 5000.0));
   layout.finish();
@@ -423,14 +423,14 @@ dynamics::Robot load_robot(const std::string& path) {
   servo.expect(robot_schema::servo());
   dynamics::ServoSpec s;
   s.model = servo.string("model");
-  s.stall_torque_Nm = units::kgcm_to_Nm(servo.number_in("stall_torque_kgcm", 1e-6, 1e4));
-  s.holding_fraction = servo.number_in("holding_fraction", 0.05, 1.0, 1.0);
-  s.datasheet_stall_torque_Nm = units::kgcm_to_Nm(servo.number_in("datasheet_stall_torque_kgcm", 0.0, 1e4, 0.0));
+  s.stall_torque_Nm = units::kgcm_to_Nm(servo.schema_number("stall_torque_kgcm"));
+  s.holding_fraction = servo.schema_number("holding_fraction");
+  s.datasheet_stall_torque_Nm = units::kgcm_to_Nm(servo.schema_number("datasheet_stall_torque_kgcm"));
   s.allowable_from_datasheet = servo.choice("allowable_stall", {"stall_torque", "datasheet"}, "stall_torque") == "datasheet";
   if (s.allowable_from_datasheet && !(s.datasheet_stall_torque_Nm > 0.0)) {
     servo.fail("datasheet_stall_torque_kgcm", "the datasheet's stall torque, for allowable_stall: datasheet");
   }
-  const double s_per_60 = servo.number_in("speed_s_per_60deg", 1e-4, 100.0);
+  const double s_per_60 = servo.schema_number("speed_s_per_60deg");
   s.no_load_speed_radps = deg_to_rad(60.0) / s_per_60;
   const std::vector<double> travel = servo.numbers("travel_deg", 2);
   if (!(travel[0] < travel[1]) || travel[0] < -180.0 || travel[1] > 180.0) {
@@ -440,11 +440,11 @@ dynamics::Robot load_robot(const std::string& path) {
   s.max_angle_rad = deg_to_rad(travel[1]);
   const ConfigNode pwm = servo.map("pwm_us");
   pwm.expect(robot_schema::pwm());
-  s.pwm_min_us = pwm.number_in("min", 100.0, 5000.0);
-  s.pwm_neutral_us = pwm.number_in("neutral", 100.0, 5000.0);
-  s.pwm_max_us = pwm.number_in("max", 100.0, 5000.0);
+  s.pwm_min_us = pwm.schema_number("min");
+  s.pwm_neutral_us = pwm.schema_number("neutral");
+  s.pwm_max_us = pwm.schema_number("max");
   if (!(s.pwm_min_us < s.pwm_neutral_us && s.pwm_neutral_us < s.pwm_max_us)) servo.fail("pwm_us", "min < neutral < max");
-  s.pwm_range_rad = deg_to_rad(pwm.number_in("range_deg", 1.0, 360.0, 180.0));
+  s.pwm_range_rad = deg_to_rad(pwm.schema_number("range_deg"));
   std::array<double, dynamics::kNumLegs> direction = {1.0, 1.0, 1.0};
   if (pwm.has("direction")) {
     const std::vector<double> d = pwm.numbers("direction", dynamics::kNumLegs);
@@ -456,19 +456,19 @@ dynamics::Robot load_robot(const std::string& path) {
     pwm.number("direction", 0.0);  // known key
   }
   pwm.finish();
-  s.mass_kg = units::g_to_kg(servo.number_in("mass_g", 0.0, 1e6, 0.0));
+  s.mass_kg = units::g_to_kg(servo.schema_number("mass_g"));
   // The position loop: defaults derived from the limits above (dynamics/robot_builder.h).
   s.position_gain_Nm_per_rad = servo.number_in("position_gain_Nm_per_rad", 1e-6, 1e6,
                                                dynamics::default_position_gain_Nm_per_rad(s.stall_torque_Nm));
-  s.damping_Nms_per_rad = servo.number_in("damping_Nms_per_rad", 0.0, 1e4, 0.0);
-  s.deadband_us = servo.number_in("deadband_us", 0.0, 1000.0, dynamics::kDefaultDeadband_us);
+  s.damping_Nms_per_rad = servo.schema_number("damping_Nms_per_rad");
+  s.deadband_us = servo.schema_number("deadband_us", dynamics::kDefaultDeadband_us);
   s.rotor_inertia_kgm2 = servo.number_in("rotor_inertia_kgm2", 0.0, 100.0,
                                          dynamics::default_rotor_inertia_kgm2(s.stall_torque_Nm, s.no_load_speed_radps));
   s.gear_strength_Nm =
       servo.number_in("gear_strength_Nm", 1e-6, 1e4, dynamics::default_gear_strength_Nm(s.stall_torque_Nm));
-  s.frame_hz = servo.number_in("frame_hz", 1.0, 10000.0, dynamics::kDefaultFrame_hz);
-  s.backlash_rad = deg_to_rad(servo.number_in("backlash_deg", 0.0, 90.0, 0.0));
-  s.friction_Nm = servo.number_in("friction_Nm", 0.0, 1e4, 0.0);
+  s.frame_hz = servo.schema_number("frame_hz", dynamics::kDefaultFrame_hz);
+  s.backlash_rad = deg_to_rad(servo.schema_number("backlash_deg"));
+  s.friction_Nm = servo.schema_number("friction_Nm");
   s.hard_stop_rad = deg_to_rad(servo.number_in("hard_stop_deg", 1.0, 360.0,
                                                units::rad_to_deg(dynamics::default_hard_stop_rad(s.pwm_range_rad))));
   // The output shaft (its strength check; none when not given).
@@ -476,7 +476,7 @@ dynamics::Robot load_robot(const std::string& path) {
     sh->expect(robot_schema::shaft());
     dynamics::ServoShaft shaft;
     shaft.diameter_m = mm_to_m(sh->number_in("diameter_mm", 0.1, 100.0));
-    shaft.bearing_to_horn_m = mm_to_m(sh->number_in("bearing_to_horn_mm", 0.0, 100.0));
+    shaft.bearing_to_horn_m = mm_to_m(sh->schema_number("bearing_to_horn_mm"));
     shaft.material = sh->string("material");
     const geometry::Material m = material_or_fail(*sh, "material", shaft.material);
     shaft.yield_Pa = m.yield_Pa;
@@ -489,10 +489,10 @@ dynamics::Robot load_robot(const std::string& path) {
   if (const auto al = root.optional_map("allowables")) {
     al->expect(robot_schema::allowables());
     dynamics::JointAllowables a;
-    a.ball_pullout_N = al->number_in("ball_pullout_N", 0.0, 1e7, 0.0);
-    a.ball_bearing_N = al->number_in("ball_bearing_N", 0.0, 1e7, 0.0);
-    a.elbow_shear_N = al->number_in("elbow_shear_N", 0.0, 1e7, 0.0);
-    a.elbow_bearing_N = al->number_in("elbow_bearing_N", 0.0, 1e7, 0.0);
+    a.ball_pullout_N = al->schema_number("ball_pullout_N");
+    a.ball_bearing_N = al->schema_number("ball_bearing_N");
+    a.elbow_shear_N = al->schema_number("elbow_shear_N");
+    a.elbow_bearing_N = al->schema_number("elbow_bearing_N");
     al->finish();
     builder.allowables(a);
   }
@@ -529,7 +529,7 @@ dynamics::Robot load_robot(const std::string& path) {
     st->expect(robot_schema::structure());
     structure.links = st->boolean("links", false);
     structure.joints = st->boolean("joints", false);
-    structure.damping_ratio = st->number_in("damping_ratio", 0.0, 0.5, structure.damping_ratio);
+    structure.damping_ratio = st->schema_number("damping_ratio", structure.damping_ratio);
     // ASSUMPTION defaults for an SG-90 class robot, with their reasoning in docs/vibration.md.
     structure.servo_shaft = read_joint_stiffness(*st, "servo_shaft", 1.0e6, 15.0, true);
     structure.elbow = read_joint_stiffness(*st, "elbow", 2.0e7, 50.0, true);

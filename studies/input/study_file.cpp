@@ -68,9 +68,9 @@ Study load_study(const std::string& path) {
   const std::string dir = std::filesystem::path(path).parent_path().string();
   study.robot_path = resolve_robot(root.string("robot"), dir.empty() ? "." : dir);
   CaseDefaults defaults;
-  defaults.factor_of_safety = root.number_in("factor_of_safety", 1.0, 10.0, kDefaultFactorOfSafety);
-  defaults.yield_factor = root.number_in("yield_factor", 1.0, 10.0, 1.25);
-  defaults.ultimate_factor = root.number_in("ultimate_factor", 1.0, 10.0, 1.4);
+  defaults.factor_of_safety = root.schema_number("factor_of_safety", kDefaultFactorOfSafety);
+  defaults.yield_factor = root.schema_number("yield_factor");
+  defaults.ultimate_factor = root.schema_number("ultimate_factor");
   defaults.study_dir = dir.empty() ? "." : dir;
 
   std::set<std::string> names;

@@ -1,4 +1,4 @@
-// The only translation unit that includes mpi.h (studies/run/communicator.h says why).
+// The only translation unit that includes mpi.h (studies/run/mpi_world.h says why).
 #include <mpi.h>
 
 #include <algorithm>
@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "studies/run/communicator.h"
+#include "studies/run/mpi_world.h"
 
 namespace stewie::studies {
 namespace {
@@ -23,7 +23,7 @@ constexpr int kGatherTag = 30000;
 // Exit code of a job ended because a rank stopped answering.
 constexpr int kExitRankSilent = 3;
 
-class MpiWorld final : public Communicator {
+class MpiWorld final : public loads::Collective {
  public:
   MpiWorld(int* argc, char*** argv, double timeout_s) : timeout_s_(timeout_s) {
     MPI_Init(argc, argv);
@@ -138,7 +138,7 @@ bool launched_in_parallel() {
          (set("SLURM_STEP_ID") && set("SLURM_PROCID"));
 }
 
-std::unique_ptr<Communicator> join_mpi_job(int* argc, char*** argv, double rank_timeout_s) {
+std::unique_ptr<loads::Collective> join_mpi_job(int* argc, char*** argv, double rank_timeout_s) {
   if (!launched_in_parallel()) return nullptr;
   auto world = std::make_unique<MpiWorld>(argc, argv, rank_timeout_s);
   const char* tasks = std::getenv("SLURM_STEP_NUM_TASKS");

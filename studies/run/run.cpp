@@ -12,9 +12,8 @@
 #include <unistd.h>
 
 #include "dynamics/plant.h"
-#include "loads/statics/envelope.h"
 #include "loads/outcome_archive.h"
-#include "studies/run/communicator.h"
+#include "studies/run/mpi_world.h"
 #include "studies/input/config.h"
 #include "studies/input/robot_file.h"
 
@@ -140,10 +139,8 @@ std::unique_ptr<loads::Outcome> run_case(const loads::Analysis& analysis, const 
 
 // ---- Several processes (docs/distributed.md) -------------------------------------------
 
-// Message tags: one stream each, so that they cannot be mistaken for one another.
-constexpr int kTagEnvelopeShare = 1, kTagEnvelopeRows = 2, kTagResults = 3;
-// The rows of a share go to rank 0 in pieces of this size (memory stays flat).
-constexpr std::size_t kRowsPiece = 16 << 20;
+// The runner's message tag (below loads::kFirstCaseTag): each process's results for rank 0.
+constexpr int kTagResults = 3;
 
 void put_u64(std::string& out, std::uint64_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
 std::uint64_t get_u64(const std::string& in, std::size_t& at) {
@@ -154,80 +151,6 @@ std::uint64_t get_u64(const std::string& in, std::size_t& at) {
   return v;
 }
 
-// TBB threads for an envelope share: the machine's cores split among the ranks on it (each
-// rank's arena would otherwise take every core, and N ranks would run N x cores threads). But
-// at least 2 when the rows are written: the sweep's writer blocks on the file, and with one
-// thread nothing computes meanwhile (measured, docs/distributed.md: 2 ranks of 1 thread took
-// 15.7 s on the example envelope where 2 ranks of 2 took 12.6 s, on 2 cores).
-int share_threads(const loads::EnvelopeCase& c, const Communicator& processes) {
-  if (c.threads > 0) return c.threads;
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int share = std::max(1, cores / std::max(1, processes.local_size()));
-  return c.write_csv ? std::max(2, share) : share;
-}
-
-// One envelope over every process: rank r sweeps the r-th contiguous run of the poses (the
-// outer loops of the grid), rank 0 merges the shares and appends their rows to its file in
-// rank order, which is the grid order. Returns the outcome on rank 0, null elsewhere.
-std::unique_ptr<loads::Outcome> run_envelope_everywhere(const loads::EnvelopeCase& spec, const loads::RunContext& context,
-                                                        Communicator& processes, loads::Progress* progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const int rank = processes.rank(), size = processes.size();
-  loads::EnvelopeCase c = spec;
-  if (rank != 0) c.csv_path.clear();  // the other ranks' rows go to a temporary file of their own
-  loads::EnvelopeOutcome out = loads::start_envelope(context.plant(), c);
-  if (!out.error.empty()) return rank == 0 ? std::make_unique<loads::EnvelopeOutcome>(std::move(out)) : nullptr;
-
-  const long long poses = c.pose_count();
-  loads::EnvelopeShare share;
-  share.first_pose = static_cast<int>(poses * rank / size);
-  share.end_pose = static_cast<int>(poses * (rank + 1) / size);
-  share.threads = share_threads(c, processes);
-  share.csv_header = rank == 0;
-  share.csv_path = out.results_path;
-  share.best_of_all = [&](const loads::EnvelopeBest& mine) {
-    std::string bytes(sizeof mine, '\0');
-    std::memcpy(bytes.data(), &mine, sizeof mine);
-    loads::EnvelopeBest best;
-    for (const std::string& b : processes.all_gather(bytes)) {
-      loads::EnvelopeBest theirs;
-      std::memcpy(&theirs, b.data(), sizeof theirs);
-      if (theirs.value > best.value || (theirs.value == best.value && theirs.index < best.index)) best = theirs;
-    }
-    return best;
-  };
-  const loads::EnvelopePartial part = loads::run_envelope_share(context.plant(), c, share, rank == 0 ? progress : nullptr);
-
-  if (rank != 0) {
-    processes.send(0, kTagEnvelopeShare, loads::save_envelope_partial(part));
-    // The rows, in pieces; an empty piece ends them.
-    if (part.error.empty() && !share.csv_path.empty()) {
-      std::ifstream in(share.csv_path, std::ios::binary);
-      std::string piece(kRowsPiece, '\0');
-      while (in.read(piece.data(), static_cast<std::streamsize>(piece.size())) || in.gcount() > 0) {
-        processes.send(0, kTagEnvelopeRows, piece.substr(0, static_cast<std::size_t>(in.gcount())));
-      }
-    }
-    processes.send(0, kTagEnvelopeRows, std::string());
-    return nullptr;
-  }
-  std::vector<loads::EnvelopePartial> shares{part};
-  std::FILE* rows = out.results_path.empty() ? nullptr : std::fopen(out.results_path.c_str(), "ab");
-  bool rows_failed = !out.results_path.empty() && !rows;
-  for (int r = 1; r < size; ++r) {
-    shares.push_back(loads::load_envelope_partial(processes.receive(r, kTagEnvelopeShare)));
-    for (std::string piece = processes.receive(r, kTagEnvelopeRows); !piece.empty();
-         piece = processes.receive(r, kTagEnvelopeRows)) {
-      if (rows && std::fwrite(piece.data(), 1, piece.size(), rows) != piece.size()) rows_failed = true;
-    }
-  }
-  if (rows && std::fclose(rows) != 0) rows_failed = true;
-  if (rows_failed && shares[0].error.empty()) shares[0].error = fmt::format("cannot write the results file {}", out.results_path);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  loads::finish_envelope(context.plant(), c, shares, seconds, share.threads, progress, out);
-  return std::make_unique<loads::EnvelopeOutcome>(std::move(out));
-}
-
 // Every case over every process: envelopes split over all of them, the other cases dealt
 // round-robin in study order (the k-th non-envelope case to rank k mod N). Every process walks
 // the cases in the same order, so the envelopes' collective steps meet. Rank 0 gets every
@@ -236,7 +159,7 @@ std::unique_ptr<loads::Outcome> run_envelope_everywhere(const loads::EnvelopeCas
 // must not leave the others waiting for results it will never send).
 std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, const loads::RunContext& context,
                                                            CurrentProgress& current, std::FILE* progress,
-                                                           Communicator& processes, double quiet_s) {
+                                                           loads::Collective& processes, double quiet_s) {
   const int rank = processes.rank(), size = processes.size();
   const std::size_t n = study.cases.size();
   const std::string prefix = rank == 0 ? "" : fmt::format("rank {}: ", rank);
@@ -246,11 +169,13 @@ std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, 
   for (std::size_t i = 0; i < n; ++i) {
     const loads::Analysis& analysis = *study.cases[i];
     const std::string label = fmt::format("[{}/{}] {:<28}", i + 1, n, analysis.name());
-    if (const auto* envelope = dynamic_cast<const loads::EnvelopeAnalysis*>(&analysis)) {
+    if (analysis.splits()) {  // every process runs its share
       TerminalProgress bar(rank == 0 ? progress : nullptr, label, quiet_s);
+      current.target = &bar;
       const auto tc = std::chrono::steady_clock::now();
-      std::unique_ptr<loads::Outcome> o = run_envelope_everywhere(envelope->spec(), context, processes, &bar);
+      std::unique_ptr<loads::Outcome> o = analysis.run_split(context, processes);
       bar.clear();
+      current.target = nullptr;
       if (rank != 0) continue;
       o->elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
       if (progress) {
@@ -329,7 +254,7 @@ std::vector<std::string> check_sizes(const Study& study, const dynamics::Plant& 
   return lines;
 }
 
-StudyReport run_study(const std::string& study_path, std::FILE* progress, Communicator* processes, const RunOptions& options) {
+StudyReport run_study(const std::string& study_path, std::FILE* progress, loads::Collective* processes, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   StudyReport report;
   dynamics::Robot robot;

@@ -8,9 +8,13 @@
 #include "studies/input/config.h"
 #include "studies/report/report.h"
 
+namespace stewie::loads {
+class Collective;
+}
+
 namespace stewie::studies {
 
-class Communicator;
+
 
 /// How a study is run (the `run` command's options).
 struct RunOptions {
@@ -48,7 +52,7 @@ std::vector<std::string> check_sizes(const Study& study, const dynamics::Plant& 
 ///
 /// A stop asked for by a signal (loads::request_stop) ends the run at the next case boundary
 /// or progress report by throwing loads::Interrupted.
-StudyReport run_study(const std::string& study_path, std::FILE* progress, Communicator* processes = nullptr,
+StudyReport run_study(const std::string& study_path, std::FILE* progress, loads::Collective* processes = nullptr,
                       const RunOptions& options = {});
 
 /// Bad input that every process of a distributed run agreed on before any case ran (the
