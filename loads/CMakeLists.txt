@@ -18,6 +18,8 @@ add_library(stewie_loads
   statics/quasi_static.cpp
   statics/clearance_sweep.cpp
   statics/link_loads.cpp
+  statics/envelope_kernel.cpp
+  statics/envelope_stream.cpp
   statics/envelope.cpp
   statics/envelope_split.cpp
   transient/transient.cpp

@@ -1,5 +1,6 @@
 #include "loads/flight/flight.h"
 #include "loads/archive.h"
+#include "loads/margins.h"
 
 #include <fmt/format.h>
 

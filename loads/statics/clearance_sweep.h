@@ -10,15 +10,9 @@
 #include "dynamics/kinematics.h"
 #include "geometry/clearance.h"
 #include "loads/analysis.h"
+#include "loads/grid.h"
 
 namespace stewie::loads {
-
-/// A closed range sampled at `steps` points (steps = 1: just `min`).
-struct Range {
-  double min = 0.0, max = 0.0;
-  int steps = 1;
-  double at(int i) const { return steps <= 1 ? min : min + (max - min) * i / (steps - 1); }
-};
 
 struct ClearanceSweepCase {
   std::string name;

@@ -23,7 +23,7 @@
 
 #include "loads/analysis.h"
 #include "loads/archive.h"
-#include "loads/statics/clearance_sweep.h"
+#include "loads/grid.h"
 #include "loads/statics/link_loads.h"
 
 namespace stewie::loads {

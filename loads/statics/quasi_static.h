@@ -12,6 +12,7 @@
 
 #include "dynamics/equilibrium.h"
 #include "loads/analysis.h"
+#include "loads/margins.h"
 #include "loads/archive.h"
 #include "loads/statics/link_loads.h"
 
@@ -145,13 +146,6 @@ struct QuasiStaticOutcome final : Outcome {
   const ServoMargin& weakest_servo() const;
   const dynamics::JointReaction& most_loaded_joint() const;
 };
-
-/// NASA-STD-5001 style margin of safety: allowable / (fos * applied) - 1. Infinite when
-/// nothing is applied.
-inline double margin_of_safety(double allowable, double fos, double applied) {
-  if (applied <= 0.0) return std::numeric_limits<double>::infinity();
-  return allowable / (fos * applied) - 1.0;
-}
 
 /// The payload body `body` with its mass made `mass_kg`: the same centre of mass, its inertia
 /// scaled in proportion (the same shape, its density scaled; zero if `body` has no mass). A

@@ -1,5 +1,6 @@
 #include "loads/transient/transient.h"
 #include "loads/archive.h"
+#include "loads/margins.h"
 
 #include <chrono>
 #include <cmath>

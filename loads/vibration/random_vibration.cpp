@@ -1,5 +1,6 @@
 #include "loads/vibration/random_vibration.h"
 #include "loads/archive.h"
+#include "loads/margins.h"
 
 #include <fmt/format.h>
 

@@ -1,5 +1,6 @@
 #include "loads/vibration/sine_sweep.h"
 #include "loads/archive.h"
+#include "loads/margins.h"
 
 #include <fmt/format.h>
 

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include "geometry/units.h"
+#include "loads/statics/clearance_sweep.h"
 #include "studies/input/case_reading.h"
 #include "studies/cases/kinds.h"
 #include "studies/report/report_format.h"

@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "dynamics/base_motion.h"
-#include "loads/statics/clearance_sweep.h"
+#include "loads/grid.h"
 #include "loads/statics/quasi_static.h"
 #include "studies/input/config.h"
 #include "studies/input/schema.h"
