@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <zlib.h>
 
 #include "studies/run/run.h"
 
@@ -13,6 +15,69 @@ namespace {
 using nlohmann::json;
 
 const std::string kGolden = std::string(STEWIE_SOURCE_DIR) + "/tests/golden/altair-loads.json";
+// The whole report.json of the reference study, its wall-clock fields removed (gzip: 1 MB of
+// text is 0.1 MB). It showed that the layout change of issue 18 moved no number; it now
+// guards every field against drift. Regenerate it (STEWIE_UPDATE_GOLDEN=1) with any change
+// that is meant to move a number, and review its diff.
+const std::string kWholeReport = std::string(STEWIE_SOURCE_DIR) + "/tests/golden/altair-loads-report.json.gz";
+
+// The fields that time the run rather than compute it.
+const std::set<std::string> kWallClock = {"elapsed_s", "wall_s", "qemu_wall_s", "seconds", "self_check_seconds", "cases_per_s",
+                                           "real_time_factor"};
+
+json without_wall_clock(const json& j) {
+  if (j.is_object()) {
+    json out = json::object();
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (!kWallClock.count(it.key())) out[it.key()] = without_wall_clock(it.value());
+    return out;
+  }
+  if (j.is_array()) {
+    json out = json::array();
+    for (const auto& e : j) out.push_back(without_wall_clock(e));
+    return out;
+  }
+  return j;
+}
+
+// Every path where `a` and `b` differ: a number by more than `relative` of its size, anything
+// else at all.
+void differences(const json& a, const json& b, const std::string& path, double relative, std::vector<std::string>& out) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    if (!(std::abs(x - y) <= relative * std::max(std::abs(x), std::abs(y))) && !(x == y)) {
+      out.push_back(path + ": " + a.dump() + " vs " + b.dump());
+    }
+  } else if (a.is_object() && b.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (!b.contains(it.key())) out.push_back(path + "." + it.key() + ": only in the golden");
+      else differences(it.value(), b.at(it.key()), path + "." + it.key(), relative, out);
+    }
+    for (auto it = b.begin(); it != b.end(); ++it)
+      if (!a.contains(it.key())) out.push_back(path + "." + it.key() + ": only in the run");
+  } else if (a.is_array() && b.is_array() && a.size() == b.size()) {
+    for (std::size_t i = 0; i < a.size(); ++i) differences(a[i], b[i], path + "[" + std::to_string(i) + "]", relative, out);
+  } else if (a != b) {
+    out.push_back(path + ": " + a.dump().substr(0, 80) + " vs " + b.dump().substr(0, 80));
+  }
+}
+
+std::string read_gzip(const std::string& path) {
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) return "";
+  std::string text;
+  char buf[1 << 16];
+  for (int n; (n = gzread(f, buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+  gzclose(f);
+  return text;
+}
+
+void write_gzip(const std::string& path, const std::string& text) {
+  gzFile f = gzopen(path.c_str(), "wb9");
+  ASSERT_TRUE(f) << path;
+  ASSERT_EQ(gzwrite(f, text.data(), static_cast<unsigned>(text.size())), static_cast<int>(text.size()));
+  gzclose(f);
+}
 
 // Statics is deterministic to round-off in one build (1e-9 relative leaves room for a compiler
 // or library update); the clearance depends on the tessellation and the sampling, and is held
@@ -101,6 +166,7 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
       }
     }
     std::ofstream(kGolden) << g.dump(1) << "\n";
+    write_gzip(kWholeReport, without_wall_clock(report).dump() + "\n");
     GTEST_SKIP() << "golden results rewritten";
   }
   std::ifstream in(kGolden);
@@ -198,6 +264,18 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
       EXPECT_EQ(c.at("clearance").at("pair"), g.at("pair"));
     }
   }
+
+  // The whole report, field by field. The run is deterministic in one build (seeded noise, an
+  // order-independent envelope reduction, QEMU's instruction clock), so every number equals
+  // the golden's; 1e-12 relative only absorbs a last-bit change, and any change of the model,
+  // the reading or the rendering to JSON shows.
+  const std::string whole = read_gzip(kWholeReport);
+  ASSERT_FALSE(whole.empty()) << kWholeReport << ": missing (regenerate it with STEWIE_UPDATE_GOLDEN=1)";
+  std::vector<std::string> diff;
+  differences(json::parse(whole), without_wall_clock(report), "", 1e-12, diff);
+  std::string listed;
+  for (std::size_t i = 0; i < std::min<std::size_t>(diff.size(), 20); ++i) listed += "\n  " + diff[i];
+  EXPECT_TRUE(diff.empty()) << diff.size() << " fields differ from " << kWholeReport << ":" << listed;
 }
 
 }  // namespace
