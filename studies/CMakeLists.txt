@@ -7,6 +7,7 @@ add_library(stewie_studies
   input/robot_file.cpp
   input/study_file.cpp
   input/case_reading.cpp
+  input/base_motion_csv.cpp
   cases/case_kind.cpp
   cases/quasi_static_kind.cpp
   cases/clearance_sweep_kind.cpp
@@ -23,6 +24,7 @@ add_library(stewie_studies
   run/run.cpp
   run/scratch_dir.cpp
   cli/starter_files.cpp
+  cli/reference_doc.cpp
   cli/firmware_params.cpp
   cli/geometry_commands.cpp)
 target_include_directories(stewie_studies PUBLIC ${STEWIE_ROOT})

@@ -10,6 +10,7 @@
 
 #include "geometry/units.h"
 #include "loads/flight/flight.h"
+#include "studies/input/base_motion_csv.h"
 #include "studies/input/case_reading.h"
 #include "studies/cases/kinds.h"
 #include "studies/report/report_format.h"

@@ -17,6 +17,7 @@
 #include "studies/input/robot_file.h"
 #include "studies/run/run.h"
 #include "studies/input/schema.h"
+#include "studies/cli/reference_doc.h"
 #include "studies/run/scratch_dir.h"
 #include "studies/cli/starter_files.h"
 #include "studies/input/study_file.h"

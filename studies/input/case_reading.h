@@ -55,9 +55,5 @@ dynamics::Payload read_payload(const ConfigNode& c);
 /// and finishes the mapping.
 dynamics::Payload read_payload_shape(const ConfigNode& payload);
 
-/// A base-motion CSV: `t_s, ax, ay, az, wx, wy, wz` per line (the base's specific force in
-/// m/s^2 and its angular velocity in rad/s, base frame), '#' comments, an optional header
-/// line. Repeated timestamps keep the last row. Throws InputError naming the line and column.
-std::shared_ptr<const dynamics::BaseMotion> read_base_motion_csv(const std::string& path);
 
 }  // namespace stewie::studies

@@ -3,7 +3,7 @@
 // unit, range, default and meaning. The readers check each mapping against its schema before
 // they read it (ConfigNode::expect): every missing required key and every unknown key is
 // reported at once, an unknown key with the nearest known one. docs/reference.md is generated
-// from these same tables (`stewie reference`), and a test fails when the committed file
+// from these same tables (`stewie reference`, studies/cli/reference_doc.h), and a test fails when the committed file
 // differs, so the reference and the parser cannot drift apart. A number key's range and
 // default are checked against the reader's own each time it reads one.
 
@@ -51,7 +51,5 @@ struct MapSpec {
 /// crank_length_mm).
 std::string nearest_key(const std::string& key, const std::vector<std::string>& known);
 
-/// docs/reference.md: the robot file's mappings, the study file's, and each case type's.
-std::string reference_markdown();
 
 }  // namespace stewie::studies
