@@ -17,6 +17,7 @@ add_library(stewie_geometry
   mesh_export.cpp
   mesh_import.cpp
   step_import.cpp
+  cad_cache.cpp
   reference_cad.cpp
   mesh_health.cpp
   clearance.cpp)

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "dynamics/robot_builder.h"
+#include "geometry/cad_cache.h"
 #include "geometry/cad_import.h"
 #include "geometry/materials.h"
 #include "geometry/mesh_health.h"
@@ -147,7 +148,7 @@ class ShapeReader {
   const geometry::CadFile& load(const std::string& path, geometry::LengthUnit units) {
     const std::string key = path + "|" + geometry::unit_name(units);
     auto it = cache_.find(key);
-    if (it == cache_.end()) it = cache_.emplace(key, geometry::read_cad(path, units, tol_)).first;
+    if (it == cache_.end()) it = cache_.emplace(key, geometry::read_cad_cached(path, units, tol_)).first;
     return it->second;
   }
 

@@ -21,6 +21,7 @@
 #include <set>
 #include <sstream>
 
+#include "geometry/cad_cache.h"
 #include "geometry/cad_import.h"
 #include "geometry/clearance.h"
 #include "geometry/mesh_export.h"
@@ -132,6 +133,70 @@ TEST(StepImport, ProductNamesSurviveTheAssembly) {
   EXPECT_EQ(reference_step().format, "STEP");
   EXPECT_TRUE(reference_step().units_from_file);
   for (const auto& p : reference_step().parts) EXPECT_TRUE(check_mesh(p.mesh).is_solid()) << p.name;
+}
+
+// The tessellation cache (geometry/cad_cache.h): a cached read is the reader's own answer, to the
+// bit, whether the entry is written or read; a damaged entry is recomputed; another file or
+// other tolerances are other entries; STEWIE_CACHE_DIR=off reads the file itself.
+TEST(CadCache, ACachedReadIsTheReadersAnswerToTheBit) {
+  const fs::path cache = temp_dir("cad-cache");
+  const std::string step = (fs::path(STEWIE_SOURCE_DIR) / "studies/robots/cad/stewie.step").string();
+  setenv("STEWIE_CACHE_DIR", cache.c_str(), 1);
+  const Tessellation coarse{1e-4, 0.3};  // coarse, so the test is quick
+  const CadFile direct = read_cad(step, LengthUnit::kMillimetre, coarse);
+  auto same = [&](const CadFile& f) {
+    ASSERT_EQ(f.parts.size(), direct.parts.size());
+    EXPECT_EQ(f.format, direct.format);
+    EXPECT_EQ(f.file_unit, direct.file_unit);
+    EXPECT_EQ(f.units_from_file, direct.units_from_file);
+    for (std::size_t i = 0; i < f.parts.size(); ++i) {
+      const CadPart &a = f.parts[i], &b = direct.parts[i];
+      EXPECT_EQ(a.name, b.name);
+      EXPECT_EQ(a.instances, b.instances);
+      EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+      ASSERT_EQ(a.mesh.vertices.size(), b.mesh.vertices.size());
+      for (std::size_t v = 0; v < a.mesh.vertices.size(); ++v) ASSERT_EQ(a.mesh.vertices[v], b.mesh.vertices[v]);
+      ASSERT_EQ(a.exact_unit_properties.has_value(), b.exact_unit_properties.has_value());
+      if (a.exact_unit_properties) {
+        EXPECT_EQ(a.exact_unit_properties->mass_kg, b.exact_unit_properties->mass_kg);
+        EXPECT_EQ(a.exact_unit_properties->I_Bcm_B, b.exact_unit_properties->I_Bcm_B);
+      }
+    }
+  };
+  auto entries = [&] {
+    std::vector<fs::path> out;
+    for (const auto& e : fs::directory_iterator(cache)) out.push_back(e.path());
+    return out;
+  };
+  const CadCacheCounts before = cad_cache_counts();
+  auto counted = [&](long hits, long misses) {
+    EXPECT_EQ(cad_cache_counts().hits - before.hits, hits);
+    EXPECT_EQ(cad_cache_counts().misses - before.misses, misses);
+  };
+  same(read_cad_cached(step, LengthUnit::kMillimetre, coarse));  // written
+  counted(0, 1);
+  ASSERT_EQ(entries().size(), 1u);
+  same(read_cad_cached(step, LengthUnit::kMillimetre, coarse));  // read back
+  counted(1, 1);
+  // Damaged: recomputed and replaced.
+  std::ofstream(entries()[0], std::ios::binary | std::ios::trunc) << "stwcad01 not an entry";
+  same(read_cad_cached(step, LengthUnit::kMillimetre, coarse));
+  counted(1, 2);
+  EXPECT_GT(fs::file_size(entries()[0]), 1000u);
+  same(read_cad_cached(step, LengthUnit::kMillimetre, coarse));
+  counted(2, 2);
+  // Other tolerances: another entry, another mesh.
+  const CadFile finer = read_cad_cached(step, LengthUnit::kMillimetre, Tessellation{5e-5, 0.3});
+  EXPECT_EQ(entries().size(), 2u);
+  counted(2, 3);
+  EXPECT_NE(finer.parts[0].mesh.vertices.size(), direct.parts[0].mesh.vertices.size());
+  // Off: nothing more is written.
+  setenv("STEWIE_CACHE_DIR", "off", 1);
+  same(read_cad_cached(step, LengthUnit::kMillimetre, coarse));
+  EXPECT_EQ(entries().size(), 2u);
+  counted(2, 3);
+  unsetenv("STEWIE_CACHE_DIR");
+  fs::remove_all(cache);
 }
 
 // Tessellation bound for curved parts: with chordal deviation 1 um and angular 0.05 rad, a facet
