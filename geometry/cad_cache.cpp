@@ -1,5 +1,7 @@
 #include "geometry/cad_cache.h"
 
+#include "geometry/input_file.h"
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -209,8 +211,12 @@ CadFile read_cad_cached(const std::string& path, LengthUnit units_if_unstated, c
   const std::string dir = (lower == ".step" || lower == ".stp") ? cad_cache_dir() : "";
   if (dir.empty() || executable_key().empty()) return read_cad(path, units_if_unstated, tol);
 
+  // Only a regular file of a readable size is hashed (a FIFO or /dev/zero would block or never
+  // end); read_cad() refuses anything else with its own message.
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > kMaxCadBytes || ec) return read_cad(path, units_if_unstated, tol);
   Fnv64 key;
-  if (!key.add_file(path)) return read_cad(path, units_if_unstated, tol);  // read_cad says why
+  if (!key.add_file(path)) return read_cad(path, units_if_unstated, tol);
   key.add_value(tol.chordal_m);
   key.add_value(tol.angular_rad);
   key.add(executable_key().data(), executable_key().size());
@@ -239,7 +245,6 @@ CadFile read_cad_cached(const std::string& path, LengthUnit units_if_unstated, c
       return f;  // a full disk or a read-only cache costs the next run time, nothing else
     }
   }
-  std::error_code ec;
   fs::rename(tmp, entry, ec);
   if (ec) fs::remove(tmp, ec);
   prune(dir);

@@ -15,13 +15,15 @@ namespace stewie::studies {
 namespace {
 namespace fs = std::filesystem;
 
-const std::string kStudy = std::string(STEWIE_SOURCE_DIR) + "/studies/examples/altair-loads.yaml";
+// The reference study's statics, clearance and a transient (the whole reference report is the
+// golden test's): a few seconds in each test's process, where the reference study takes 20.
+const std::string kStudy = std::string(STEWIE_SOURCE_DIR) + "/tests/studies/report/contract.yaml";
 
 TEST(Report, JsonHasTheContractFields) {
   const StudyReport report = run_study(kStudy, nullptr);
   const nlohmann::json j = report_json(report);
   EXPECT_EQ(j.at("schema"), "stewie-report/1");
-  EXPECT_EQ(j.at("study"), "altair-loads");
+  EXPECT_EQ(j.at("study"), "report-contract");
   EXPECT_EQ(j.at("robot").at("dof"), 3);
   EXPECT_NEAR(j.at("robot").at("moving_mass_kg").get<double>(), 0.113, 1e-12);
   ASSERT_GE(j.at("cases").size(), 5u);
@@ -95,9 +97,9 @@ TEST(Report, WritesEveryFileAtOnceAndLeavesNoTemporaries) {
   const StudyReport report = run_study(kStudy, nullptr);
   const fs::path out = fs::temp_directory_path() / ("stewie-report-test-" + std::to_string(::getpid()));
   // An earlier report of stewie's (it has the marker), with a file this one does not write.
-  fs::create_directories(out / "altair-loads");
-  std::ofstream(out / "altair-loads" / kReportMarker) << "stewie-report/1\n";
-  std::ofstream(out / "altair-loads" / "stale.txt") << "from an earlier run";
+  fs::create_directories(out / "report-contract");
+  std::ofstream(out / "report-contract" / kReportMarker) << "stewie-report/1\n";
+  std::ofstream(out / "report-contract" / "stale.txt") << "from an earlier run";
   const std::string dir = write_report(report, out.string());
   for (const char* f : {"report.json", "report.md", "report.html", "joints.csv", "servos.csv"}) EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
   EXPECT_FALSE(fs::exists(fs::path(dir) / "stale.txt"));  // the old directory was replaced whole
@@ -138,7 +140,7 @@ TEST(Cli, StrictExitsOneWhenACaseFails) {
   std::string out;
   EXPECT_EQ(run_cli("run " + kStudy + " --out " + dir.string(), &out), 0) << out;
   EXPECT_EQ(run_cli("run " + kStudy + " --strict --out " + dir.string(), &out), 1) << out;
-  EXPECT_NE(out.find("altair-loads: FAIL"), std::string::npos) << out;
+  EXPECT_NE(out.find("report-contract: FAIL"), std::string::npos) << out;
   EXPECT_EQ(run_cli("describe", &out), 0);
   EXPECT_NE(out.find("mobility: 3 DoF"), std::string::npos) << out;
   EXPECT_NE(out.find("gruebler_kutzbach: 3 DoF"), std::string::npos) << out;
