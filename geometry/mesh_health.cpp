@@ -14,6 +14,8 @@
 #include <algorithm>
 #include <map>
 
+#include "geometry/units.h"
+
 namespace stewie::geometry {
 namespace {
 namespace PMP = CGAL::Polygon_mesh_processing;
@@ -75,7 +77,7 @@ const char* fault_kind_name(FaultKind kind) {
 
 std::vector<std::string> MeshHealth::problems() const {
   // Each line carries the first example of its own kind of fault, if there is one.
-  auto mm = [](const Eigen::Vector3d& p) { return fmt::format("[{:.3f}, {:.3f}, {:.3f}]", p.x() * 1e3, p.y() * 1e3, p.z() * 1e3); };
+  auto mm = [](const Eigen::Vector3d& p) { return fmt::format("[{:.3f}, {:.3f}, {:.3f}]", units::m_to_mm(p.x()), units::m_to_mm(p.y()), units::m_to_mm(p.z())); };
   auto example = [&](FaultKind kind) -> std::string {
     for (const auto& f : faults) {
       if (f.kind != kind) continue;

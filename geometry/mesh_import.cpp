@@ -17,6 +17,7 @@
 
 #include "geometry/input_file.h"
 #include "geometry/cad_import.h"
+#include "geometry/units.h"
 
 namespace stewie::geometry {
 namespace {
@@ -716,8 +717,8 @@ void collect(const std::string& path, const aiScene* scene, const aiNode* node, 
 double metres_per(LengthUnit u) {
   switch (u) {
     case LengthUnit::kMetre: return 1.0;
-    case LengthUnit::kInch: return 0.0254;
-    default: return 1e-3;
+    case LengthUnit::kInch: return units::in_to_m(1.0);
+    default: return units::mm_to_m(1.0);
   }
 }
 

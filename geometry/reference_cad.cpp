@@ -23,11 +23,12 @@
 
 #include "geometry/cad_import.h"
 #include "geometry/reference_cad.h"
+#include "geometry/units.h"
 
 namespace stewie::geometry {
 namespace {
 // OpenCASCADE works in millimetres here, as STEP files usually do.
-double mm(double m) { return m * 1e3; }
+double mm(double m) { return units::m_to_mm(m); }
 
 TopoDS_Shape cut(const TopoDS_Shape& a, const TopoDS_Shape& b) {
   BRepAlgoAPI_Cut op(a, b);
@@ -85,7 +86,7 @@ std::map<std::string, TopoDS_Shape> make_products(const ReferenceCadParams& p) {
 gp_Trsf to_trsf(const Eigen::Isometry3d& X) {
   gp_Trsf T;
   const Eigen::Matrix3d R = X.linear();
-  const Eigen::Vector3d t = X.translation() * 1e3;
+  const Eigen::Vector3d t = units::m_to_mm(Eigen::Vector3d(X.translation()));
   T.SetValues(R(0, 0), R(0, 1), R(0, 2), t.x(), R(1, 0), R(1, 1), R(1, 2), t.y(), R(2, 0), R(2, 1), R(2, 2), t.z());
   return T;
 }

@@ -6,10 +6,11 @@
 #include <cmath>
 #include <limits>
 
+#include "geometry/units.h"
+
 namespace stewie::geometry {
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
+using units::kPi;
+using units::m_to_mm;
 
 Section rectangle_section(double b, double h) {
   Section s;
@@ -21,7 +22,7 @@ Section rectangle_section(double b, double h) {
   s.J_m4 = hi * lo * lo * lo * (1.0 / 3.0 - 0.21 * r * (1.0 - std::pow(r, 4) / 12.0));
   s.cy_m = b / 2.0;
   s.cz_m = h / 2.0;
-  s.source = fmt::format("rectangle {:g} x {:g} mm", b * 1e3, h * 1e3);
+  s.source = fmt::format("rectangle {:g} x {:g} mm", m_to_mm(b), m_to_mm(h));
   return s;
 }
 
@@ -31,7 +32,7 @@ Section circle_section(double d) {
   s.Iy_m4 = s.Iz_m4 = kPi * std::pow(d, 4) / 64.0;
   s.J_m4 = 2.0 * s.Iy_m4;
   s.cy_m = s.cz_m = d / 2.0;
-  s.source = fmt::format("circle {:g} mm", d * 1e3);
+  s.source = fmt::format("circle {:g} mm", m_to_mm(d));
   return s;
 }
 
@@ -41,7 +42,7 @@ Section tube_section(double d_out, double d_in) {
   s.Iy_m4 = s.Iz_m4 = kPi * (std::pow(d_out, 4) - std::pow(d_in, 4)) / 64.0;
   s.J_m4 = 2.0 * s.Iy_m4;
   s.cy_m = s.cz_m = d_out / 2.0;
-  s.source = fmt::format("tube {:g} / {:g} mm", d_out * 1e3, d_in * 1e3);
+  s.source = fmt::format("tube {:g} / {:g} mm", m_to_mm(d_out), m_to_mm(d_in));
   return s;
 }
 
@@ -81,7 +82,7 @@ std::optional<Section> prism_section_along_x(const Part& part, double* length_m)
     s.cy_m = std::max(s.cy_m, std::abs(p.y() - mp.p_BoBcm_B.y()));
     s.cz_m = std::max(s.cz_m, std::abs(p.z() - mp.p_BoBcm_B.z()));
   }
-  s.source = fmt::format("from part {} (a prism along x, {:.2f} mm^2)", part.name, s.area_m2 * 1e6);
+  s.source = fmt::format("from part {} (a prism along x, {:.2f} mm^2)", part.name, units::m2_to_mm2(s.area_m2));
   if (length_m) *length_m = L;
   return s;
 }

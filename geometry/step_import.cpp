@@ -29,10 +29,11 @@
 
 #include "geometry/input_file.h"
 #include "geometry/cad_import.h"
+#include "geometry/units.h"
 
 namespace stewie::geometry {
 namespace {
-constexpr double kMetresPerOcctUnit = 1e-3;  // OpenCASCADE converts STEP to millimetres on read
+constexpr double kMetresPerOcctUnit = units::mm_to_m(1.0);  // OpenCASCADE converts STEP to millimetres on read
 
 // OpenCASCADE prints transfer statistics to stdout; the CLI's output is ours.
 void quiet_occt() { Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream)); }
