@@ -11,9 +11,9 @@ using Eigen::Vector3d;
 ImuSpec mpu6050_spec() {
   ImuSpec s;
   s.gyro_noise_radps_per_rthz = units::deg_to_rad(0.005);
-  s.accel_noise_mps2_per_rthz = 400e-6 * units::kStandardGravity_mps2;
+  s.accel_noise_mps2_per_rthz = units::gee_to_mps2(400e-6);  // 400 ug/sqrt(Hz)
   s.gyro_bias_radps = units::deg_to_rad(2.0);
-  s.accel_bias_mps2 = 0.010 * units::kStandardGravity_mps2;
+  s.accel_bias_mps2 = units::gee_to_mps2(0.010);  // 10 mg
   s.dlpf_hz = 44.0;
   s.sample_hz = 1000.0;
   return s;

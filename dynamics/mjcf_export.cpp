@@ -15,6 +15,7 @@
 #include "dynamics/servo_model.h"
 #include "geometry/body.h"
 #include "geometry/mesh_export.h"
+#include "geometry/units.h"
 
 namespace stewie::dynamics {
 namespace {
@@ -137,8 +138,8 @@ class Writer {
   // The frame whose z is the body frame's axis `axis` (MJCF cylinders lie along z).
   static Isometry3d z_to_axis(int axis) {
     Isometry3d X = Isometry3d::Identity();
-    if (axis == 0) X.linear() = Eigen::AngleAxisd(0.5 * M_PI, Vector3d::UnitY()).toRotationMatrix();
-    if (axis == 1) X.linear() = Eigen::AngleAxisd(-0.5 * M_PI, Vector3d::UnitX()).toRotationMatrix();
+    if (axis == 0) X.linear() = Eigen::AngleAxisd(0.5 * units::kPi, Vector3d::UnitY()).toRotationMatrix();
+    if (axis == 1) X.linear() = Eigen::AngleAxisd(-0.5 * units::kPi, Vector3d::UnitX()).toRotationMatrix();
     return X;
   }
   // One asset (and one file) per distinct mesh: the three legs share their crank and rod meshes.

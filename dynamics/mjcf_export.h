@@ -26,6 +26,7 @@
 
 #include "dynamics/robot.h"
 #include "geometry/mesh.h"
+#include "geometry/units.h"
 
 namespace stewie::dynamics {
 
@@ -33,7 +34,7 @@ struct MjcfOptions {
   /// Folded into the plate body's inertial (exactly as stewie's plants fix it to the plate).
   Payload payload;
   /// Written as <option gravity>: the apparent gravity, -f_B (the pad: -g0 z).
-  Eigen::Vector3d gravity_B_mps2 = Eigen::Vector3d(0.0, 0.0, -9.80665);
+  Eigen::Vector3d gravity_B_mps2 = Eigen::Vector3d(0.0, 0.0, -units::kStandardGravity_mps2);
   double timestep_s = 2e-4;
   /// The connects' solref time constant and solimp impedance. MuJoCo's equality constraints
   /// are soft; these are stiff (with MuJoCo's default 0.02 s / 0.9 the plate sags centimetres

@@ -14,7 +14,7 @@ using Eigen::Vector3d;
 // ASSUMPTION: an analog micro servo reaches its stall torque at about 5 deg of position error
 // (its proportional band; SG-90 class servos hold within a degree or two when lightly loaded
 // and give full torque a few degrees off). Gain = stall / 5 deg: 2.8 N m/rad for the SG-90.
-constexpr double kProportionalBand_rad = 5.0 * units::kPi / 180.0;
+constexpr double kProportionalBand_rad = units::deg_to_rad(5.0);
 // ASSUMPTION: the motor's mechanical time constant, J / (back-EMF damping), is about 5 ms for
 // a micro DC gear motor. Both J and the damping scale with the gear ratio squared, so the
 // reflected inertia is (stall / no-load speed) x 5 ms: 1.2e-4 kg m^2 for the SG-90, some 100
