@@ -269,8 +269,8 @@ FlightProfile altair_profile(double pad_s) {
   p.notes().push_back(fmt::format(
       "altair model: drogue snatch {:.1f} g for {:.0f} ms ({:g} m/s at line stretch over {:g} m of cord stretch); ground hit "
       "{:.1f} g for {:.1f} ms (the {:.2f} m/s landing stopped over {:g} m); half-sine pulses",
-      tr.snatch.peak_mps2 / kG, 1e3 * tr.snatch.width_s, kSnatchRelativeSpeed_mps, kSnatchStretch_m, tr.impact.peak_mps2 / kG,
-      1e3 * tr.impact.width_s, tr.ground_speed_mps, kImpactStop_m));
+      tr.snatch.peak_mps2 / kG, units::s_to_ms(tr.snatch.width_s), kSnatchRelativeSpeed_mps, kSnatchStretch_m, tr.impact.peak_mps2 / kG,
+      units::s_to_ms(tr.impact.width_s), tr.ground_speed_mps, kImpactStop_m));
   return p;
 }
 

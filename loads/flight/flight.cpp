@@ -95,7 +95,7 @@ FlightOutcome fly(const dynamics::Plant& plant, const FlightCase& c, Progress* p
   Accumulator all;
   const double span_s = c.duration_s ? std::min(*c.duration_s, profile.end_s() - profile.start_s())
                                       : profile.end_s() - profile.start_s();
-  const long n_ticks = std::lround(span_s * 1000.0);
+  const long n_ticks = std::lround(units::s_to_ms(span_s));  // one tick a millisecond
   const long output_every = std::max<long>(1, std::lround(1000.0 / c.output_hz));
   const long progress_every = std::max<long>(1, n_ticks / 200);
   std::size_t phase = 0;

@@ -138,15 +138,17 @@ std::optional<double> unit_scale(Quantity q, std::string u) {
     const auto p = u.find(sq);
     if (p != std::string::npos) u = u.substr(0, p) + "2" + u.substr(p + std::string(sq).size());
   }
-  const double deg = units::kPi / 180.0;
-  static const std::map<std::string, double> time{{"s", 1.0}, {"ms", 1e-3}, {"min", 60.0}};
-  static const std::map<std::string, double> length{{"m", 1.0},       {"mm", 1e-3},    {"cm", 1e-2},
-                                                    {"km", 1e3},      {"in", 0.0254},  {"ft", 0.3048},
+  // units.h has the factors stewie uses elsewhere; the rest are used here only.
+  const double deg = units::deg_to_rad(1.0);
+  static const std::map<std::string, double> time{{"s", 1.0}, {"ms", units::ms_to_s(1.0)}, {"min", 60.0}};
+  static const std::map<std::string, double> length{{"m", 1.0},       {"mm", units::mm_to_m(1.0)},    {"cm", 1e-2},
+                                                    {"km", 1e3},      {"in", units::in_to_m(1.0)},  {"ft", units::ft_to_m(1.0)},
                                                     {"yd", 0.9144},   {"mi", 1609.344}, {"nmi", 1852.0}};
-  static const std::map<std::string, double> accel{{"m/s2", 1.0}, {"ft/s2", 0.3048}, {"G", 9.80665}, {"g", 9.80665}};
+  static const std::map<std::string, double> accel{{"m/s2", 1.0}, {"ft/s2", units::ft_to_m(1.0)}, {"G", units::kStandardGravity_mps2},
+                                                   {"g", units::kStandardGravity_mps2}};
   const std::map<std::string, double> angle{{"°", deg}, {"deg", deg}, {"rad", 1.0}, {"arcmin", 1.0 / 3437.74677078}};
-  const std::map<std::string, double> rate{{"rad/s", 1.0}, {"°/s", deg}, {"deg/s", deg}, {"r/s", 2.0 * units::kPi},
-                                           {"rpm", 2.0 * units::kPi / 60.0}};
+  const std::map<std::string, double> rate{{"rad/s", 1.0}, {"°/s", deg}, {"deg/s", deg}, {"r/s", units::rev_to_rad(1.0)},
+                                           {"rpm", units::rpm_to_radps(1.0)}};
   const std::map<std::string, double>* table = q == Quantity::kTime ? &time
                                                : q == Quantity::kLength ? &length
                                                : q == Quantity::kAcceleration ? &accel

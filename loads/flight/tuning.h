@@ -25,13 +25,15 @@
 #include <string>
 #include <vector>
 
+#include "geometry/units.h"
 #include "loads/analysis.h"
 #include "loads/loop/sitl.h"
 
 namespace stewie::loads {
 
-/// Paper units (deg/mm, deg/(mm s), deg s/mm) from SI (rad/m ...): the factor is the same.
-inline constexpr double kPaperGainPerSi = (180.0 / 3.14159265358979323846) * 1e-3;
+/// Paper units (deg/mm, deg/(mm s), deg s/mm) from SI (rad/m ...): the factor is the same,
+/// degrees per radian times metres per millimetre.
+inline constexpr double kPaperGainPerSi = units::rad_to_deg(1.0) * units::mm_to_m(1.0);
 
 struct TuningCase {
   std::string name;

@@ -151,7 +151,7 @@ bool Sitl::sync() {
       pil_stats_.instructions_sum += r.control_instructions;
       if (r.control_instructions > pil_stats_.instructions_max) {
         pil_stats_.instructions_max = r.control_instructions;
-        pil_stats_.instructions_max_at_s = t0_s_ + 1e-3 * static_cast<double>(r.tick_ms);
+        pil_stats_.instructions_max_at_s = t0_s_ + units::ms_to_s(static_cast<double>(r.tick_ms));
       }
       pil_stats_.tick_instructions_max = std::max(pil_stats_.tick_instructions_max, r.tick_instructions);
     });
@@ -230,7 +230,7 @@ void Sitl::apply_faults() {
   const bool now_powered = powered();
   if (was_powered && !now_powered && firmware_on_) power_off();
   if (!was_powered && now_powered && config_.controller_on && tick_ > 0) {
-    power_on(static_cast<uint32_t>(std::lround((t - t0_s_) * 1e6)));
+    power_on(static_cast<uint32_t>(std::lround(units::s_to_us(t - t0_s_))));
   }
   // Each servo's condition: jammed over limp (stalled, or unpowered) over normal.
   for (int leg = 0; leg < dynamics::kNumLegs; ++leg) {
@@ -304,7 +304,7 @@ bool Sitl::tick() {
       lockstep::Request r;
       r.kind = lockstep::kTick;
       r.tick_ms = static_cast<uint32_t>(tick_);
-      r.time_us = static_cast<uint32_t>(std::lround((t - t0_s_) * 1e6));
+      r.time_us = static_cast<uint32_t>(std::lround(units::s_to_us(t - t0_s_)));
       r.flags = fault_flags();
       if (tick_ % imu_every_ == 0) feed_imus(&r);
       send(r);

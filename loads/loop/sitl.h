@@ -23,6 +23,7 @@
 #include "control/flight_controller.h"
 #include "dynamics/imu_model.h"
 #include "dynamics/plant.h"
+#include "geometry/units.h"
 
 namespace stewie::firmware::lockstep {
 class Target;
@@ -101,7 +102,7 @@ class Sitl {
 
   /// One millisecond. False when the plant could not go on (error()).
   bool tick();
-  double time_s() const { return t0_s_ + 1e-3 * static_cast<double>(tick_); }
+  double time_s() const { return t0_s_ + units::ms_to_s(static_cast<double>(tick_)); }
   long tick_count() const { return tick_; }
   const std::string& error() const { return error_; }
   /// The error is the processor-in-the-loop link's (QEMU stopped, or stopped answering), not

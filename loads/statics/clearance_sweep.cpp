@@ -4,6 +4,8 @@
 #include <map>
 #include <fmt/format.h>
 
+#include "geometry/units.h"
+
 namespace stewie::loads {
 
 // One placed part: which mesh, on which body (leg = -1 for base and plate).
@@ -143,7 +145,7 @@ ClearanceOutcome ClearanceChecker::sweep(const ClearanceSweepCase& c, Progress* 
   out.margin = c.allowable_m > 0.0 ? out.min_clearance_m / c.allowable_m - 1.0
                                    : (out.interference ? -1.0 : std::numeric_limits<double>::infinity());
   out.governing.consider("clearance", out.part_a + "/" + out.part_b, out.margin);
-  out.headline = fmt::format("min clearance {:.3f} mm ({} / {}) over {} poses", out.min_clearance_m * 1e3, out.part_a,
+  out.headline = fmt::format("min clearance {:.3f} mm ({} / {}) over {} poses", units::m_to_mm(out.min_clearance_m), out.part_a,
                              out.part_b, out.poses_checked);
   return out;
 }

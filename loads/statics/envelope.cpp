@@ -850,7 +850,7 @@ void finish_envelope(const dynamics::Plant& plant, const EnvelopeCase& c, const 
       "worst servo {} {:.4f} N m (margin {:+.2f}) at roll {:.1f} pitch {:.1f} deg heave {:.1f} mm, {} g, {} kg; joint {} "
       "{:.2f} N{}; {} cases ({} poses skipped), {:.3g} cases/s",
       out.worst_servo.name, out.worst_servo.torque_Nm, out.worst_servo.margin, units::rad_to_deg(at.roll_rad),
-      units::rad_to_deg(at.pitch_rad), at.heave_m * 1e3, fmt::format("[{:.3g}, {:.3g}, {:.3g}]", at.load_factor_g.x(),
+      units::rad_to_deg(at.pitch_rad), units::m_to_mm(at.heave_m), fmt::format("[{:.3g}, {:.3g}, {:.3g}]", at.load_factor_g.x(),
                                                                           at.load_factor_g.y(), at.load_factor_g.z()),
       at.payload_kg, out.worst_joint.name, out.worst_joint.force_N,
       out.link ? fmt::format("; link {} margin {:+.2f}", out.link->name, out.link->margin_yield) : "", out.cases_evaluated,

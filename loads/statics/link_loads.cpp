@@ -5,13 +5,14 @@
 #include <limits>
 #include <stdexcept>
 
+#include "geometry/units.h"
 
 namespace stewie::loads {
 namespace {
 using Eigen::Vector3d;
 using dynamics::JointType;
 
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 
 // A section is treated as round (bending about its resultant axis, torsion at its radius)
 // when its two second moments and fibre distances agree.

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "geometry/units.h"
+
 namespace stewie::loads {
 namespace {
 using dynamics::JointType;
@@ -337,7 +339,7 @@ QuasiStaticOutcome evaluate(const dynamics::Plant& plant, const QuasiStaticCase&
                              w.torque_Nm, w.margin, out.capacity.applied_N,
                              cap.rated ? fmt::format("margin {:+.2f}", cap.margin) : std::string("no rated capacity"),
                              other ? fmt::format(", governing {} {} {:+.2f}", out.governing.check, out.governing.name, out.governing.margin) : "",
-                             eq ? (eq->ok ? fmt::format(", sag {:.3f} mm", out.compliant->sag_m * 1e3)
+                             eq ? (eq->ok ? fmt::format(", sag {:.3f} mm", units::m_to_mm(out.compliant->sag_m))
                                           : ", no compliant equilibrium: " + eq->why)
                                 : "");
   return out;

@@ -164,7 +164,7 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
   out.headline = fmt::format(
       "final plate z {:+.3f} mm from start; peak servo {} {:.4f} N m at {:.3f} s (margin {:+.2f}, saturated {:.3f} s); "
       "{:.2f} s simulated in {:.3g} s ({:.0f}x real time, {})",
-      (last.p_BP_B.z() - pose.config.plate.p_BP_B.z()) * 1e3, worst.name, worst.torque_Nm, worst.at_s, worst.margin,
+      units::m_to_mm(last.p_BP_B.z() - pose.config.plate.p_BP_B.z()), worst.name, worst.torque_Nm, worst.at_s, worst.margin,
       worst.saturated_s, out.simulated_s, out.wall_s, out.simulated_s / std::max(out.wall_s, 1e-9),
       dynamics::plant_name(c.plant));
   out.headline += beyond;

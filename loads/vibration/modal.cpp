@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "geometry/units.h"
+
 namespace stewie::loads {
 
 std::vector<BodyShape> mode_shape(const dynamics::LinearModel& model, const Eigen::VectorXd& phi, double length_m) {
@@ -16,7 +18,7 @@ std::vector<BodyShape> mode_shape(const dynamics::LinearModel& model, const Eige
     largest = std::max({largest, s.translation_m.norm(), s.rotation_rad.norm() * length_m});
     out.push_back(s);
   }
-  const double scale = largest > 0 ? 1e-3 / largest : 0.0;
+  const double scale = largest > 0 ? units::mm_to_m(1.0) / largest : 0.0;
   for (auto& s : out) s.translation_m *= scale, s.rotation_rad *= scale;
   return out;
 }

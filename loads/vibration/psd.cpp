@@ -8,9 +8,11 @@
 #include <random>
 #include <stdexcept>
 
+#include "geometry/units.h"
+
 namespace stewie::loads {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 
 // The slope of a level change of `db` per octave, as a log-log exponent: 10^(db/10) = 2^b.
 double db_per_octave(double db) { return db / 10.0 / std::log10(2.0); }

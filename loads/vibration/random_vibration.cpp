@@ -9,7 +9,7 @@
 namespace stewie::loads {
 namespace lo = dynamics::linear_output;
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 // A mode whose effective mass along the excitation is this fraction of the moving mass is
 // dominant enough for Miles' single-mode estimate to be shown.
 constexpr double kDominantFraction = 0.1;

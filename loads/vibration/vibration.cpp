@@ -6,9 +6,11 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "geometry/units.h"
+
 namespace stewie::loads {
 namespace {
-constexpr double kTwoPi = 6.28318530717958647692;
+using units::kTwoPi;
 }
 
 std::vector<Mode> solve_modes(const dynamics::LinearModel& m) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dynamics/linear_model.h"
+#include "geometry/units.h"
 #include "loads/analysis.h"
 
 namespace stewie::loads {
@@ -58,7 +59,7 @@ namespace stewie::loads {
 
 /// What every vibration case linearises about: a load factor, a payload and a commanded pose.
 struct VibrationBase {
-  Eigen::Vector3d gravity_B_mps2 = Eigen::Vector3d(0, 0, -9.80665);
+  Eigen::Vector3d gravity_B_mps2 = Eigen::Vector3d(0, 0, -units::kStandardGravity_mps2);
   dynamics::Payload payload;
   PoseSpec pose;
   double factor_of_safety = 1.5;
