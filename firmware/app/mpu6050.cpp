@@ -2,7 +2,7 @@
 
 namespace stewie::firmware {
 namespace {
-constexpr float kDegToRad = 0.0174532925199f;
+constexpr float kDegToRad = control::kPi / 180.0f;  // the same float as 0.0174532925199f
 
 int16_t be16(const uint8_t* p) { return static_cast<int16_t>(static_cast<uint16_t>(p[0] << 8 | p[1])); }
 float clipped_or_value(int16_t v) {

@@ -66,8 +66,8 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
     }
     p["fault_examples"] = faults;
     text += fmt::format("  {}: {} triangles, box [{:.3f}, {:.3f}, {:.3f}] .. [{:.3f}, {:.3f}, {:.3f}] mm\n", part.name,
-                        h.triangles, box.min.x() * 1e3, box.min.y() * 1e3, box.min.z() * 1e3, box.max.x() * 1e3,
-                        box.max.y() * 1e3, box.max.z() * 1e3);
+                        h.triangles, units::m_to_mm(box.min.x()), units::m_to_mm(box.min.y()), units::m_to_mm(box.min.z()),
+                        units::m_to_mm(box.max.x()), units::m_to_mm(box.max.y()), units::m_to_mm(box.max.z()));
     if (part.merged_vertices > 0) text += fmt::format("    {} coincident corners merged on reading\n", part.merged_vertices);
     // Outward has no meaning for a surface that encloses no volume.
     const std::string outward = h.outward_defined() ? fmt::format("{}", h.outward) : "not applicable";
@@ -80,17 +80,17 @@ int inspect_geometry(const std::string& path, geometry::LengthUnit units_if_unst
       p["volume_m3"] = mp.mass_kg;
       p["centroid_m"] = vec(mp.p_BoBcm_B);
       p["inertia_per_density_m5"] = mat(mp.I_Bcm_B);
-      text += fmt::format("    volume {:.6g} mm3, centroid [{:.4f}, {:.4f}, {:.4f}] mm\n", mp.mass_kg * 1e9,
-                          mp.p_BoBcm_B.x() * 1e3, mp.p_BoBcm_B.y() * 1e3, mp.p_BoBcm_B.z() * 1e3);
+      text += fmt::format("    volume {:.6g} mm3, centroid [{:.4f}, {:.4f}, {:.4f}] mm\n", units::m3_to_mm3(mp.mass_kg),
+                          units::m_to_mm(mp.p_BoBcm_B.x()), units::m_to_mm(mp.p_BoBcm_B.y()), units::m_to_mm(mp.p_BoBcm_B.z()));
       text += fmt::format("    inertia / density about the centroid (mm5): [[{:.5g}, {:.5g}, {:.5g}], [{:.5g}, {:.5g}, {:.5g}], [{:.5g}, {:.5g}, {:.5g}]]\n",
-                          mp.I_Bcm_B(0, 0) * 1e15, mp.I_Bcm_B(0, 1) * 1e15, mp.I_Bcm_B(0, 2) * 1e15, mp.I_Bcm_B(1, 0) * 1e15,
-                          mp.I_Bcm_B(1, 1) * 1e15, mp.I_Bcm_B(1, 2) * 1e15, mp.I_Bcm_B(2, 0) * 1e15, mp.I_Bcm_B(2, 1) * 1e15,
-                          mp.I_Bcm_B(2, 2) * 1e15);
+                          units::m5_to_mm5(mp.I_Bcm_B(0, 0)), units::m5_to_mm5(mp.I_Bcm_B(0, 1)), units::m5_to_mm5(mp.I_Bcm_B(0, 2)), units::m5_to_mm5(mp.I_Bcm_B(1, 0)),
+                          units::m5_to_mm5(mp.I_Bcm_B(1, 1)), units::m5_to_mm5(mp.I_Bcm_B(1, 2)), units::m5_to_mm5(mp.I_Bcm_B(2, 0)), units::m5_to_mm5(mp.I_Bcm_B(2, 1)),
+                          units::m5_to_mm5(mp.I_Bcm_B(2, 2)));
       if (part.exact_unit_properties) {
         const double rel = std::abs(mp.mass_kg - part.exact_unit_properties->mass_kg) / part.exact_unit_properties->mass_kg;
         p["exact_volume_m3"] = part.exact_unit_properties->mass_kg;
         text += fmt::format("    B-rep volume {:.6g} mm3 (tessellation differs by {:.2e})\n",
-                            part.exact_unit_properties->mass_kg * 1e9, rel);
+                            units::m3_to_mm3(part.exact_unit_properties->mass_kg), rel);
       }
     } else {
       all_solid = false;
@@ -206,7 +206,7 @@ void export_gltf(const std::string& robot_path, double roll, double pitch, doubl
   }
   geometry::write_gltf(scene, out_path);
   fmt::print("wrote {} ({} parts) at roll {:.2f} deg, pitch {:.2f} deg, heave {:.2f} mm\n", out_path, scene.size(),
-             units::rad_to_deg(roll), units::rad_to_deg(pitch), heave * 1e3);
+             units::rad_to_deg(roll), units::rad_to_deg(pitch), units::m_to_mm(heave));
 }
 
 }  // namespace stewie::studies

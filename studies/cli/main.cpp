@@ -99,7 +99,7 @@ int run_command(const std::vector<std::string>& studies_in, const studies::RunOp
       const auto n = report.counts();
       failed_total += n.fail + n.error;
       fmt::print("{}: {}, {:.1f} ms; report in {}/report.{{json,md,html}}\n", report.study.name, report.verdict_line(),
-                 report.elapsed_s * 1e3, dir);
+                 units::s_to_ms(report.elapsed_s), dir);
     }
   } catch (const loads::Interrupted& stop) {
     std::string kept = written.empty() ? "No other report was written." : "Kept the reports already written:";
@@ -172,7 +172,8 @@ int describe_command(const std::string& robot_arg) {
     if (!beam->has_value()) continue;
     const geometry::Section& sec = (*beam)->section;
     fmt::print("  {} beam: {} {}, A {:.2f} mm^2, Iy {:.1f} mm^4, Iz {:.1f} mm^4, J {:.1f} mm^4\n", name, (*beam)->material,
-               sec.source, sec.area_m2 * 1e6, sec.Iy_m4 * 1e12, sec.Iz_m4 * 1e12, sec.J_m4 * 1e12);
+               sec.source, units::m2_to_mm2(sec.area_m2), units::m4_to_mm4(sec.Iy_m4), units::m4_to_mm4(sec.Iz_m4),
+               units::m4_to_mm4(sec.J_m4));
   }
   if (st.joints) {
     fmt::print("  joints: servo shaft {:.3g} N/m, {:.3g} N m/rad; elbow {:.3g} N/m, {:.3g} N m/rad; ball {:.3g} N/m\n",
@@ -190,7 +191,7 @@ int describe_command(const std::string& robot_arg) {
       const std::string declared = p.declared_mass_kg ? fmt::format("{:.2f}", units::kg_to_g(*p.declared_mass_kg)) : "-";
       const std::string diff = p.declared_mass_kg ? fmt::format("{:+.1f} %", 100.0 * (geo_g / units::kg_to_g(*p.declared_mass_kg) - 1.0)) : "";
       fmt::print("  {:<20} {:<8} {:>12.1f} {:>11.2f} {:>11} {:>9}  {}\n", b->name + "." + p.name, p.material,
-                 geometry::volume_m3(p.shape) * 1e9, geo_g, declared, diff, geometry::describe(p.shape));
+                 units::m3_to_mm3(geometry::volume_m3(p.shape)), geo_g, declared, diff, geometry::describe(p.shape));
     }
   }
   fmt::print("bodies (with the declared masses):\n");
@@ -369,7 +370,7 @@ int main(int argc, char** argv) {
     if (*make_ref) return studies::make_reference_cad(solids_robot, cad_out), kExitOk;
     if (*export_cmd) {
       return studies::export_gltf(studies::resolve_robot(robot_arg, "."), units::deg_to_rad(pose_deg_mm[0]),
-                                  units::deg_to_rad(pose_deg_mm[1]), pose_deg_mm[2] * 1e-3, gltf_out),
+                                  units::deg_to_rad(pose_deg_mm[1]), units::mm_to_m(pose_deg_mm[2]), gltf_out),
              kExitOk;
     }
   } catch (const geometry::CadError& e) {

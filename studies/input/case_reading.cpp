@@ -166,7 +166,7 @@ dynamics::Payload read_payload(const ConfigNode& c) {
 dynamics::Payload read_payload_shape(const ConfigNode& p) {
   dynamics::Payload out;
   const Eigen::Vector3d com_mm = p.vec3("com_mm", Eigen::Vector3d::Zero());
-  out.p_PQ_P = com_mm * 1e-3;
+  out.p_PQ_P = units::mm_to_m(com_mm);
   if (out.p_PQ_P.cwiseAbs().maxCoeff() > 1.0) p.fail("com_mm", "a centre of mass within 1000 mm of the plate point");
   // A payload's centre of mass is millimetres to centimetres from the plate: under 1 mm, but
   // not at it, is metres typed in the mm key ([0, 0, 0.04] for 40 mm), which would put a tall
@@ -175,7 +175,7 @@ dynamics::Payload read_payload_shape(const ConfigNode& p) {
     p.fail_message("com_mm", fmt::format("[{:g}, {:g}, {:g}] mm is within 1 mm of the plate point: is it in metres? This "
                                          "key is in mm ([{:g}, {:g}, {:g}] m is written [{:g}, {:g}, {:g}])",
                                          com_mm.x(), com_mm.y(), com_mm.z(), com_mm.x(), com_mm.y(), com_mm.z(),
-                                         com_mm.x() * 1e3, com_mm.y() * 1e3, com_mm.z() * 1e3));
+                                         units::m_to_mm(com_mm.x()), units::m_to_mm(com_mm.y()), units::m_to_mm(com_mm.z())));
   }
   if (p.has("inertia_kgm2")) {
     const std::vector<double> I = p.numbers("inertia_kgm2", 6);
@@ -254,7 +254,7 @@ std::shared_ptr<const dynamics::BaseMotion> read_base_motion_csv(const std::stri
     s.w_B_radps = {v[4], v[5], v[6]};
     // Past 1000 g, or 100 rad/s (16 turns a second), no rocket flies: a unit slip (mm/s^2,
     // deg/s) or a corrupt row.
-    if (s.f_B_mps2.norm() > 1000.0 * units::kStandardGravity_mps2) {
+    if (s.f_B_mps2.norm() > units::gee_to_mps2(1000.0)) {
       throw InputError(fmt::format("{}:{}: columns 2-4 (ax, ay, az): |f| = {:.4g} m/s^2 is past 1000 g: they are in m/s^2",
                                    path, line_no, s.f_B_mps2.norm()));
     }

@@ -55,7 +55,7 @@ class ShapeReader {
       b.expect(robot_schema::box());
       const Vector3d size = b.vec3("size_mm");
       if (size.minCoeff() <= 0.0) b.fail("size_mm", "three positive lengths");
-      shape = geometry::Box{size * 1e-3};
+      shape = geometry::Box{mm_to_m(size)};
       b.finish();
     } else if (s.has("cylinder")) {
       const ConfigNode c = s.map("cylinder");
@@ -191,10 +191,10 @@ std::optional<dynamics::LinkBeam> read_link_beam(const ConfigNode& b, const geom
       beam.section = geometry::tube_section(mm_to_m(d_out), mm_to_m(d_in));
       r.finish();
     } else {
-      beam.section.area_m2 = sec->number_in("area_mm2", 1e-6, 1e6) * 1e-6;
-      beam.section.Iy_m4 = sec->number_in("Iy_mm4", 1e-9, 1e12) * 1e-12;
-      beam.section.Iz_m4 = sec->number_in("Iz_mm4", 1e-9, 1e12) * 1e-12;
-      beam.section.J_m4 = sec->number_in("J_mm4", 1e-9, 1e12) * 1e-12;
+      beam.section.area_m2 = units::mm2_to_m2(sec->number_in("area_mm2", 1e-6, 1e6));
+      beam.section.Iy_m4 = units::mm4_to_m4(sec->number_in("Iy_mm4", 1e-9, 1e12));
+      beam.section.Iz_m4 = units::mm4_to_m4(sec->number_in("Iz_mm4", 1e-9, 1e12));
+      beam.section.J_m4 = units::mm4_to_m4(sec->number_in("J_mm4", 1e-9, 1e12));
       beam.section.cy_m = mm_to_m(sec->number_in("cy_mm", 1e-3, 1e3));
       beam.section.cz_m = mm_to_m(sec->number_in("cz_mm", 1e-3, 1e3));
       beam.section.source = "declared properties";
@@ -231,8 +231,8 @@ void check_mm_position(const ConfigNode& n, const std::string& key, const Vector
   if (largest > 0.0 && largest < 1.0 && scale_mm >= 5.0) {
     n.fail_message(key, fmt::format("[{:g}, {:g}, {:g}] mm is less than 1 mm from the origin, where the parts are {:.0f} mm "
                                     "across: is it in metres? This key is in mm ([{:g}, {:g}, {:g}] m is written [{:g}, {:g}, {:g}])",
-                                    v_mm.x(), v_mm.y(), v_mm.z(), scale_mm, v_mm.x(), v_mm.y(), v_mm.z(), v_mm.x() * 1e3,
-                                    v_mm.y() * 1e3, v_mm.z() * 1e3));
+                                    v_mm.x(), v_mm.y(), v_mm.z(), scale_mm, v_mm.x(), v_mm.y(), v_mm.z(), units::m_to_mm(v_mm.x()),
+                                    units::m_to_mm(v_mm.y()), units::m_to_mm(v_mm.z())));
   }
 }
 
@@ -270,7 +270,7 @@ geometry::Body read_body(const ConfigNode& bodies, const std::string& name, Shap
     const Vector3d pos = p.vec3("position_mm", Vector3d::Zero());
     const Vector3d rpy = p.vec3("rotation_deg", Vector3d::Zero());
     part.X_BS = Eigen::Isometry3d::Identity();
-    part.X_BS.translate(pos * 1e-3);
+    part.X_BS.translate(mm_to_m(pos));
     part.X_BS.rotate(Eigen::AngleAxisd(deg_to_rad(rpy.z()), Vector3d::UnitZ()) *
                      Eigen::AngleAxisd(deg_to_rad(rpy.y()), Vector3d::UnitY()) *
                      Eigen::AngleAxisd(deg_to_rad(rpy.x()), Vector3d::UnitX()));
@@ -311,13 +311,13 @@ dynamics::ImuSpec read_imu(const ConfigNode& imus, const std::string& key) {
     const std::vector<double> p = n->numbers("position_mm", 3);
     // Any robot is centimetres across: a mount within 1 mm of the origin but not at it is metres.
     check_mm_position(*n, "position_mm", Eigen::Vector3d(p[0], p[1], p[2]), 10.0);
-    s.p_mount_m = Eigen::Vector3d(p[0], p[1], p[2]) * 1e-3;
+    s.p_mount_m = mm_to_m(Eigen::Vector3d(p[0], p[1], p[2]));
   }
   s.gyro_noise_radps_per_rthz = deg_to_rad(n->number_in("gyro_noise_dps_per_rthz", 0.0, 10.0, rad_to_deg(s.gyro_noise_radps_per_rthz)));
   s.accel_noise_mps2_per_rthz =
-      units::gee_to_mps2(1e-6 * n->number_in("accel_noise_ug_per_rthz", 0.0, 1e5, 1e6 * units::mps2_to_gee(s.accel_noise_mps2_per_rthz)));
+      units::gee_to_mps2(units::ug_to_gee(n->number_in("accel_noise_ug_per_rthz", 0.0, 1e5, units::gee_to_ug(units::mps2_to_gee(s.accel_noise_mps2_per_rthz)))));
   s.gyro_bias_radps = deg_to_rad(n->number_in("gyro_bias_dps", 0.0, 100.0, rad_to_deg(s.gyro_bias_radps)));
-  s.accel_bias_mps2 = units::gee_to_mps2(1e-3 * n->number_in("accel_bias_mg", 0.0, 1000.0, 1e3 * units::mps2_to_gee(s.accel_bias_mps2)));
+  s.accel_bias_mps2 = units::gee_to_mps2(units::mg_to_gee(n->number_in("accel_bias_mg", 0.0, 1000.0, units::gee_to_mg(units::mps2_to_gee(s.accel_bias_mps2)))));
   s.sample_hz = n->number_in("sample_hz", 10.0, 10000.0, s.sample_hz);
   s.dlpf_hz = n->number_in("dlpf_hz", 0.0, 0.499 * s.sample_hz, s.dlpf_hz);
   n->finish();
@@ -329,7 +329,7 @@ double layout_length(const ConfigNode& layout, const std::string& key, double hi
   const double v = layout.number(key);
   if (v > 0.0 && v < 1.0) {
     layout.fail_message(key, fmt::format("{:g} mm is not a real design: is it in metres? This key is in mm ({:g} m is written {:g})",
-                                         v, v, v * 1e3));
+                                         v, v, units::m_to_mm(v)));
   }
   return layout.number_in(key, 1.0, hi_mm);
 }
@@ -353,13 +353,13 @@ void check_against_parts(const ConfigNode& layout, const std::string& key, doubl
   const double ratio = extent_m / length_m;
   if (ratio > 0.2 && ratio < 5.0) return;
   std::string unit;
-  for (const auto& [factor, name] : {std::pair{1000.0, "the layout in metres"}, std::pair{25.4, "the layout in inches"},
-                                     std::pair{1e-3, "the parts in metres read as mm (a mesh's units:)"},
-                                     std::pair{1.0 / 25.4, "the parts in inches read as mm"}}) {
+  for (const auto& [factor, name] : {std::pair{units::m_to_mm(1.0), "the layout in metres"}, std::pair{units::in_to_mm(1.0), "the layout in inches"},
+                                     std::pair{units::mm_to_m(1.0), "the parts in metres read as mm (a mesh's units:)"},
+                                     std::pair{1.0 / units::in_to_mm(1.0), "the parts in inches read as mm"}}) {
     if (std::abs(std::log(ratio / factor)) < std::log(2.0)) unit = name;
   }
   layout.fail_message(key, fmt::format("{:g} mm, but {}'s parts are {:.4g} mm {}: the two cannot belong together{}",
-                                       length_m * 1e3 * (key == "ball_radius_mm" ? 0.5 : 1.0), where, extent_m * 1e3, how,
+                                       units::m_to_mm(length_m) * (key == "ball_radius_mm" ? 0.5 : 1.0), where, units::m_to_mm(extent_m), how,
                                        unit.empty() ? "" : " (" + unit + "?)"));
 }
 

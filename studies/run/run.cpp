@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "dynamics/plant.h"
+#include "geometry/units.h"
 #include "loads/statics/envelope.h"
 #include "loads/outcome_archive.h"
 #include "studies/run/communicator.h"
@@ -133,7 +134,7 @@ std::unique_ptr<loads::Outcome> run_case(const loads::Analysis& analysis, const 
   current.target = nullptr;
   if (progress) {
     fmt::print(progress, "{}{} {:<5} {:.2f} ms  {}\n", prefix, label, loads::verdict_label(outcome->verdict),
-               outcome->elapsed_s * 1e3, outcome->headline);
+               units::s_to_ms(outcome->elapsed_s), outcome->headline);
   }
   return outcome;
 }
@@ -255,7 +256,7 @@ std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, 
       o->elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
       if (progress) {
         fmt::print(progress, "{} {:<5} {:.2f} ms  {} (over {} ranks)\n", label, loads::verdict_label(o->verdict),
-                   o->elapsed_s * 1e3, o->headline, size);
+                   units::s_to_ms(o->elapsed_s), o->headline, size);
       }
       outcomes[i] = std::move(o);
       continue;
