@@ -4,6 +4,7 @@
 // wall time. The goal is 250x on the fast plant with the controller on, on one core.
 #include <benchmark/benchmark.h>
 
+#include "geometry/units.h"
 #include "loads/loop/controller_config.h"
 #include "loads/flight/flight.h"
 #include "tests/test_support.h"
@@ -58,7 +59,8 @@ void BM_SitlTick(benchmark::State& state) {
   for (auto _ : state) {
     if (!sitl.tick()) state.SkipWithError(sitl.error().c_str());
   }
-  state.counters["rtf"] = benchmark::Counter(1e-3 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["rtf"] = benchmark::Counter(units::ms_to_s(static_cast<double>(state.iterations())),  // a tick is 1 ms
+                                                benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SitlTick)->Unit(benchmark::kMicrosecond)->Iterations(60000);
 

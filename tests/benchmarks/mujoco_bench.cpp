@@ -94,7 +94,7 @@ BENCHMARK(BM_CrossCheckQS_Simbody)->Unit(benchmark::kMicrosecond);
 // plant_bench.cpp's transient in MuJoCo: the same commands (a new reachable pose every second),
 // held as ctrl; stepped at dt, 1 ms of simulated time per outer step.
 void BM_CrossCheckTransient_MuJoCo(benchmark::State& state) {
-  const double dt = state.range(0) * 1e-6;
+  const double dt = units::us_to_s(static_cast<double>(state.range(0)));
   const dynamics::Kinematics& kin = testing::reference_plant().kinematics();
   std::vector<Eigen::Vector3d> commands;
   for (int k = 0; k < 60; ++k) {
@@ -127,7 +127,7 @@ void BM_CrossCheckTransient_MuJoCo(benchmark::State& state) {
     simulated += duration;
   }
   state.counters["rtf"] = simulated / wall;
-  state.counters["us_per_step"] = 1e6 * wall / std::max<long>(1, steps);
+  state.counters["us_per_step"] = units::s_to_us(wall) / std::max<long>(1, steps);
   state.counters["steps_per_s_sim"] = steps / simulated;
 }
 // Euler (MuJoCo's default) at 1 ms and 0.2 ms (the export's default step). (RK4 at 0.1 ms, the

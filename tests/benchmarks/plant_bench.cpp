@@ -50,7 +50,7 @@ void run_plant(benchmark::State& state, dynamics::PlantKind kind, int sample_eve
     steps += sim->steps();
   }
   state.counters["rtf"] = simulated / wall;
-  state.counters["us_per_step"] = 1e6 * wall / std::max<long>(1, steps);
+  state.counters["us_per_step"] = units::s_to_us(wall) / std::max<long>(1, steps);
   state.counters["steps_per_s_sim"] = steps / simulated;
 }
 

@@ -477,7 +477,7 @@ TEST(MujocoCrossCheck, StiffServoTransientMatchesBothPlants) {
     std::printf("  %-28s heave range %.4f mm, servo range %.4f rad; MuJoCo-fast: heave %.2e m, servo %.2e rad; "
                 "MuJoCo-Simbody: heave %.2e m, servo %.2e rad; fast-Simbody: heave %.2e m, servo %.2e rad; "
                 "MuJoCo connect error %.2e m\n",
-                c.name.c_str(), mf.heave_range_m * 1e3, mf.servo_range_rad, mf.heave_m, mf.servo_rad, ms.heave_m,
+                c.name.c_str(), units::m_to_mm(mf.heave_range_m), mf.servo_range_rad, mf.heave_m, mf.servo_rad, ms.heave_m,
                 ms.servo_rad, fs.heave_m, fs.servo_rad, mujoco.connect_error_m);
     EXPECT_LT(mf.heave_m, kHeaveTol_m);
     EXPECT_LT(mf.servo_rad, kServoTol_rad);
@@ -490,7 +490,7 @@ TEST(MujocoCrossCheck, StiffServoTransientMatchesBothPlants) {
     // the benchmarks time. Not asserted: an accuracy/speed trade, not a check.
     for (const double dt : {1e-3, 2e-4}) {
       const TraceDifference e = difference(run_mujoco(mj, plant, c, duration, dt, mjINT_EULER), fast);
-      std::printf("    MuJoCo Euler at %.1f ms against the fast plant: heave %.2e m, servo %.2e rad\n", dt * 1e3, e.heave_m,
+      std::printf("    MuJoCo Euler at %.1f ms against the fast plant: heave %.2e m, servo %.2e rad\n", units::s_to_ms(dt), e.heave_m,
                   e.servo_rad);
     }
   }
@@ -533,7 +533,7 @@ Eigen::VectorXd mujoco_servo_modes_Hz(MujocoRobot& mj, const Plant& plant) {
   const Eigen::MatrixXd N = svd.matrixV().rightCols(nv - svd.rank());
   const Eigen::MatrixXd Mr = N.transpose() * M * N, Kr = N.transpose() * K * N;
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Kr + Kr.transpose()), 0.5 * (Mr + Mr.transpose()));
-  Eigen::VectorXd f = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() / (2.0 * M_PI);
+  Eigen::VectorXd f = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() / units::kTwoPi;
   std::sort(f.data(), f.data() + f.size());
   return f;
 }
@@ -544,7 +544,7 @@ Eigen::VectorXd stewie_servo_modes_Hz(const Plant& plant, const Payload& payload
   const LinearModel lm = linearize(plant, Vector3d::Zero(), Vector3d::Zero(), payload);
   EXPECT_TRUE(lm.ok) << lm.error;
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(lm.K, lm.M);
-  Eigen::VectorXd f = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() / (2.0 * M_PI);
+  Eigen::VectorXd f = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() / units::kTwoPi;
   std::sort(f.data(), f.data() + f.size());
   return f;
 }

@@ -84,7 +84,7 @@ TEST(Plant, ReducedModelMatchesSimbodyForwardDynamics) {
   for (const Configuration& c : random_configurations(plant.kinematics(), 20, 5)) {
     const Payload p = (n++ % 2) ? offset_payload() : Payload::point(0.3);
     BaseState base;
-    base.f_B_mps2 = Vector3d(20 * u(rng), 20 * u(rng), 9.81 * 12 + 10 * u(rng));
+    base.f_B_mps2 = Vector3d(20 * u(rng), 20 * u(rng), 9.81 * 12 + 10 * u(rng));  // about 12 g: any load will do
     base.w_B_radps = Vector3d(3 * u(rng), 3 * u(rng), 6 * u(rng));
     base.wdot_B_radps2 = Vector3d(30 * u(rng), 30 * u(rng), 30 * u(rng));
     const Vector3d qd(6 * u(rng), 6 * u(rng), 6 * u(rng));

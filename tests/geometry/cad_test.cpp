@@ -33,7 +33,7 @@ namespace stewie::geometry {
 namespace {
 namespace fs = std::filesystem;
 using Eigen::Vector3d;
-constexpr double kPi = units::kPi;
+using units::kPi;
 
 // Round-off of sums over a few thousand tetrahedra: 1e-12 relative.
 constexpr double kExact = 1e-12;
@@ -365,7 +365,7 @@ void write_ascii_stl(const TriangleMesh& m, const fs::path& path) {
   for (const auto& t : m.triangles) {
     f << "facet normal 0 0 0\n outer loop\n";
     for (int k = 0; k < 3; ++k) {
-      const Vector3d v = m.vertices[t[k]] * 1e3;
+      const Vector3d v = units::m_to_mm(m.vertices[t[k]]);
       f << "  vertex " << v.x() << " " << v.y() << " " << v.z() << "\n";
     }
     f << " endloop\nendfacet\n";
@@ -430,7 +430,7 @@ TEST(MeshHealth, BoundaryEdgeExamplesAreTheEdgesEndpoints) {
   const FaultLocation& first = *std::find_if(h.faults.begin(), h.faults.end(), [](const FaultLocation& f) { return f.kind == FaultKind::kBoundaryEdge; });
   for (const Vector3d& p : {(*first.edge)[0], (*first.edge)[1]}) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "[%.3f, %.3f, %.3f]", p.x() * 1e3, p.y() * 1e3, p.z() * 1e3);
+    std::snprintf(buf, sizeof buf, "[%.3f, %.3f, %.3f]", units::m_to_mm(p.x()), units::m_to_mm(p.y()), units::m_to_mm(p.z()));
     EXPECT_NE(line.find(buf), std::string::npos) << buf << " in: " << line;
   }
   EXPECT_NE(line.find(" mm, of triangle "), std::string::npos) << line;
@@ -653,7 +653,7 @@ TEST(MeshImport, HeaderCountsBeyondTheFileSizeFailFastNamingTheCounts) {
                       "property float z\nelement face 12\nproperty list uchar int vertex_indices\nend_header\n";
     for (const auto& v : box.vertices)
       for (int k = 0; k < 3; ++k) {
-        const float f = static_cast<float>(v[k] * 1e3);
+        const float f = static_cast<float>(units::m_to_mm(v[k]));
         bin.append(reinterpret_cast<const char*>(&f), 4);
       }
     for (const auto& t : box.triangles) {

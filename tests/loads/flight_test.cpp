@@ -12,6 +12,7 @@
 
 #include "control/estimator.h"
 #include "dynamics/imu_model.h"
+#include "geometry/units.h"
 #include "loads/loop/controller_config.h"
 #include "loads/flight/flight.h"
 #include "loads/flight/tuning.h"
@@ -56,7 +57,7 @@ TEST(FlightProfile, RatesAndSpecificForceFollowTheAttitude) {
   std::vector<Quaterniond> q;
   std::vector<Vector3d> f;
   for (int k = 0; k <= 1000; ++k) {
-    const double s = 1e-3 * k;
+    const double s = units::ms_to_s(k);
     t.push_back(s);
     q.push_back(Quaterniond(Eigen::AngleAxisd(0.1 * std::sin(2 * units::kPi * s), Vector3d::UnitY())) *
                 Quaterniond(Eigen::AngleAxisd(2.0 * s, Vector3d::UnitZ())));
@@ -495,7 +496,7 @@ TEST(ImuModel, TheFilterHasUnitGainMinusThreeDecibelsAtItsCutoffAndTheDatasheetD
     lp.reset(Vector3d::Zero());
     double peak = 0.0;
     for (int k = 0; k < 4000; ++k) {
-      const double y = lp.step(Vector3d::Constant(std::sin(2 * units::kPi * f * k * 1e-3))).x();
+      const double y = lp.step(Vector3d::Constant(std::sin(2 * units::kPi * f * units::ms_to_s(k)))).x();
       if (k > 2000) peak = std::max(peak, std::abs(y));
     }
     return peak;
@@ -506,9 +507,9 @@ TEST(ImuModel, TheFilterHasUnitGainMinusThreeDecibelsAtItsCutoffAndTheDatasheetD
   lp.reset(Vector3d::Zero());
   double t_in = 0, t_out = 0, prev_in = 0, prev_out = 0;
   for (int k = 1; k < 1000; ++k) {
-    const double x = std::sin(2 * units::kPi * 2.0 * k * 1e-3), y = lp.step(Vector3d::Constant(x)).x();
-    if (k > 300 && prev_in < 0 && x >= 0 && t_in == 0) t_in = k * 1e-3;
-    if (k > 300 && prev_out < 0 && y >= 0 && t_out == 0) t_out = k * 1e-3;
+    const double x = std::sin(2 * units::kPi * 2.0 * units::ms_to_s(k)), y = lp.step(Vector3d::Constant(x)).x();
+    if (k > 300 && prev_in < 0 && x >= 0 && t_in == 0) t_in = units::ms_to_s(k);
+    if (k > 300 && prev_out < 0 && y >= 0 && t_out == 0) t_out = units::ms_to_s(k);
     prev_in = x, prev_out = y;
   }
   EXPECT_NEAR(t_out - t_in, std::sqrt(2.0) / (2 * units::kPi * 44.0), 1.5e-3);  // 1 ms sampling

@@ -109,7 +109,7 @@ TEST(LinkLoads, OnTheSymmetricPadEachRodCarriesAThirdOfThePlateInCompression) {
     ASSERT_TRUE(rod.buckling);
     const double E = robot.structure.rod->youngs_Pa, Sy = robot.structure.rod->yield_Pa;
     const double r_g = std::sqrt(std::min(s.Iy_m4, s.Iz_m4) / s.area_m2), Lr = robot.rod_length_m / r_g;
-    const double Pcr = s.area_m2 * Sy * (1.0 - Sy * Lr * Lr / (4.0 * M_PI * M_PI * E));
+    const double Pcr = s.area_m2 * Sy * (1.0 - Sy * Lr * Lr / (4.0 * units::kPi * units::kPi * E));
     EXPECT_EQ(rod.buckling->formula, "johnson");
     EXPECT_NEAR(rod.buckling->critical_N, Pcr, 1e-12 * Pcr);
     EXPECT_NEAR(rod.buckling->margin, Pcr / (1.4 * rod.buckling->compression_N) - 1.0, 1e-9);
@@ -163,7 +163,7 @@ TEST(ServoShaft, ItsBendingIsTheCrankFreeBodyAboutTheBearing) {
     EXPECT_NEAR(std::abs(o.servo_shafts[i].torsion_Nm), std::abs(o.servos[i].torque_Nm), 1e-9);
     // Solid round shaft: 32 M / (pi d^3) and 16 T / (pi d^3).
     const double d3 = std::pow(robot.servo_shaft->diameter_m, 3);
-    const double sigma = 32 * bending / (M_PI * d3), tau = 16 * std::abs(o.servos[i].torque_Nm) / (M_PI * d3);
+    const double sigma = 32 * bending / (units::kPi * d3), tau = 16 * std::abs(o.servos[i].torque_Nm) / (units::kPi * d3);
     EXPECT_NEAR(o.servo_shafts[i].von_mises_Pa, std::sqrt(sigma * sigma + 3 * tau * tau), 1e-6 * sigma);
   }
   // 5 g sideways bends the SG-90's shaft past its yield: the weak point a lateral load finds.
@@ -250,11 +250,11 @@ TEST(Buckling, TheAl6061RodIsBelowTheTransitionSoJohnsonGovernsNotEuler) {
   // The rod is Al 6061-T6 (68.9 GPa, 276 MPa), a 64 mm rod of about 5 mm diameter.
   EXPECT_EQ(b.material, "Al6061");
   const double r = std::sqrt(I / A), Lr = L / r;
-  const double Cc = std::sqrt(2.0 * M_PI * M_PI * E / Sy);  // about 70.2 for Al 6061
+  const double Cc = std::sqrt(2.0 * units::kPi * units::kPi * E / Sy);  // about 70.2 for Al 6061
   EXPECT_NEAR(Lr, 51.0, 1.0);  // the "about 51"
   EXPECT_LT(Lr, Cc);
-  const double euler_N = M_PI * M_PI * E * I / (L * L);
-  const double johnson_N = A * (Sy - Sy * Sy * Lr * Lr / (4.0 * M_PI * M_PI * E));
+  const double euler_N = units::kPi * units::kPi * E * I / (L * L);
+  const double johnson_N = A * (Sy - Sy * Sy * Lr * Lr / (4.0 * units::kPi * units::kPi * E));
   const Buckling k = column_buckling(s, E, Sy, L);
   EXPECT_EQ(k.formula, "johnson");
   EXPECT_NEAR(k.critical_N, johnson_N, 1e-12 * johnson_N);
@@ -273,14 +273,14 @@ TEST(Buckling, EulerAboveTheTransitionAndBothBranchesMeetThere) {
   const geometry::Section s = geometry::circle_section(0.005);  // a 5 mm round rod
   const double E = 68.9e9, Sy = 276e6;
   const double r = std::sqrt(s.Iy_m4 / s.area_m2);
-  const double Cc = std::sqrt(2.0 * M_PI * M_PI * E / Sy);
+  const double Cc = std::sqrt(2.0 * units::kPi * units::kPi * E / Sy);
   const double L_t = Cc * r;
   // Above: Euler.
   for (double f : {1.0, 1.5, 3.0}) {
     const double L = f * L_t;
     const Buckling k = column_buckling(s, E, Sy, L);
     EXPECT_EQ(k.formula, "euler") << f;
-    const double euler_N = M_PI * M_PI * E * s.Iy_m4 / (L * L);
+    const double euler_N = units::kPi * units::kPi * E * s.Iy_m4 / (L * L);
     EXPECT_NEAR(k.critical_N, euler_N, 1e-12 * euler_N) << f;
   }
   // Below: Johnson, down to the squash load at zero length.
@@ -288,9 +288,9 @@ TEST(Buckling, EulerAboveTheTransitionAndBothBranchesMeetThere) {
     const double L = f * L_t, Lr = L / r;
     const Buckling k = column_buckling(s, E, Sy, L);
     EXPECT_EQ(k.formula, "johnson") << f;
-    const double johnson_N = s.area_m2 * Sy * (1.0 - Sy * Lr * Lr / (4.0 * M_PI * M_PI * E));
+    const double johnson_N = s.area_m2 * Sy * (1.0 - Sy * Lr * Lr / (4.0 * units::kPi * units::kPi * E));
     EXPECT_NEAR(k.critical_N, johnson_N, 1e-12 * johnson_N) << f;
-    EXPECT_LT(k.critical_N, M_PI * M_PI * E * s.Iy_m4 / (L * L)) << f;
+    EXPECT_LT(k.critical_N, units::kPi * units::kPi * E * s.Iy_m4 / (L * L)) << f;
   }
   // At the transition both equal half the squash load (Euler's stress pi^2 E / C_c^2 = sigma_y / 2).
   const Buckling at = column_buckling(s, E, Sy, L_t);

@@ -33,7 +33,7 @@ PoseSpec tilt(double roll_deg, double pitch_deg, double heave_mm) {
   PoseSpec p;
   p.roll_rad = deg_to_rad(roll_deg);
   p.pitch_rad = deg_to_rad(pitch_deg);
-  p.heave_m = heave_mm * 1e-3;
+  p.heave_m = units::mm_to_m(heave_mm);
   return p;
 }
 
@@ -359,7 +359,7 @@ std::pair<double, std::string> hand_max_payload(const dynamics::Robot& robot, co
     if (robot.servo_shaft) {
       const dynamics::ServoShaft& sh = *robot.servo_shaft;
       const Vector3d a = robot.legs[i].axis_B;
-      const double k = 16.0 / (M_PI * std::pow(sh.diameter_m, 3));  // tau = k T, sigma = 2 k M
+      const double k = 16.0 / (units::kPi * std::pow(sh.diameter_m, 3));  // tau = k T, sigma = 2 k M
       const double limit = std::min(sh.yield_Pa / sf.yield, sh.ultimate_Pa / sf.ultimate);
       for (double side : {-1.0, 1.0}) {
         // The moment at the bearing, side x bearing_to_horn along the axis from the crank.

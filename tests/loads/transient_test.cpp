@@ -28,7 +28,7 @@ PoseSpec tilt(double roll_deg, double pitch_deg, double heave_mm) {
   PoseSpec p;
   p.roll_rad = deg_to_rad(roll_deg);
   p.pitch_rad = deg_to_rad(pitch_deg);
-  p.heave_m = heave_mm * 1e-3;
+  p.heave_m = units::mm_to_m(heave_mm);
   return p;
 }
 

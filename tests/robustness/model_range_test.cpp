@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 // A base CSV: 1 s at rest (1 g up), then `lateral_g` sideways with 1 g up for `hold_s`.
 std::string base_csv(double lateral_g, double hold_s) {
-  const double g = 9.80665;
+  const double g = 9.80665;  // written out: the file as its user would type it
   std::string s = "t_s,ax,ay,az,wx,wy,wz\n";
   s += "0,0,0," + std::to_string(g) + ",0,0,0\n1,0,0," + std::to_string(g) + ",0,0,0\n";
   s += "1.05," + std::to_string(lateral_g * g) + ",0," + std::to_string(g) + ",0,0,0\n";

@@ -102,7 +102,7 @@ TEST(ReferenceCad, HomeClearanceMatchesTheHandCalculation) {
   const StudyReport r = run_study((dir / "s.yaml").string(), nullptr);
   const auto& c = dynamic_cast<const loads::ClearanceOutcome&>(*r.cases[0]);
   ASSERT_TRUE(c.ok()) << c.error;
-  const double hand = std::sqrt(0.5 * 0.5 + 4.0 * 4.0) * 1e-3;
+  const double hand = units::mm_to_m(std::sqrt(0.5 * 0.5 + 4.0 * 4.0));
   // Facets of the 1 um tessellation are inside the true surfaces by at most 1 um each; the
   // sampled distance is at most spacing / 2 = 0.25 mm above the true one.
   EXPECT_GE(c.min_clearance_m, hand - 2e-6);

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "geometry/units.h"
 #include "studies/input/config.h"
 #include "studies/report/report.h"
 #include "studies/run/run.h"
@@ -24,8 +25,9 @@ class FlightStudy : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("stewie-flight-" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     // A base standing still, tilted 5 deg about x: the accelerometer reads g along the local
-    // vertical, (0, g sin 5, g cos 5) in the base frame.
-    const double s = 9.80665 * std::sin(5.0 * M_PI / 180.0), c = 9.80665 * std::cos(5.0 * M_PI / 180.0);
+    // vertical, (0, g sin 5, g cos 5) in the base frame. 9.80665 written out: the file as its
+    // user would type it, independent of units.h.
+    const double s = 9.80665 * std::sin(units::deg_to_rad(5.0)), c = 9.80665 * std::cos(units::deg_to_rad(5.0));
     std::ofstream(dir_ / "tilted.csv") << "t_s,ax,ay,az,wx,wy,wz\n0,0," << s << "," << c << ",0,0,0\n30,0," << s << "," << c
                                        << ",0,0,0\n";
   }
@@ -87,7 +89,7 @@ TEST_F(FlightStudy, APilCaseReportsTheImagesCostAndThatItFlewTheHostBuildsPulses
 
 TEST_F(FlightStudy, TheControllerLevelsATiltedPadAndTheServosHoldingHomeDoNot) {
   // The load factor of the same tilted pad, for the quasi-static torques.
-  const double s = std::sin(5.0 * M_PI / 180.0), c = std::cos(5.0 * M_PI / 180.0);
+  const double s = std::sin(units::deg_to_rad(5.0)), c = std::cos(units::deg_to_rad(5.0));
   const std::string f = write("s.yaml",
                               "robot: stewie\ncases:\n"
                               "  - {name: on, type: flight, profile: {csv: tilted.csv, pad_s: 10}, controller: sitl, payload_kg: 0.612, "

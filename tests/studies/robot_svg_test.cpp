@@ -12,6 +12,7 @@
 
 #include "dynamics/kinematics.h"
 #include "geometry/shapes.h"
+#include "geometry/units.h"
 #include "studies/report/robot_svg.h"
 #include "tests/test_support.h"
 
@@ -80,7 +81,7 @@ View parse_view(const std::string& svg, const std::string& name) {
   EXPECT_TRUE(std::regex_search(
       g, m, std::regex(R"re(<line class="scale" x1="(-?[\d.]+)" x2="(-?[\d.]+)"[^>]*/><path[^>]*/><text[^>]*>([\d.]+) mm</text>)re")))
       << name;
-  if (!m.empty()) v.px_per_m = (std::stod(m[2]) - std::stod(m[1])) / (std::stod(m[3]) * 1e-3);
+  if (!m.empty()) v.px_per_m = (std::stod(m[2]) - std::stod(m[1])) / units::mm_to_m(std::stod(m[3]));
   return v;
 }
 
