@@ -31,7 +31,8 @@ add_library(stewie_loads
   flight/flight.cpp
   flight/tuning.cpp)
 target_include_directories(stewie_loads PUBLIC ${STEWIE_ROOT})
-target_link_libraries(stewie_loads PUBLIC stewie_dynamics stewie_loop stewie_control fmt::fmt PRIVATE stewie_firmware_app PkgConfig::FFTW3)
+# The firmware only through stewie_loop: no other part of loads/ includes firmware/ (tests/check_layering.py).
+target_link_libraries(stewie_loads PUBLIC stewie_dynamics stewie_loop stewie_control fmt::fmt PRIVATE PkgConfig::FFTW3)
 find_package(TBB REQUIRED)   # the envelope's sweep across cores (loads/statics/envelope.cpp)
 find_package(ZLIB REQUIRED)  # the envelope's gzip results stream
 target_link_libraries(stewie_loads PRIVATE TBB::tbb ZLIB::ZLIB)

@@ -10,6 +10,10 @@ function(stewie_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Layering (tests/check_layering.py, the folders' READMEs): no #include or library link runs up
+# a layer or across case kinds; the self-test first proves that planted breaks are caught.
+add_test(NAME layering COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py --self-test --root ${STEWIE_ROOT})
+
 stewie_test(geometry_test geometry/mass_properties_test.cpp geometry/cad_test.cpp geometry/mesh_corpus_test.cpp)
 # The corpus test (geometry/mesh_corpus_test.cpp) reads each file with assimp alone too.
 find_package(assimp REQUIRED)
