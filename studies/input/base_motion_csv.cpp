@@ -74,7 +74,7 @@ std::shared_ptr<const dynamics::BaseMotion> read_base_motion_csv(const std::stri
     s.w_B_radps = {v[4], v[5], v[6]};
     // Past 1000 g, or 100 rad/s (16 turns a second), no rocket flies: a unit slip (mm/s^2,
     // deg/s) or a corrupt row.
-    if (s.f_B_mps2.norm() > 1000.0 * units::kStandardGravity_mps2) {
+    if (s.f_B_mps2.norm() > units::gee_to_mps2(1000.0)) {
       throw InputError(fmt::format("{}:{}: columns 2-4 (ax, ay, az): |f| = {:.4g} m/s^2 is past 1000 g: they are in m/s^2",
                                    path, line_no, s.f_B_mps2.norm()));
     }
