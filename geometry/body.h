@@ -18,6 +18,9 @@ struct Part {
   /// When set, the part's density is scaled so its mass is this (the shape's inertia
   /// distribution is kept). Used where a table gives a measured mass.
   std::optional<double> declared_mass_kg;
+  /// Why the declared mass differs from the shape's (the robot file's `mass_note`): shown in
+  /// the mass reconciliation, where a part more than 10 % off is flagged.
+  std::string mass_note;
 };
 
 struct Body {

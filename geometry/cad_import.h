@@ -2,6 +2,7 @@
 // Reading CAD into triangle meshes: STEP through OpenCASCADE, meshes through assimp. Both
 // behind this plain interface (the heavy headers stay in step_import.cpp and mesh_import.cpp).
 
+#include <Eigen/Geometry>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -62,6 +63,17 @@ struct CadFile {
 /// Reads a STEP file (AP203/AP214/AP242), one part per product, tessellated with `tol`.
 /// Units come from the file. Throws CadError.
 CadFile read_step(const std::string& path, const Tessellation& tol = {});
+
+/// One placed product of a STEP assembly: its name and where the assembly puts its own frame
+/// (every enclosing component's location composed), in metres.
+struct StepInstance {
+  std::string product;
+  Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
+};
+
+/// Every instance of a STEP file's assemblies (OpenCASCADE's XDE reader, each location
+/// applied), in the file's order. Throws CadError.
+std::vector<StepInstance> read_step_instances(const std::string& path);
 
 /// Reads a mesh file through assimp (STL ASCII/binary, OBJ, PLY, OFF, glTF/GLB, 3MF, ...).
 /// glTF is metres by its specification and 3MF millimetres by default; the others carry no

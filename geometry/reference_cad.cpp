@@ -92,6 +92,14 @@ gp_Trsf to_trsf(const Eigen::Isometry3d& X) {
 }
 }  // namespace
 
+Eigen::Isometry3d product_frame_in_part(const ReferenceCadParams& p, const std::string& product) {
+  Eigen::Isometry3d X_SP = Eigen::Isometry3d::Identity();
+  if (product == "top_plate") X_SP.translation() = Eigen::Vector3d(0, 0, p.plate_thickness_m / 2);
+  if (product == "link1") X_SP.translation() = Eigen::Vector3d(-p.crank_box_centre_x_m, 0, 0);
+  if (product == "link2") X_SP.translation() = Eigen::Vector3d(-p.rod_length_m / 2, 0, 0);
+  return X_SP;
+}
+
 void write_reference_step(const ReferenceCadParams& params, const std::vector<ProductInstance>& instances,
                           const std::string& path, StepSchema schema) {
   Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));  // no transfer chatter

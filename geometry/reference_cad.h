@@ -42,6 +42,14 @@ struct ProductInstance {
   Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
 };
 
+/// Where a product's own frame sits in the frame of the part it is, as a robot file places that
+/// part's analytic shape (stewie-solids.yaml: a cylinder or box centred on its frame, a sphere
+/// on its centre). top_plate's frame is on its top face (the shape's centre is half its
+/// thickness below), link1's on the servo axis (the box's centre is crank_box_centre_x_m along
+/// x), link2's at the elbow (the rod's centre is half its length along x); the others' frames
+/// are their centres. An assembly places a product at X_WS * product_frame_in_part().
+Eigen::Isometry3d product_frame_in_part(const ReferenceCadParams& params, const std::string& product);
+
 /// STEP application protocols the writer can produce.
 enum class StepSchema { kAP203, kAP214, kAP242 };
 

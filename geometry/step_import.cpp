@@ -5,6 +5,7 @@
 #include <GProp_GProps.hxx>
 #include <Poly_Triangulation.hxx>
 #include <STEPCAFControl_Reader.hxx>
+#include <functional>
 #include <STEPControl_Reader.hxx>
 #include <TColStd_SequenceOfAsciiString.hxx>
 #include <TDF_ChildIterator.hxx>
@@ -169,6 +170,50 @@ CadFile read_step(const std::string& path, const Tessellation& tol) {
     out.parts.push_back(std::move(part));
   }
   if (out.parts.empty()) throw CadError(fmt::format("{}: the STEP file holds no solid parts", path));
+  return out;
+}
+
+std::vector<StepInstance> read_step_instances(const std::string& path) {
+  try {
+    check_input_file(path, kMaxCadBytes, "STEP file");
+  } catch (const InputFileError& e) {
+    throw CadError(e.what());
+  }
+  quiet_occt();
+  Handle(TDocStd_Document) doc;
+  XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
+  STEPCAFControl_Reader reader;
+  reader.SetNameMode(true);
+  if (reader.ReadFile(path.c_str()) != IFSelect_RetDone || !reader.Transfer(doc)) {
+    throw CadError(fmt::format("{}: not a readable STEP file (OpenCASCADE could not parse it)", path));
+  }
+  const Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
+  std::vector<StepInstance> out;
+  // Down every assembly from the free shapes, composing each component's location.
+  std::function<void(const TDF_Label&, const gp_Trsf&)> walk = [&](const TDF_Label& label, const gp_Trsf& X_WL) {
+    if (XCAFDoc_ShapeTool::IsAssembly(label)) {
+      TDF_LabelSequence components;
+      XCAFDoc_ShapeTool::GetComponents(label, components);
+      for (int i = 1; i <= components.Length(); ++i) {
+        const TDF_Label c = components.Value(i);
+        TDF_Label referred;
+        if (!XCAFDoc_ShapeTool::GetReferredShape(c, referred)) continue;
+        walk(referred, X_WL * XCAFDoc_ShapeTool::GetLocation(c).Transformation());
+      }
+      return;
+    }
+    StepInstance inst;
+    inst.product = label_name(label);
+    const double s = kMetresPerOcctUnit;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) inst.X_WP.linear()(r, c) = X_WL.Value(r + 1, c + 1);
+      inst.X_WP.translation()[r] = X_WL.Value(r + 1, 4) * s;
+    }
+    out.push_back(inst);
+  };
+  TDF_LabelSequence free;
+  tool->GetFreeShapes(free);
+  for (int i = 1; i <= free.Length(); ++i) walk(free.Value(i), gp_Trsf());
   return out;
 }
 

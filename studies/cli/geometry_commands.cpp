@@ -156,8 +156,8 @@ int repair_geometry(const std::string& in, const std::string& out, geometry::Len
   return 0;
 }
 
-void make_reference_cad(const std::string& robot_path, const std::string& out_dir) {
-  const dynamics::Robot robot = load_robot(robot_path);
+std::vector<geometry::ProductInstance> write_robot_step(const dynamics::Robot& robot, const dynamics::Configuration& config,
+                                                         const std::string& path) {
   const dynamics::Kinematics kin(robot);
   geometry::ReferenceCadParams p;
   p.crank_length_m = robot.crank_length_m;
@@ -165,15 +165,23 @@ void make_reference_cad(const std::string& robot_path, const std::string& out_di
   for (const auto& leg : robot.legs) p.socket_xy_m.push_back(leg.p_PBall_P.head<2>());
   // Each robot part maps to the product of its name (servo1..3 are one product, "servo").
   std::vector<geometry::ProductInstance> instances;
-  const auto home = kin.body_poses(kin.forward(Eigen::Vector3d::Zero()).config);
-  for (const auto& placed : dynamics::place_parts(robot, home)) {
+  for (const auto& placed : dynamics::place_parts(robot, kin.body_poses(config))) {
     std::string product = placed.part->name;
     if (product.rfind("servo", 0) == 0) product = "servo";
-    instances.push_back({product, placed.X_BS});
+    // The product's own frame, not the shape's centre: the solids robot's shapes are centred,
+    // the products are drawn from the part's joint or face (product_frame_in_part).
+    instances.push_back({product, placed.X_BS * geometry::product_frame_in_part(p, product)});
   }
+  geometry::write_reference_step(p, instances, path);
+  return instances;
+}
+
+void make_reference_cad(const std::string& robot_path, const std::string& out_dir) {
+  const dynamics::Robot robot = load_robot(robot_path);
+  const dynamics::Kinematics kin(robot);
   fs::create_directories(out_dir);
   const std::string step = (fs::path(out_dir) / "stewie.step").string();
-  geometry::write_reference_step(p, instances, step);
+  const auto instances = write_robot_step(robot, kin.forward(Eigen::Vector3d::Zero()).config, step);
   // Meshes of each product, through the same reader a user's STEP takes, coarser for size.
   geometry::Tessellation export_tol;
   export_tol.chordal_m = 1e-5;

@@ -4,7 +4,10 @@
 
 #include <string>
 
+#include "dynamics/robot.h"
+#include "dynamics/kinematics.h"
 #include "geometry/cad_import.h"
+#include "geometry/reference_cad.h"
 
 namespace stewie::studies {
 
@@ -26,5 +29,12 @@ void make_reference_cad(const std::string& robot_path, const std::string& out_di
 /// Writes the robot assembled at a pose (roll, pitch in rad, heave in m) as a glTF file.
 void export_gltf(const std::string& robot_path, double roll_rad, double pitch_rad, double heave_m,
                  const std::string& out_path);
+
+/// Writes `robot`'s parts as STEWIE's reference STEP assembly (geometry/reference_cad.h) at the
+/// pose `config`: each part becomes an instance of the product of its name, placed so that the
+/// product sits where the robot places the part. Returns the instances. For the reference
+/// robot's solids (stewie-solids.yaml), whose part names are the products'.
+std::vector<geometry::ProductInstance> write_robot_step(const dynamics::Robot& robot, const dynamics::Configuration& config,
+                                                         const std::string& path);
 
 }  // namespace stewie::studies

@@ -134,6 +134,10 @@ int run_distributable(const std::vector<std::string>& studies_in, const studies:
   return kExitBadInput;  // not reached: abort() ends the process
 }
 
+// A part whose shape weighs more than this fraction off its declared mass is flagged in the
+// mass reconciliation (issue 22: the reference plate's CAD weighed 23 g against 53 g declared).
+constexpr double kMassReconciliationTolerance = 0.10;
+
 int describe_command(const std::string& robot_arg) {
   const std::string path = studies::resolve_robot(robot_arg, ".");
   const dynamics::Robot robot = studies::load_robot(path);
@@ -183,17 +187,37 @@ int describe_command(const std::string& robot_arg) {
   }
   // Mass reconciliation: each part's mass from its geometry and material against the mass the
   // robot file declares (for STEWIE: the paper's table).
-  fmt::print("mass reconciliation (geometry x density vs declared):\n");
-  fmt::print("  {:<20} {:<8} {:>12} {:>11} {:>11} {:>9}  {}\n", "body.part", "material", "volume mm3", "geometry g",
-             "declared g", "diff", "shape");
+  fmt::print("mass reconciliation (geometry x density vs declared; CHECK: more than {:.0f} % off, with no mass_note):\n",
+             100.0 * kMassReconciliationTolerance);
+  fmt::print("  {:<20} {:<8} {:>12} {:>11} {:>11} {:>9}  {:<6} {}\n", "body.part", "material", "volume mm3", "geometry g",
+             "declared g", "diff", "check", "shape");
+  std::vector<std::string> notes;
+  int unexplained = 0;
   for (const geometry::Body* b : {&robot.plate, &robot.crank, &robot.rod, &robot.base}) {
     for (const auto& p : b->parts) {
       const double geo_g = units::kg_to_g(geometry::part_geometric_mass_kg(p));
       const std::string declared = p.declared_mass_kg ? fmt::format("{:.2f}", units::kg_to_g(*p.declared_mass_kg)) : "-";
-      const std::string diff = p.declared_mass_kg ? fmt::format("{:+.1f} %", 100.0 * (geo_g / units::kg_to_g(*p.declared_mass_kg) - 1.0)) : "";
-      fmt::print("  {:<20} {:<8} {:>12.1f} {:>11.2f} {:>11} {:>9}  {}\n", b->name + "." + p.name, p.material,
-                 units::m3_to_mm3(geometry::volume_m3(p.shape)), geo_g, declared, diff, geometry::describe(p.shape));
+      const double off = p.declared_mass_kg ? geo_g / units::kg_to_g(*p.declared_mass_kg) - 1.0 : 0.0;
+      const std::string diff = p.declared_mass_kg ? fmt::format("{:+.1f} %", 100.0 * off) : "";
+      std::string check;
+      if (std::abs(off) > kMassReconciliationTolerance) {
+        if (p.mass_note.empty()) {
+          check = "CHECK";
+          ++unexplained;
+        } else {
+          check = fmt::format("note {}", notes.size() + 1);
+          notes.push_back(b->name + "." + p.name + ": " + p.mass_note);
+        }
+      }
+      fmt::print("  {:<20} {:<8} {:>12.1f} {:>11.2f} {:>11} {:>9}  {:<6} {}\n", b->name + "." + p.name, p.material,
+                 units::m3_to_mm3(geometry::volume_m3(p.shape)), geo_g, declared, diff, check, geometry::describe(p.shape));
     }
+  }
+  for (std::size_t i = 0; i < notes.size(); ++i) fmt::print("  note {}: {}\n", i + 1, notes[i]);
+  if (unexplained > 0) {
+    fmt::print("  {} part(s) marked CHECK: the declared mass governs the model (the density is scaled to it), so check the "
+               "mass, the shape and the material, or say why in the part's mass_note\n",
+               unexplained);
   }
   fmt::print("bodies (with the declared masses):\n");
   for (const geometry::Body* b : {&robot.plate, &robot.crank, &robot.rod, &robot.base}) {

@@ -239,7 +239,8 @@ void check_mm_position(const ConfigNode& n, const std::string& key, const Vector
 
 // A part's declared mass against its shape and material: a factor near 1000 is kilograms in
 // the g key (or the shape in the wrong unit); past 3x either way it runs, with a warning, since
-// a printed part's infill can be a third of solid.
+// a printed part's infill can be a third of solid. A part whose robot file says why
+// (mass_note) is not warned about: describe shows the note.
 void check_part_mass(const ConfigNode& p, const geometry::Part& part) {
   if (!part.declared_mass_kg) return;
   const double geometric_kg = geometry::part_geometric_mass_kg(part);
@@ -251,7 +252,7 @@ void check_part_mass(const ConfigNode& p, const geometry::Part& part) {
     p.fail_message("mass_g", fmt::format("{:g} g, but the shape in {} weighs {:.4g} g: {:.3g} times that{}", declared_g,
                                          part.material, geometric_g, ratio, ratio < 1e-2 || ratio > 1e2 ? likely : ""));
   }
-  if (ratio > 3.0 || ratio < 1.0 / 3.0) {
+  if ((ratio > 3.0 || ratio < 1.0 / 3.0) && part.mass_note.empty()) {
     p.warn("mass_g", fmt::format("{:g} g is {:.2g} times what the shape weighs in {} ({:.4g} g): check the mass and the shape",
                                  declared_g, ratio, part.material, geometric_g));
   }
@@ -279,6 +280,7 @@ geometry::Body read_body(const ConfigNode& bodies, const std::string& name, Shap
     part.density_kgpm3 = material_or_fail(p, "material", part.material).density_kgpm3;
     if (p.has("mass_g")) part.declared_mass_kg = units::g_to_kg(p.number_in("mass_g", 1e-6, 1e6));
     else p.number("mass_g", 0.0);  // mark as known for the unknown-key check
+    part.mass_note = p.string("mass_note", "");
     check_part_mass(p, part);
     const geometry::TriangleMesh mesh = geometry::tessellate(part.shape);
     Eigen::AlignedBox3d box;

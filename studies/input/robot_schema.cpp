@@ -161,7 +161,10 @@ const MapSpec& part() {
        optional_key("position_mm", "[x, y, z]", "mm", "[0, 0, 0]", "the shape's origin in the body frame"),
        optional_key("rotation_deg", "[roll, pitch, yaw]", "deg", "[0, 0, 0]", "the shape's orientation (z-y-x)"),
        required_key("material", "string", "", "a material of the table (geometry/materials.cpp): its density"),
-       optional_key("mass_g", "number", "g", "from the shape's volume", "a measured mass: scales the density, keeps the shape's inertia")}};
+       optional_key("mass_g", "number", "g", "from the shape's volume", "a measured mass: scales the density, keeps the shape's inertia"),
+       optional_key("mass_note", "string", "", "",
+                    "why mass_g differs from the shape's mass (stewie describe flags a part more than 10 % off; a noted part "
+                    "is not warned about)")}};
   return m;
 }
 

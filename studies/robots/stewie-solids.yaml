@@ -102,6 +102,7 @@ bodies:
         position_mm: [0, 0, -2]
         material: ABS
         mass_g: 53
+        mass_note: "PAPER: 53 g is the paper's top plate as flown; the CAD disc (85 mm, 4 mm, its sockets and centre hole) weighs 23 g in ABS. ASSUMPTION: the rest is what the disc does not draw (the IMU board, fasteners, the ball sockets). The declared mass governs the model, so the plate's own modes follow it"
   crank:
     # The crank's CAD part has holes and a hub: not a prism, so its beam section is declared
     # (the 10 x 6 mm bar it is cut from); the rod's comes from its CAD cylinder.
@@ -112,6 +113,7 @@ bodies:
         position_mm: [7.5, 0, 0]
         material: Al6061
         mass_g: 13
+        mass_note: "PAPER: 13 g is the crank with its servo horn; the CAD draws the bar and the horn's hub (4 g in Al6061)"
   rod:
     parts:
       - name: link2                 # PAPER: aluminium 6061, 4 g
@@ -119,11 +121,13 @@ bodies:
         position_mm: [32, 0, 0]
         material: Al6061
         mass_g: 4
+        mass_note: "PAPER: 4 g is the rod as built; ASSUMPTION: the difference from the CAD rod (3.4 g) is its rod-end threads and nut"
       - name: ball_joint            # PAPER: plastic, 3 g (carried by the rod end)
         shape: {sphere: {radius_mm: 6}}
         position_mm: [64, 0, 0]
         material: POM
         mass_g: 3
+        mass_note: "PAPER: 3 g is the ball joint with its socket; the CAD draws the ball alone (1.3 g in POM)"
   base:                             # fixed to the rocket: reported, not loaded
     parts:
       - name: base_plate            # PAPER: steel, 85 g
@@ -142,15 +146,18 @@ bodies:
         rotation_deg: [0, 0, 90]
         material: ABS
         mass_g: 9
+        mass_note: "PAPER: 9 g is the SG-90's datasheet mass (motor, gears, board); the CAD box is its envelope in ABS (6.2 g)"
       - name: servo2
         shape: {box: {size_mm: [11.8, 22.2, 22.7]}}
         position_mm: [-13.86, -8, -6]
         rotation_deg: [0, 0, 210]
         material: ABS
         mass_g: 9
+        mass_note: "PAPER: 9 g is the SG-90's datasheet mass (motor, gears, board); the CAD box is its envelope in ABS (6.2 g)"
       - name: servo3
         shape: {box: {size_mm: [11.8, 22.2, 22.7]}}
         position_mm: [13.86, -8, -6]
         rotation_deg: [0, 0, 330]
         material: ABS
         mass_g: 9
+        mass_note: "PAPER: 9 g is the SG-90's datasheet mass (motor, gears, board); the CAD box is its envelope in ABS (6.2 g)"

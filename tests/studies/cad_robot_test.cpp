@@ -2,7 +2,9 @@
 // kind with the simple-solid robot, its clearance matches a hand calculation, and a user's bad
 // CAD gets a clear error.
 #include <gtest/gtest.h>
+#include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -58,7 +60,64 @@ TEST(ReferenceCad, CommittedStepMatchesTheGenerator) {
     EXPECT_NEAR(a.mass_kg, b.mass_kg, 1e-9 * b.mass_kg) << fresh.parts[i].name;
     EXPECT_LT((a.p_BoBcm_B - b.p_BoBcm_B).norm(), 1e-9) << fresh.parts[i].name;
   }
+  // And every instance where the generator places it (issue 22: the placements were wrong).
+  const auto fresh_instances = geometry::read_step_instances((dir / "stewie.step").string());
+  const auto committed_instances = geometry::read_step_instances(std::string(STEWIE_SOURCE_DIR) + "/studies/robots/cad/stewie.step");
+  ASSERT_EQ(fresh_instances.size(), committed_instances.size());
+  for (std::size_t i = 0; i < fresh_instances.size(); ++i) {
+    EXPECT_EQ(fresh_instances[i].product, committed_instances[i].product);
+    EXPECT_LT((fresh_instances[i].X_WP.matrix() - committed_instances[i].X_WP.matrix()).norm(), 1e-9) << i;
+  }
   for (const char* f : {"top_plate.stl", "link1.obj", "link2.ply"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  fs::remove_all(dir);
+}
+
+// Issue 22: the written STEP assembly, read back with OpenCASCADE's XDE reader (each instance's
+// location applied), puts every product where the model puts the part. The model is the CAD
+// robot (stewie.yaml), whose parts are these products placed by the robot file; the STEP is
+// written from the solids robot (stewie-solids.yaml), whose centred shapes the writer maps to
+// the products' own frames. Each instance's world bounding box and centroid, its product's
+// mesh placed by the STEP, against the same mesh placed by the model, at home and two tilted
+// poses, to 1e-6 m (the meshes are the same file's: the two agree to round-off, ~1e-15 m; a
+// product placed from its shape's centre instead, the bug, is off by 2 to 32 mm).
+TEST(ReferenceCad, StepInstancesSitWhereTheModelPlacesTheParts) {
+  const fs::path dir = temp_dir("placement");
+  const dynamics::Robot solids = load_robot(reference_solids_robot_path());
+  const dynamics::Robot cad = load_robot(reference_robot_path());
+  const dynamics::Kinematics kin_solids(solids), kin_cad(cad);
+  auto centroid_and_box = [](const geometry::TriangleMesh& m, const Eigen::Isometry3d& X) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero(), lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+    for (const auto& v : m.vertices) {
+      const Eigen::Vector3d w = X * v;
+      c += w;
+      lo = lo.cwiseMin(w), hi = hi.cwiseMax(w);
+    }
+    return std::array<Eigen::Vector3d, 3>{c / static_cast<double>(m.vertices.size()), lo, hi};
+  };
+  for (const auto& [roll_deg, pitch_deg, heave_mm] : std::vector<std::array<double, 3>>{{0, 0, 0}, {6, -4, 2}, {-5, 7, -3}}) {
+    SCOPED_TRACE(fmt::format("roll {} deg, pitch {} deg, heave {} mm", roll_deg, pitch_deg, heave_mm));
+    const auto pose_solids = kin_solids.inverse(units::deg_to_rad(roll_deg), units::deg_to_rad(pitch_deg), units::mm_to_m(heave_mm));
+    const auto pose_cad = kin_cad.inverse(units::deg_to_rad(roll_deg), units::deg_to_rad(pitch_deg), units::mm_to_m(heave_mm));
+    ASSERT_TRUE(pose_solids.ok && pose_cad.ok);
+    const std::string step = (dir / "robot.step").string();
+    write_robot_step(solids, pose_solids.config, step);
+    const auto instances = geometry::read_step_instances(step);
+    const auto products = geometry::read_step(step);
+    const auto model = dynamics::place_parts(cad, kin_cad.body_poses(pose_cad.config));
+    ASSERT_EQ(instances.size(), model.size());
+    for (std::size_t i = 0; i < model.size(); ++i) {
+      std::string product = model[i].part->name;
+      if (product.rfind("servo", 0) == 0) product = "servo";
+      ASSERT_EQ(instances[i].product, product) << i;
+      const geometry::TriangleMesh* mesh = nullptr;
+      for (const auto& p : products.parts)
+        if (p.name == product) mesh = &p.mesh;
+      ASSERT_TRUE(mesh) << product;
+      const auto in_step = centroid_and_box(*mesh, instances[i].X_WP);
+      const auto in_model = centroid_and_box(*mesh, model[i].X_BS);
+      for (int k = 0; k < 3; ++k) EXPECT_LT((in_step[k] - in_model[k]).norm(), 1e-6) << model[i].name << " quantity " << k;
+    }
+  }
   fs::remove_all(dir);
 }
 
