@@ -17,6 +17,7 @@ add_library(stewie_studies
   cases/flight_kind.cpp
   cases/tuning_kind.cpp
   cases/envelope_kind.cpp
+  report/document.cpp
   report/report.cpp
   report/svg_plot.cpp
   report/robot_svg.cpp
