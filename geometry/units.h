@@ -17,6 +17,7 @@ constexpr double kgf_to_N(double kgf) { return kgf * kStandardGravity_mps2; }
 constexpr double N_to_kgf(double N) { return N / kStandardGravity_mps2; }
 constexpr double kgcm_to_Nm(double kgcm) { return kgcm * kStandardGravity_mps2 * 1e-2; }
 constexpr double Nm_to_kgcm(double Nm) { return Nm / (kStandardGravity_mps2 * 1e-2); }
+constexpr double Pa_to_MPa(double Pa) { return Pa * 1e-6; }
 /// Load factor in g (apparent gravity) to acceleration in m/s^2.
 constexpr double gee_to_mps2(double gee) { return gee * kStandardGravity_mps2; }
 constexpr double mps2_to_gee(double a) { return a / kStandardGravity_mps2; }

@@ -19,6 +19,7 @@ add_library(stewie_studies
   cases/envelope_kind.cpp
   report/document.cpp
   report/report.cpp
+  report/report_format.cpp
   report/svg_plot.cpp
   report/robot_svg.cpp
   run/run.cpp

@@ -13,6 +13,7 @@
 #include "loads/analysis.h"
 #include "studies/input/config.h"
 #include "studies/input/schema.h"
+#include "studies/report/document.h"
 
 namespace stewie::studies {
 
@@ -58,12 +59,11 @@ class CaseKind {
                                                 const CaseDefaults& defaults) const = 0;
   /// The case's own fields of report.json (the common ones are added by the caller).
   virtual nlohmann::json to_json(const loads::Outcome& o) const = 0;
-  /// A section heading the cases of this kind in report.md / report.html (may be empty).
-  virtual std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const = 0;
-  virtual std::string html_summary(const std::vector<const loads::Outcome*>& cases) const = 0;
+  /// The part of report.md and report.html heading the cases of this kind (may be empty),
+  /// written once for both (studies/report/document.h).
+  virtual doc::Block summary(const std::vector<const loads::Outcome*>& cases) const = 0;
   /// Each case's own section (may be empty).
-  virtual std::string markdown_section(const loads::Outcome& o) const = 0;
-  virtual std::string html_section(const loads::Outcome& o) const = 0;
+  virtual doc::Block section(const loads::Outcome& o) const = 0;
   /// Rows of the shared CSV tables and files of the case's own.
   virtual void files(const loads::Outcome&, ReportFiles&) const {}
 };

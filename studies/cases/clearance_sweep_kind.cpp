@@ -11,6 +11,7 @@ namespace stewie::studies {
 namespace {
 using loads::ClearanceOutcome;
 using nlohmann::json;
+using units::m_to_mm;
 using units::rad_to_deg;
 
 const ClearanceOutcome& as_cl(const loads::Outcome& o) { return static_cast<const ClearanceOutcome&>(o); }
@@ -34,7 +35,7 @@ class ClearanceSweepKind final : public CaseKind {
     cs.name = name;
     cs.roll_rad = read_range(c, "roll_deg", -90.0, 90.0, units::deg_to_rad(1.0));
     cs.pitch_rad = read_range(c, "pitch_deg", -90.0, 90.0, units::deg_to_rad(1.0));
-    cs.heave_m = read_range(c, "heave_mm", -1000.0, 1000.0, 1e-3);
+    cs.heave_m = read_range(c, "heave_mm", -1000.0, 1000.0, units::mm_to_m(1.0));
     cs.allowable_m = units::mm_to_m(c.number_in("min_clearance_mm", 0.0, 1000.0, 0.0));
     return std::make_unique<loads::ClearanceSweepAnalysis>(cs);
   }
@@ -46,8 +47,8 @@ class ClearanceSweepKind final : public CaseKind {
     json c;
     c["inputs"] = {{"roll_deg", range(in.roll_rad, rad_to_deg(1.0))},
                    {"pitch_deg", range(in.pitch_rad, rad_to_deg(1.0))},
-                   {"heave_mm", range(in.heave_m, 1e3)},
-                   {"min_clearance_mm", in.allowable_m * 1e3}};
+                   {"heave_mm", range(in.heave_m, m_to_mm(1.0))},
+                   {"min_clearance_mm", m_to_mm(in.allowable_m)}};
     if (!r.ok()) return c;
     c["clearance"] = {{"min_clearance_m", r.min_clearance_m},
                       {"allowable_m", in.allowable_m},
@@ -66,49 +67,33 @@ class ClearanceSweepKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md = "## Clearance\n\n";
-    md += fmt::format("Smallest distance between parts that should not touch, over each sweep's grid of reachable "
-                      "poses (sampled to within {:.2f} mm).\n\n",
-                      loads::ClearanceChecker::kSampleSpacing_m / 2 * 1e3);
-    md += "| case | poses (unreachable) | min clearance (mm) | between | at roll / pitch / heave | allowable (mm) | result |\n";
-    md += "|---|---|---|---|---|---|---|\n";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Clearance");
+    b.paragraph(fmt::format("Smallest distance between parts that should not touch, over each sweep's grid of reachable "
+                            "poses (sampled to within {:.2f} mm).",
+                            m_to_mm(loads::ClearanceChecker::kSampleSpacing_m / 2)));
+    doc::Table t{{"case", "poses (unreachable)", "min clearance (mm)", "between", "at roll / pitch / heave", "allowable (mm)",
+                  "result"},
+                 {}};
     for (const loads::Outcome* o : cases) {
       const ClearanceOutcome& c = as_cl(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | | | | | | **ERROR**: {} |\n", c.name, c.error);
+        t.rows.push_back(error_row({c.name}, c.error, t.header.size()));
         continue;
       }
-      md += fmt::format("| {} | {} ({}) | {}{:.3f} | {} / {} | {:.2f} deg / {:.2f} deg / {:.2f} mm | {:.2f} | {} |\n", c.name,
-                        c.poses_checked, c.poses_unreachable, c.interference ? "INTERFERENCE " : "", c.min_clearance_m * 1e3,
-                        c.part_a, c.part_b, rad_to_deg(c.worst_rpy_rad[0]), rad_to_deg(c.worst_rpy_rad[1]),
-                        c.worst_heave_m * 1e3, c.input.allowable_m * 1e3, c.pass() ? "pass" : "**FAIL**");
+      t.row({c.name, fmt::format("{} ({})", c.poses_checked, c.poses_unreachable),
+             fmt::format("{}{:.3f}", c.interference ? "INTERFERENCE " : "", m_to_mm(c.min_clearance_m)),
+             c.part_a + " / " + c.part_b,
+             fmt::format("{:.2f} deg / {:.2f} deg / {:.2f} mm", rad_to_deg(c.worst_rpy_rad[0]), rad_to_deg(c.worst_rpy_rad[1]),
+                         m_to_mm(c.worst_heave_m)),
+             fmt::format("{:.2f}", m_to_mm(c.input.allowable_m)), verdict_text(c.pass())});
     }
-    return md + "\n";
+    b.table(std::move(t));
+    return b;
   }
 
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Clearance</h2><table><tr><th>case</th><th>poses (unreachable)</th><th>min clearance (mm)</th>"
-                    "<th>between</th><th>roll / pitch / heave</th><th>allowable (mm)</th><th>result</th></tr>";
-    for (const loads::Outcome* o : cases) {
-      const ClearanceOutcome& c = as_cl(*o);
-      if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
-                         escape_html(c.error));
-        continue;
-      }
-      h += fmt::format("<tr><td>{}</td><td>{} ({})</td><td>{}{:.3f}</td><td>{} / {}</td><td>{:.2f}&deg; / {:.2f}&deg; / "
-                       "{:.2f} mm</td><td>{:.2f}</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), c.poses_checked, c.poses_unreachable, c.interference ? "INTERFERENCE " : "",
-                       c.min_clearance_m * 1e3, escape_html(c.part_a), escape_html(c.part_b), rad_to_deg(c.worst_rpy_rad[0]),
-                       rad_to_deg(c.worst_rpy_rad[1]), c.worst_heave_m * 1e3, c.input.allowable_m * 1e3,
-                       c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
-    }
-    return h + "</table>";
-  }
-
-  std::string markdown_section(const loads::Outcome&) const override { return ""; }
-  std::string html_section(const loads::Outcome&) const override { return ""; }
+  doc::Block section(const loads::Outcome&) const override { return {}; }
 };
 }  // namespace
 

@@ -21,6 +21,7 @@ namespace {
 using loads::EnvelopeOutcome;
 using loads::EnvelopePoint;
 using nlohmann::json;
+using units::m_to_mm;
 using units::rad_to_deg;
 
 constexpr int kMaxDirections = 10000;
@@ -35,14 +36,14 @@ json range_json(const loads::Range& r, double scale) { return json::array({r.min
 
 json case_json(const EnvelopePoint& p) {
   return {{"index", p.index},
-          {"pose", {{"roll_deg", rad_to_deg(p.roll_rad)}, {"pitch_deg", rad_to_deg(p.pitch_rad)}, {"heave_mm", p.heave_m * 1e3}}},
+          {"pose", {{"roll_deg", rad_to_deg(p.roll_rad)}, {"pitch_deg", rad_to_deg(p.pitch_rad)}, {"heave_mm", m_to_mm(p.heave_m)}}},
           {"load_factor_g", json_vec(p.load_factor_g)},
           {"payload_kg", p.payload_kg}};
 }
 
 std::string case_text(const EnvelopePoint& p) {
   return fmt::format("roll {:.2f} deg, pitch {:.2f} deg, heave {:.2f} mm, load {} g, payload {:g} kg", rad_to_deg(p.roll_rad),
-                     rad_to_deg(p.pitch_rad), p.heave_m * 1e3, format_vec(p.load_factor_g, "{:.3g}"), p.payload_kg);
+                     rad_to_deg(p.pitch_rad), m_to_mm(p.heave_m), format_vec(p.load_factor_g, "{:.3g}"), p.payload_kg);
 }
 
 // A mass list under `key`: `0.612` or `[0, 0.612]`.
@@ -255,7 +256,7 @@ class EnvelopeKind final : public CaseKind {
     e.name = name;
     e.roll_rad = read_range(c, "roll_deg", -90.0, 90.0, units::deg_to_rad(1.0));
     e.pitch_rad = read_range(c, "pitch_deg", -90.0, 90.0, units::deg_to_rad(1.0));
-    e.heave_m = read_range(c, "heave_mm", -1000.0, 1000.0, 1e-3);
+    e.heave_m = read_range(c, "heave_mm", -1000.0, 1000.0, units::mm_to_m(1.0));
 
     const ConfigNode lf = c.map("load_factor_g");
     lf.expect(*schema()[1]);
@@ -296,7 +297,7 @@ class EnvelopeKind final : public CaseKind {
     json c;
     c["inputs"] = {{"roll_deg", range_json(in.roll_rad, rad_to_deg(1.0))},
                    {"pitch_deg", range_json(in.pitch_rad, rad_to_deg(1.0))},
-                   {"heave_mm", range_json(in.heave_m, 1e3)},
+                   {"heave_mm", range_json(in.heave_m, m_to_mm(1.0))},
                    {"load_factor_g", {{"magnitude", range_json(in.magnitude_g, 1.0)}, {"directions", in.directions_description}}},
                    {"payload_kg", in.payloads_kg},
                    {"payload", {{"mass_kg", in.payloads_kg},
@@ -356,117 +357,79 @@ class EnvelopeKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md =
-        "## Envelopes\n\nThe worst of each quantity over every pose, load direction, magnitude and payload of the grid "
-        "(docs/envelope.md); poses beyond the servo travel, unreachable or singular are skipped.\n\n";
-    md += "| case | cases (poses skipped) | worst servo (N m) | margin | worst joint (N) | link margin | self-check | cases/s | "
-          "result |\n|---|---|---|---|---|---|---|---|---|\n";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Envelopes");
+    b.paragraph("The worst of each quantity over every pose, load direction, magnitude and payload of the grid "
+                "(docs/envelope.md); poses beyond the servo travel, unreachable or singular are skipped.");
+    doc::Table t{{"case", "cases (poses skipped)", "worst servo (N m)", "margin", "worst joint (N)", "link margin", "self-check",
+                  "cases/s", "result"},
+                 {}};
     for (const loads::Outcome* o : cases) {
       const EnvelopeOutcome& c = as_env(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | | | | | | | | **ERROR**: {} |\n", c.name, c.error);
+        t.rows.push_back(error_row({c.name}, c.error, t.header.size()));
         continue;
       }
-      md += fmt::format("| {} | {} ({}) | {:.4f} ({}) | {} | {:.2f} ({}) | {} | {:.1e} | {:.3g} | {} |\n", c.name,
-                        c.cases_evaluated, c.poses_skipped, c.worst_servo.torque_Nm, c.worst_servo.name,
-                        md_margin(c.worst_servo.margin), c.worst_joint.force_N, c.worst_joint.name,
-                        c.link ? md_margin(c.link->margin_yield) + " (" + c.link->name + ")" : std::string("n/a"),
-                        c.self_check.worst_relative_difference, c.cases_per_s(), c.pass() ? "pass" : "**FAIL**");
+      t.row({c.name, fmt::format("{} ({})", c.cases_evaluated, c.poses_skipped),
+             fmt::format("{:.4f} ({})", c.worst_servo.torque_Nm, c.worst_servo.name), margin_text(c.worst_servo.margin),
+             fmt::format("{:.2f} ({})", c.worst_joint.force_N, c.worst_joint.name),
+             c.link ? margin_text(c.link->margin_yield) + " (" + c.link->name + ")" : doc::Text("n/a"),
+             fmt::format("{:.1e}", c.self_check.worst_relative_difference), fmt::format("{:.3g}", c.cases_per_s()),
+             verdict_text(c.pass())});
     }
-    return md + "\n";
+    b.table(std::move(t));
+    return b;
   }
 
-  std::string markdown_section(const loads::Outcome& o) const override {
+  doc::Block section(const loads::Outcome& o) const override {
     const EnvelopeOutcome& c = as_env(o);
-    std::string md = fmt::format("## {}\n\n", c.name);
-    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
-    md += fmt::format("{} poses x {} payloads x {} directions x {} magnitudes: {} cases evaluated, {} poses skipped ({} beyond "
-                      "the servo travel, {} unreachable, {} singular), in {:.2f} s on {} threads ({:.3g} cases/s).{}\n\n",
-                      c.poses_total, c.input.payloads_kg.size(), c.input.directions.size(), c.input.magnitude_g.steps,
-                      c.cases_evaluated, c.poses_skipped, c.skipped_beyond_travel, c.skipped_unreachable, c.skipped_singular,
-                      c.seconds, c.threads, c.cases_per_s(),
-                      c.results_csv.empty() ? "" : fmt::format(" Every case: `{}`.", case_file(c.name, c.results_csv)));
+    doc::Block b;
+    b.heading(3, c.name);
+    if (!c.ok()) return b.paragraph(error_text(c.error));
+    b.paragraph(c.headline + ".");
+    doc::Text grid = fmt::format("{} poses x {} payloads x {} directions x {} magnitudes: {} cases evaluated, {} poses skipped ({} "
+                                 "beyond the servo travel, {} unreachable, {} singular), in {:.2f} s on {} threads ({:.3g} cases/s).",
+                                 c.poses_total, c.input.payloads_kg.size(), c.input.directions.size(), c.input.magnitude_g.steps,
+                                 c.cases_evaluated, c.poses_skipped, c.skipped_beyond_travel, c.skipped_unreachable,
+                                 c.skipped_singular, c.seconds, c.threads, c.cases_per_s());
+    if (!c.results_csv.empty()) grid += " Every case: " + doc::code(case_file(c.name, c.results_csv)) + ".";
+    b.paragraph(grid);
     if (!c.input.payload_body.p_PQ_P.isZero()) {
-      md += fmt::format("Payload body: centre of mass {} mm from the plate point (plate frame).\n\n",
-                        format_vec(c.input.payload_body.p_PQ_P * 1e3, "{:.3g}"));
+      const Eigen::Vector3d& com = c.input.payload_body.p_PQ_P;
+      b.paragraph(fmt::format("Payload body: centre of mass {} mm from the plate point (plate frame).",
+                              format_vec({m_to_mm(com.x()), m_to_mm(com.y()), m_to_mm(com.z())}, "{:.3g}")));
     }
-    md += "| worst | value | margin | case |\n|---|---|---|---|\n";
+    doc::Table worst{{"worst", "value", "margin", "case"}, {}};
     for (const auto& s : c.servos) {
-      md += fmt::format("| servo {} | {:.4f} N m | {} | {} |\n", s.name, s.torque_Nm, md_margin(s.margin), case_text(s.at));
-      md += fmt::format("| gear train {} | {:.4f} N m | {} | the same |\n", s.name, s.gear_torque_Nm, md_margin(s.gear_margin));
+      worst.row({"servo " + s.name, fmt::format("{:.4f} N m", s.torque_Nm), margin_text(s.margin), case_text(s.at)});
+      worst.row({"gear train " + s.name, fmt::format("{:.4f} N m", s.gear_torque_Nm), margin_text(s.gear_margin), "the same"});
     }
-    for (const auto& j : c.joints) md += fmt::format("| joint {} | {:.2f} N | | {} |\n", j.name, j.force_N, case_text(j.at));
+    for (const auto& j : c.joints) worst.row({"joint " + j.name, fmt::format("{:.2f} N", j.force_N), "", case_text(j.at)});
     if (c.link) {
-      md += fmt::format("| link stress {} | {:.3g} MPa | {} (yield) | {} |\n", c.link->name, c.link->von_mises_Pa * 1e-6,
-                        md_margin(c.link->margin_yield), case_text(c.link->at));
+      worst.row({"link stress " + c.link->name, fmt::format("{:.3g} MPa", units::Pa_to_MPa(c.link->von_mises_Pa)),
+                 margin_text(c.link->margin_yield) + " (yield)", case_text(c.link->at)});
     }
-    md += fmt::format("\nSelf-check against Simbody: {} cases, worst relative difference {:.1e} (link stress {:.1e}, {} bound "
-                      "violations).\n\n",
-                      c.self_check.sampled, c.self_check.worst_relative_difference, c.self_check.link_stress_relative_difference,
-                      c.self_check.link_bound_violations);
-    return md;
-  }
-
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Envelopes</h2><table><tr><th>case</th><th>cases (poses skipped)</th><th>worst servo (N m)</th>"
-                    "<th>margin</th><th>worst joint (N)</th><th>link margin</th><th>self-check</th><th>cases/s</th>"
-                    "<th>result</th></tr>";
-    for (const loads::Outcome* o : cases) {
-      const EnvelopeOutcome& c = as_env(*o);
-      if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td colspan=7>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
-                         escape_html(c.error));
-        continue;
-      }
-      h += fmt::format("<tr><td>{}</td><td>{} ({})</td><td>{:.4f} ({})</td><td>{}</td><td>{:.2f} ({})</td><td>{}</td>"
-                       "<td>{:.1e}</td><td>{:.3g}</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), c.cases_evaluated, c.poses_skipped, c.worst_servo.torque_Nm,
-                       escape_html(c.worst_servo.name), html_margin(c.worst_servo.margin), c.worst_joint.force_N,
-                       escape_html(c.worst_joint.name),
-                       c.link ? html_margin(c.link->margin_yield) + " (" + escape_html(c.link->name) + ")" : std::string("n/a"),
-                       c.self_check.worst_relative_difference, c.cases_per_s(), c.pass() ? "pass" : "fail",
-                       c.pass() ? "pass" : "FAIL");
-    }
-    return h + "</table>";
-  }
-
-  std::string html_section(const loads::Outcome& o) const override {
-    const EnvelopeOutcome& c = as_env(o);
-    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
-    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
-    h += "<p>" + escape_html(c.headline) + ".</p>";
-    h += "<table><tr><th>worst</th><th>value</th><th>margin</th><th>case</th></tr>";
-    for (const auto& s : c.servos) {
-      h += fmt::format("<tr><td>servo {}</td><td>{:.4f} N m</td><td>{}</td><td>{}</td></tr>", escape_html(s.name), s.torque_Nm,
-                       html_margin(s.margin), escape_html(case_text(s.at)));
-      h += fmt::format("<tr><td>gear train {}</td><td>{:.4f} N m</td><td>{}</td><td>the same</td></tr>", escape_html(s.name),
-                       s.gear_torque_Nm, html_margin(s.gear_margin));
-    }
-    for (const auto& j : c.joints) {
-      h += fmt::format("<tr><td>joint {}</td><td>{:.2f} N</td><td></td><td>{}</td></tr>", escape_html(j.name), j.force_N,
-                       escape_html(case_text(j.at)));
-    }
-    if (c.link) {
-      h += fmt::format("<tr><td>link stress {}</td><td>{:.3g} MPa</td><td>{} (yield)</td><td>{}</td></tr>",
-                       escape_html(c.link->name), c.link->von_mises_Pa * 1e-6, html_margin(c.link->margin_yield),
-                       escape_html(case_text(c.link->at)));
-    }
-    h += "</table>";
+    b.table(std::move(worst));
+    b.paragraph(fmt::format("Self-check against Simbody: {} cases, worst relative difference {:.1e} (link stress {:.1e}, {} bound "
+                            "violations).",
+                            c.self_check.sampled, c.self_check.worst_relative_difference,
+                            c.self_check.link_stress_relative_difference, c.self_check.link_bound_violations));
     // Heat maps of the worst servo margin: one per heave level over every direction, magnitude
     // and payload, and one of the worst case's direction alone at its heave level.
     const int nh = c.input.heave_m.steps;
     const MarginScale scale = scale_of(c.pose_margin);
-    h += "<p>Worst servo margin over roll and pitch (red: negative, darker is worse; green: positive; grey: poses "
-         "skipped).</p><p>";
+    std::vector<std::string> maps;
     for (int ih : heave_levels(c)) {
-      h += heat_map(c, scale, c.pose_margin, ih, fmt::format("heave {:.2f} mm: every load", c.input.heave_m.at(ih) * 1e3)) + " ";
+      maps.push_back(heat_map(c, scale, c.pose_margin, ih, fmt::format("heave {:.2f} mm: every load", m_to_mm(c.input.heave_m.at(ih)))));
     }
     const int worst_ih = c.worst_servo.at.pose % nh;
-    h += heat_map(c, scale_of(c.pose_margin_worst_direction), c.pose_margin_worst_direction, worst_ih,
-                  fmt::format("heave {:.2f} mm: the worst direction {}", c.input.heave_m.at(worst_ih) * 1e3,
-                              format_vec(c.input.directions[c.worst_servo.at.direction], "{:.3f}")));
-    return h + "</p>";
+    maps.push_back(heat_map(c, scale_of(c.pose_margin_worst_direction), c.pose_margin_worst_direction, worst_ih,
+                            fmt::format("heave {:.2f} mm: the worst direction {}", m_to_mm(c.input.heave_m.at(worst_ih)),
+                                        format_vec(c.input.directions[c.worst_servo.at.direction], "{:.3f}"))));
+    b.figure(std::move(maps),
+             "Worst servo margin over roll and pitch (red: negative, darker is worse; green: positive; grey: poses skipped).");
+    return b;
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {

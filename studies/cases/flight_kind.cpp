@@ -335,119 +335,74 @@ class FlightKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md =
-        "## Flights\n\nWhole flights with the flight firmware in the loop (`sitl`) or the servos holding home "
-        "(`off`). Tilt is the plate against its reference (the local vertical, or the rocket with `reference: "
-        "rocket`); the base's own tilt is what the controller had to take out.\n\n";
-    md += "| case | controller | profile | max tilt (deg) | worst phase | rms tilt (deg) | peak load, rocket (g) | peak load, "
-          "plate (g) | peak servo (N m) | margin | saturated (s) | faults | result |\n|---|---|---|---|---|---|---|---|---|---|---|"
-          "---|---|\n";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Flights");
+    b.paragraph("Whole flights with the flight firmware in the loop (" + doc::code("sitl") + ") or the servos holding home (" +
+                doc::code("off") + "). Tilt is the plate against its reference (the local vertical, or the rocket with " +
+                doc::code("reference: rocket") + "); the base's own tilt is what the controller had to take out.");
+    doc::Table t{{"case", "controller", "profile", "max tilt (deg)", "worst phase", "rms tilt (deg)", "peak load, rocket (g)",
+                  "peak load, plate (g)", "peak servo (N m)", "margin", "saturated (s)", "faults", "real time", "result"},
+                 {}};
     for (const loads::Outcome* o : cases) {
       const FlightOutcome& c = as_fl(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | {} | {} | | | | | | | | | | **ERROR**: {} |\n", c.name, controller_name(c.input),
-                          c.input.profile_description, c.error);
+        t.rows.push_back(error_row({c.name, controller_name(c.input), c.input.profile_description}, c.error, t.header.size()));
         continue;
       }
       const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
-      md += fmt::format("| {} | {} | {} | {:.2f} | {} | {:.2f} | {:.1f} | {:.1f} | {:.3f} ({}) | {} | {:.2f} | {} | {} |\n",
-                        c.name, controller_name(c.input), c.input.profile_description, rad_to_deg(c.tilt_max_rad),
-                        c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g, c.plate_max_load_g, ws.peak_torque_Nm, ws.name,
-                        md_margin(ws.margin), c.saturation_s, c.input.faults.size(), c.pass() ? "pass" : "**FAIL**");
+      t.row({c.name, controller_name(c.input), c.input.profile_description, fmt::format("{:.2f}", rad_to_deg(c.tilt_max_rad)),
+             c.tilt_worst_phase, fmt::format("{:.2f}", rad_to_deg(c.tilt_rms_rad)), fmt::format("{:.1f}", c.max_load_g),
+             fmt::format("{:.1f}", c.plate_max_load_g), fmt::format("{:.3f} ({})", ws.peak_torque_Nm, ws.name),
+             margin_text(ws.margin), fmt::format("{:.2f}", c.saturation_s), std::to_string(c.input.faults.size()),
+             fmt::format("{:.0f}x", c.simulated_s / std::max(c.wall_s, 1e-9)), verdict_text(c.pass())});
     }
-    return md + "\n";
+    b.table(std::move(t));
+    return b;
   }
 
-  std::string markdown_section(const loads::Outcome& o) const override {
+  doc::Block section(const loads::Outcome& o) const override {
     const FlightOutcome& c = as_fl(o);
-    std::string md = fmt::format("## {}\n\n", c.name);
-    for (const auto& n : c.notes) md += "- " + n + "\n";
-    if (!c.notes.empty()) md += "\n";
-    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
-    md += c.headline + fmt::format(". Samples: `{}`.\n\n", csv_name(o));
-    md += "| phase | from (s) | to (s) | max tilt (deg) | rms tilt (deg) | base tilt (deg) | max load, rocket (g) | max load, "
-          "plate (g) | peak servo (N m) | saturated (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    doc::Block b;
+    b.heading(3, c.name);
+    if (!c.notes.empty()) b.list({c.notes.begin(), c.notes.end()});
+    if (!c.ok()) return b.paragraph(error_text(c.error));
+    b.paragraph(c.headline + ". Samples: " + doc::code(csv_name(o)) + ".");
+    doc::Table phases{{"phase", "from (s)", "to (s)", "max tilt (deg)", "rms tilt (deg)", "base tilt (deg)", "max load, rocket (g)",
+                       "max load, plate (g)", "peak servo (N m)", "saturated (s)"},
+                      {}};
     for (const auto& p : c.phases) {
-      md += fmt::format("| {}{} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.3f} | {:.2f} |\n", p.name,
-                        p.limited ? " (limited)" : "", p.start_s, p.end_s, rad_to_deg(p.tilt_max_rad), rad_to_deg(p.tilt_rms_rad),
-                        rad_to_deg(p.base_tilt_max_rad), p.max_load_g, p.plate_max_load_g, p.peak_servo_torque_Nm,
-                        p.saturation_s);
-    }
-    md += "\n| servo | peak torque (N m) | at (s) | margin | gear peak torque (N m) | at (s) | gear margin | saturated (s) |\n"
-          "|---|---|---|---|---|---|---|---|\n";
-    for (const auto& s : c.servos) {
-      md += fmt::format("| {} | {:.4f} | {:.3f} | {} | {:.4f} | {:.3f} | {} | {:.3f} |\n", s.name, s.peak_torque_Nm, s.at_s,
-                        md_margin(s.margin), s.gear_peak_torque_Nm, s.gear_at_s, md_margin(s.gear_margin), s.saturated_s);
-    }
-    md += "\n| joint | peak force (N) | at (s) |\n|---|---|---|\n";
-    for (const auto& j : c.joints) md += fmt::format("| {} | {:.2f} | {:.3f} |\n", j.name, j.peak_force_N, j.at_s);
-    const control::FaultCounters& f = c.counters;
-    md += fmt::format(
-        "\nFirmware counters (plate/base): stale {}/{}, NaN {}/{}, out of range {}/{}, stuck {}/{}, bus errors {}/{}; held {}, safe "
-        "{}, waiting to align {}, output saturated {}, resets {}. Pulses written {}, out of range {}, non-finite "
-        "commands {}.\n\n",
-        f.imu_stale[0], f.imu_stale[1], f.imu_nan[0], f.imu_nan[1], f.imu_range[0], f.imu_range[1], f.imu_stuck[0],
-        f.imu_stuck[1], c.bus_errors[0],
-        c.bus_errors[1], f.held_steps, f.safe_steps, f.unaligned_steps, f.output_saturated, f.resets > 0 ? f.resets - 1 : 0,
-        c.safety.pulses_written, c.safety.pulses_out_of_range, c.safety.non_finite_commands);
-    if (c.pil) md += pil_text(*c.pil) + ".\n\n";
-    return md;
-  }
-
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Flights</h2><table><tr><th>case</th><th>controller</th><th>profile</th><th>max tilt (deg)</th>"
-                    "<th>worst phase</th><th>rms tilt (deg)</th><th>peak load, rocket (g)</th><th>peak load, plate (g)</th>"
-                    "<th>peak servo (N m)</th><th>margin</th><th>saturated (s)</th><th>real time</th><th>result</th></tr>";
-    for (const loads::Outcome* o : cases) {
-      const FlightOutcome& c = as_fl(*o);
-      if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td>{}</td><td colspan=10>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
-                         controller_name(c.input), escape_html(c.error));
-        continue;
-      }
-      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
-      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{}</td><td>{:.2f}</td><td>{:.1f}</td>"
-                       "<td>{:.1f}</td><td>{:.3f} ({})</td><td>{}</td><td>{:.2f}</td><td>{:.0f}x</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), controller_name(c.input), escape_html(c.input.profile_description),
-                       rad_to_deg(c.tilt_max_rad), c.tilt_worst_phase, rad_to_deg(c.tilt_rms_rad), c.max_load_g,
-                       c.plate_max_load_g, ws.peak_torque_Nm, ws.name, html_margin(ws.margin), c.saturation_s,
-                       c.simulated_s / std::max(c.wall_s, 1e-9), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
-    }
-    return h + "</table>";
-  }
-
-  std::string html_section(const loads::Outcome& o) const override {
-    const FlightOutcome& c = as_fl(o);
-    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
-    if (!c.notes.empty()) {
-      h += "<ul>";
-      for (const auto& n : c.notes) h += "<li>" + escape_html(n) + "</li>";
-      h += "</ul>";
-    }
-    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
-    h += "<p>" + escape_html(c.headline) + ". Samples: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
-    h += "<table><tr><th>phase</th><th>from (s)</th><th>to (s)</th><th>max tilt (deg)</th><th>rms tilt (deg)</th>"
-         "<th>base tilt (deg)</th><th>max load, rocket (g)</th><th>max load, plate (g)</th><th>peak servo (N m)</th>"
-         "<th>saturated (s)</th></tr>";
-    for (const auto& p : c.phases) {
+      // A limited phase past its tilt limit stands out.
       const bool over = p.limited && c.input.tilt_limit_rad && p.tilt_max_rad > *c.input.tilt_limit_rad;
-      h += fmt::format("<tr><td>{}{}</td><td>{:.2f}</td><td>{:.2f}</td><td{}>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td>"
-                       "<td>{:.2f}</td><td>{:.2f}</td><td>{:.3f}</td><td>{:.2f}</td></tr>",
-                       p.name, p.limited ? " (limited)" : "", p.start_s, p.end_s, over ? " class=err" : "",
-                       rad_to_deg(p.tilt_max_rad), rad_to_deg(p.tilt_rms_rad), rad_to_deg(p.base_tilt_max_rad), p.max_load_g,
-                       p.plate_max_load_g, p.peak_servo_torque_Nm, p.saturation_s);
+      const std::string tilt = fmt::format("{:.2f}", rad_to_deg(p.tilt_max_rad));
+      phases.row({p.name + (p.limited ? " (limited)" : ""), fmt::format("{:.2f}", p.start_s), fmt::format("{:.2f}", p.end_s),
+                  over ? doc::error(tilt) : doc::Text(tilt), fmt::format("{:.2f}", rad_to_deg(p.tilt_rms_rad)),
+                  fmt::format("{:.2f}", rad_to_deg(p.base_tilt_max_rad)), fmt::format("{:.2f}", p.max_load_g),
+                  fmt::format("{:.2f}", p.plate_max_load_g), fmt::format("{:.3f}", p.peak_servo_torque_Nm),
+                  fmt::format("{:.2f}", p.saturation_s)});
     }
-    h += "</table>";
-    h += "<table><tr><th>servo</th><th>peak torque (N m)</th><th>margin</th><th>gear peak torque (N m)</th>"
-         "<th>gear strength (N m)</th><th>gear margin</th><th>saturated (s)</th></tr>";
+    b.table(std::move(phases));
+    doc::Table servos{{"servo", "peak torque (N m)", "at (s)", "margin", "gear peak torque (N m)", "at (s)", "gear strength (N m)",
+                       "gear margin", "saturated (s)"},
+                      {}};
     for (const auto& s : c.servos) {
-      h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{}</td><td>{:.3f}</td></tr>",
-                       escape_html(s.name), s.peak_torque_Nm, html_margin(s.margin), s.gear_peak_torque_Nm, c.gear_strength_Nm,
-                       html_margin(s.gear_margin), s.saturated_s);
+      servos.row({s.name, fmt::format("{:.4f}", s.peak_torque_Nm), fmt::format("{:.3f}", s.at_s), margin_text(s.margin),
+                  fmt::format("{:.4f}", s.gear_peak_torque_Nm), fmt::format("{:.3f}", s.gear_at_s),
+                  fmt::format("{:.3f}", c.gear_strength_Nm), margin_text(s.gear_margin), fmt::format("{:.3f}", s.saturated_s)});
     }
-    h += "</table>";
-    if (c.pil) h += "<p>" + escape_html(pil_text(*c.pil)) + ".</p>";
+    b.table(std::move(servos));
+    doc::Table joints{{"joint", "peak force (N)", "at (s)"}, {}};
+    for (const auto& j : c.joints) joints.row({j.name, fmt::format("{:.2f}", j.peak_force_N), fmt::format("{:.3f}", j.at_s)});
+    b.table(std::move(joints));
+    const control::FaultCounters& f = c.counters;
+    b.paragraph(fmt::format(
+        "Firmware counters (plate/base): stale {}/{}, NaN {}/{}, out of range {}/{}, stuck {}/{}, bus errors {}/{}; held {}, safe "
+        "{}, waiting to align {}, output saturated {}, resets {}. Pulses written {}, out of range {}, non-finite "
+        "commands {}.",
+        f.imu_stale[0], f.imu_stale[1], f.imu_nan[0], f.imu_nan[1], f.imu_range[0], f.imu_range[1], f.imu_stuck[0],
+        f.imu_stuck[1], c.bus_errors[0], c.bus_errors[1], f.held_steps, f.safe_steps, f.unaligned_steps, f.output_saturated,
+        f.resets > 0 ? f.resets - 1 : 0, c.safety.pulses_written, c.safety.pulses_out_of_range, c.safety.non_finite_commands));
+    if (c.pil) b.paragraph(pil_text(*c.pil) + ".");
     std::vector<std::pair<double, std::string>> events;
     for (const auto& e : c.events) events.push_back({e.t_s, e.name});
     for (const auto& f : c.input.faults) events.push_back({f.at_s, f.kind_name()});
@@ -477,7 +432,8 @@ class FlightKind final : public CaseKind {
       for (const auto& s : c.samples) t.x.push_back(s.t_s), t.y.push_back(s.torque_Nm[i]);
       torque.series.push_back(std::move(t));
     }
-    return h + "<p>" + svg_line_plot(tilt) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_line_plot(load) + "</p>";
+    for (const LinePlot* p : {&tilt, &torque, &load}) b.figure(svg_line_plot(*p));
+    return b;
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {

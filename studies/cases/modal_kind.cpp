@@ -125,74 +125,46 @@ class ModalKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md = "## Modes\n\nNatural frequencies about each case's loaded equilibrium (servo loops and structure "
-                     "linearised, with the preload's geometric stiffness).\n\n";
-    md += "| case | DoF | structure | lowest modes (Hz) | avoid band (Hz) | modes inside | result |\n|---|---|---|---|---|---|---|\n";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Modes");
+    b.paragraph("Natural frequencies about each case's loaded equilibrium (servo loops and structure linearised, with the "
+                "preload's geometric stiffness).");
+    doc::Table t{{"case", "DoF", "structure", "lowest modes (Hz)", "avoid band (Hz)", "modes inside", "result"}, {}};
     for (const loads::Outcome* o : cases) {
       const ModalOutcome& c = as_modal(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | | | | | | **ERROR**: {} |\n", c.name, c.error);
+        t.rows.push_back(error_row({c.name}, c.error, t.header.size()));
         continue;
       }
       std::string f;
       for (std::size_t i = 0; i < std::min<std::size_t>(6, c.modes.size()); ++i) f += fmt::format("{}{:.1f}", i ? ", " : "", c.modes[i].frequency_Hz);
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", c.name, c.dof, c.structural ? "compliant" : "rigid", f,
-                        c.input.avoid_band_Hz ? fmt::format("{:g}-{:g}", c.input.avoid_band_Hz->first, c.input.avoid_band_Hz->second) : "-",
-                        c.in_band_Hz.size(), c.pass() ? "pass" : "**FAIL**");
+      t.row({c.name, std::to_string(c.dof), c.structural ? "compliant" : "rigid", f,
+             c.input.avoid_band_Hz ? fmt::format("{:g}-{:g}", c.input.avoid_band_Hz->first, c.input.avoid_band_Hz->second) : "-",
+             std::to_string(c.in_band_Hz.size()), verdict_text(c.pass())});
     }
-    return md + "\n";
+    b.table(std::move(t));
+    return b;
   }
 
-  std::string markdown_section(const loads::Outcome& o) const override {
+  doc::Block section(const loads::Outcome& o) const override {
     const ModalOutcome& c = as_modal(o);
-    std::string md = fmt::format("## {}\n\n", c.name);
-    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
-    md += fmt::format("{}. Shapes: `{}` (animated glTF).\n\n", c.headline, gltf_name(o));
-    md += "| mode | f (Hz) | damping | eff. mass x, y, z (kg) | eff. inertia rx, ry, rz (kg m^2) | |\n|---|---|---|---|---|---|\n";
+    doc::Block b;
+    b.heading(3, c.name);
+    if (!c.ok()) return b.paragraph(error_text(c.error));
+    b.paragraph(c.headline + ". Shapes: " + doc::code(gltf_name(o)) + " (animated glTF).");
+    doc::Table t{{"mode", "f (Hz)", "damping", "eff. mass x, y, z (kg)", "eff. inertia rx, ry, rz (kg m^2)", "",
+                  "shape (x15, front and side)"},
+                 {}};
     for (std::size_t i = 0; i < c.modes.size(); ++i) {
       const auto& m = c.modes[i];
-      md += fmt::format("| {} | {:.2f} | {:.3f} | {:.3g}, {:.3g}, {:.3g} | {:.3g}, {:.3g}, {:.3g} | {} |\n", i + 1, m.frequency_Hz,
-                        m.damping_ratio, m.effective_mass[0], m.effective_mass[1], m.effective_mass[2], m.effective_mass[3],
-                        m.effective_mass[4], m.effective_mass[5], m.in_band ? "**in band**" : "");
+      t.row({std::to_string(i + 1), fmt::format("{:.2f}", m.frequency_Hz), fmt::format("{:.3f}", m.damping_ratio),
+             fmt::format("{:.3g}, {:.3g}, {:.3g}", m.effective_mass[0], m.effective_mass[1], m.effective_mass[2]),
+             fmt::format("{:.3g}, {:.3g}, {:.3g}", m.effective_mass[3], m.effective_mass[4], m.effective_mass[5]),
+             m.in_band ? doc::alert("in band") : doc::Text(), doc::picture(svg_mode(c, m, 15.0))},
+            m.in_band);
     }
-    return md + "\n";
-  }
-
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Modes</h2><table><tr><th>case</th><th>DoF</th><th>structure</th><th>lowest modes (Hz)</th>"
-                    "<th>avoid band (Hz)</th><th>modes inside</th><th>result</th></tr>";
-    for (const loads::Outcome* o : cases) {
-      const ModalOutcome& c = as_modal(*o);
-      if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name), escape_html(c.error));
-        continue;
-      }
-      std::string f;
-      for (std::size_t i = 0; i < std::min<std::size_t>(6, c.modes.size()); ++i) f += fmt::format("{}{:.1f}", i ? ", " : "", c.modes[i].frequency_Hz);
-      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), c.dof, c.structural ? "compliant" : "rigid", f,
-                       c.input.avoid_band_Hz ? fmt::format("{:g}-{:g}", c.input.avoid_band_Hz->first, c.input.avoid_band_Hz->second) : "-",
-                       c.in_band_Hz.size(), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
-    }
-    return h + "</table>";
-  }
-
-  std::string html_section(const loads::Outcome& o) const override {
-    const ModalOutcome& c = as_modal(o);
-    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
-    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
-    h += "<p>" + escape_html(c.headline) + ". Shapes animated in <code>" + escape_html(gltf_name(o)) + "</code>.</p>";
-    h += "<table><tr><th>mode</th><th>f (Hz)</th><th>damping</th><th>eff. mass x / y / z (kg)</th><th>eff. inertia rx / ry / rz "
-         "(kg m&sup2;)</th><th>shape (x15, front and side)</th></tr>";
-    for (std::size_t i = 0; i < c.modes.size(); ++i) {
-      const auto& m = c.modes[i];
-      h += fmt::format("<tr{}><td>{}</td><td>{:.2f}</td><td>{:.3f}</td><td>{:.3g} / {:.3g} / {:.3g}</td><td>{:.3g} / {:.3g} / {:.3g}</td><td>{}</td></tr>",
-                       m.in_band ? " style=\"background:#f8d7d3\"" : "", i + 1, m.frequency_Hz, m.damping_ratio,
-                       m.effective_mass[0], m.effective_mass[1], m.effective_mass[2], m.effective_mass[3], m.effective_mass[4],
-                       m.effective_mass[5], svg_mode(c, m, 15.0));
-    }
-    h += "</table>";
+    b.table(std::move(t));
     // Effective mass against frequency, the avoid band shaded.
     LinePlot p = line_plot("Effective mass per mode (stems), avoid band shaded", "frequency (Hz)", "effective mass (kg)");
     p.log_x = true;
@@ -207,7 +179,8 @@ class ModalKind final : public CaseKind {
       }
       p.series.push_back(s);
     }
-    return h + "<p>" + svg_line_plot(p) + "</p>";
+    b.figure(svg_line_plot(p));
+    return b;
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {
@@ -224,7 +197,7 @@ class ModalKind final : public CaseKind {
       geometry::GltfAnimation a;
       a.name = fmt::format("mode {} ({:.1f} Hz)", i + 1, c.modes[i].frequency_Hz);
       for (int k = 0; k <= 24; ++k) {
-        const double phase = 2.0 * 3.14159265358979 * k / 24.0, amp = 5.0 * std::sin(phase);
+        const double phase = 2.0 * units::kPi * k / 24.0, amp = 5.0 * std::sin(phase);
         a.times_s.push_back(k / 24.0);
         std::vector<Eigen::Isometry3d> key;
         for (const auto& p : c.scene) {

@@ -26,6 +26,7 @@ std::array<double, 3> section_peaks(const loads::LinkResult& L) {
 using loads::QuasiStaticOutcome;
 using nlohmann::json;
 using units::Nm_to_kgcm;
+using units::Pa_to_MPa;
 using units::rad_to_deg;
 
 const QuasiStaticOutcome& as_qs(const loads::Outcome& o) { return static_cast<const QuasiStaticOutcome&>(o); }
@@ -35,8 +36,7 @@ constexpr const char* kNoRatedCapacity =
     "applied_N is the plate load along its normal, model_limited_N what the model itself supports";
 
 // The capacity margin for a table: "none" when the robot has no rating.
-std::string md_capacity_margin(const loads::Capacity& cap) { return cap.rated ? md_margin(cap.margin) : "none"; }
-std::string html_capacity_margin(const loads::Capacity& cap) { return cap.rated ? html_margin(cap.margin) : "none"; }
+doc::Text capacity_margin(const loads::Capacity& cap) { return cap.rated ? margin_text(cap.margin) : doc::Text("none"); }
 
 std::string load_factor(const QuasiStaticOutcome& c) {
   return format_vec(c.input.gravity_B_mps2 / units::kStandardGravity_mps2);
@@ -228,115 +228,29 @@ class QuasiStaticKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md = "## Load cases\n\n";
-    md += "Margin = allowable / (factor of safety x applied) - 1; a case passes when every margin is >= 0. Servo "
-          "allowable is the stall torque; capacity allowable is the robot's rated load, against the resultant force the "
-          "legs put on the plate.\n\n";
-    md += "| case | load factor (g) | payload (kg) | worst joint | force (N) | max servo torque (N m / kg-cm) | "
-          "servo margin | plate load (N) | capacity margin | result |\n";
-    md += "|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const loads::Outcome* o : cases) {
-      const QuasiStaticOutcome& c = as_qs(*o);
-      if (!c.ok()) {
-        md += fmt::format("| {} | {} | {:g} | | | | | | | **ERROR** |\n", c.name, load_factor(c), c.input.payload.mass_kg);
-        continue;
-      }
-      const dynamics::JointReaction& worst = c.most_loaded_joint();
-      const loads::ServoMargin& ws = c.weakest_servo();
-      md += fmt::format("| {} | {} | {:g} | {} | {:.2f} | {:.4f} / {:.3f} ({}) | {} | {:.2f} | {} | {} |\n", c.name,
-                        load_factor(c), c.input.payload.mass_kg, worst.name(), worst.force_B_N.norm(), ws.torque_Nm,
-                        Nm_to_kgcm(ws.torque_Nm), ws.name, md_margin(ws.margin), c.capacity.applied_N,
-                        md_capacity_margin(c.capacity), c.pass() ? "pass" : "**FAIL**");
-    }
-    return md + "\n";
-  }
-
-  std::string markdown_section(const loads::Outcome& o) const override {
-    const QuasiStaticOutcome& c = as_qs(o);
-    std::string md = fmt::format("## {}\n\n", c.name);
-    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
-    md += fmt::format("{}. Factor of safety {:g}.\n\n", pose_text(c), c.input.factor_of_safety);
-    if (c.compliant) md += compliant_text(c) + "\n\n";
-    md += "| joint | force [x, y, z] (N) | abs (N) | moment [x, y, z] (N m) |\n|---|---|---|---|\n";
-    for (const auto& j : c.joints) {
-      md += fmt::format("| {} | [{:.3f}, {:.3f}, {:.3f}] | {:.3f} | [{:.4f}, {:.4f}, {:.4f}] |\n", j.name(), j.force_B_N.x(),
-                        j.force_B_N.y(), j.force_B_N.z(), j.force_B_N.norm(), j.moment_B_Nm.x(), j.moment_B_Nm.y(),
-                        j.moment_B_Nm.z());
-    }
-    md += "\n| servo | torque (N m) | torque (kg-cm) | stall (kg-cm) | margin | gear torque (N m) | gear strength (N m) | "
-          "gear margin |";
-    md += c.compliant && c.compliant->equilibrium ? " deflection (deg) |\n|---|---|---|---|---|---|---|---|---|\n"
-                                                  : "\n|---|---|---|---|---|---|---|---|\n";
-    for (const auto& s : c.servos) {
-      md += fmt::format("| {} | {:.4f} | {:.3f} | {:.2f} | {} | {:.4f} | {:.3f} | {} |", s.name, s.torque_Nm,
-                        Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), md_margin(s.margin), s.gear_torque_Nm,
-                        s.gear_strength_Nm, md_margin(s.gear_margin));
-      md += std::isfinite(s.deflection_rad) ? fmt::format(" {:+.3f} |\n", rad_to_deg(s.deflection_rad)) : "\n";
-    }
-    // The same tables as report.html: links, servo shafts, joint checks.
-    if (!c.links.empty()) {
-      md += "\n| link | max axial (N) | max bending (N m) | max torsion (N m) | max von Mises (MPa) | yield margin | ultimate "
-            "margin | buckling margin |\n|---|---|---|---|---|---|---|---|\n";
-      for (const loads::LinkResult& L : c.links) {
-        const auto [n, b, t] = section_peaks(L);
-        md += fmt::format("| {} | {:.2f} | {:.4f} | {:.4f} | {} | {} | {} | {} |\n", L.name, n, b, t,
-                          L.has_section ? fmt::format("{:.2f}", L.max_von_mises_Pa * 1e-6) : "-",
-                          L.has_section ? md_margin(L.margin_yield) : "-", L.has_section ? md_margin(L.margin_ultimate) : "-",
-                          L.buckling ? md_margin(L.buckling->margin) : "-");
-      }
-    }
-    if (!c.servo_shafts.empty()) {
-      md += "\n| servo shaft | bending (N m) | torsion (N m) | von Mises (MPa) | yield margin | ultimate margin |\n"
-            "|---|---|---|---|---|---|\n";
-      for (const auto& sh : c.servo_shafts) {
-        md += fmt::format("| {} | {:.4f} | {:.4f} | {:.2f} | {} | {} |\n", sh.name, sh.bending_Nm, sh.torsion_Nm,
-                          sh.von_mises_Pa * 1e-6, md_margin(sh.margin_yield), md_margin(sh.margin_ultimate));
-      }
-    }
-    if (!c.joint_checks.empty()) {
-      md += "\n| joint | check | applied (N) | allowable (N) | margin |\n|---|---|---|---|---|\n";
-      for (const auto& jc : c.joint_checks) {
-        md += fmt::format("| {} | {} | {:.2f} | {:.0f} | {} |\n", jc.name, jc.check, jc.applied_N, jc.allowable_N,
-                          md_margin(jc.margin));
-      }
-    }
-    if (c.capacity.rated) {
-      md += fmt::format("\nRated capacity ({}{}): {:.2f} N applied ({}) against {:.2f} N ({:.2f} kgf): margin {}.",
-                        c.capacity.basis, c.capacity.includes_factor_of_safety ? ", factor of safety included" : "",
-                        c.capacity.applied_N, c.capacity.applied_where, c.capacity.allowable_N,
-                        units::N_to_kgf(c.capacity.allowable_N), md_margin(c.capacity.margin));
-    } else {
-      md += fmt::format("\nNo rated capacity: the robot file declares none, so there is no capacity check. Plate load "
-                        "{:.2f} N ({}).",
-                        c.capacity.applied_N, c.capacity.applied_where);
-    }
-    md += fmt::format(" The model itself supports {:.1f} N ({:.2f} kgf) of plate load in this case's direction, limited by {}. "
-                      "Equilibrium residual {:.1e}.\n\n",
-                      c.capacity.model_limited_N, units::N_to_kgf(c.capacity.model_limited_N), c.capacity.limiting,
-                      c.checks.equilibrium_residual);
-    return md;
-  }
-
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Load cases</h2><table><tr><th>case</th><th>load factor (g)</th><th>payload (kg)</th><th>max servo "
-                    "torque (N m)</th><th>servo margin</th><th>plate load (N)</th><th>capacity margin</th><th>worst joint "
-                    "(N)</th><th>result</th></tr>";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Load cases");
+    b.paragraph("Margin = allowable / (factor of safety x applied) - 1; a case passes when every margin is >= 0. Servo "
+                "allowable is the stall torque; capacity allowable is the robot's rated load, against the resultant force the "
+                "legs put on the plate.");
+    doc::Table t{{"case", "load factor (g)", "payload (kg)", "worst joint", "force (N)", "max servo torque (N m / kg-cm)",
+                  "servo margin", "plate load (N)", "capacity margin", "result"},
+                 {}};
     BarChart torque{"Servo torque per case", "N m", {}, {}, {"leg1", "leg2", "leg3"}, {}};
     BarChart load{"Plate load per case", "N", {}, {}, {"legs on plate"}, {}};
     for (const loads::Outcome* o : cases) {
       const QuasiStaticOutcome& c = as_qs(*o);
       if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:g}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>",
-                         escape_html(c.name), load_factor(c), c.input.payload.mass_kg, escape_html(c.error));
+        t.rows.push_back(error_row({c.name, load_factor(c), fmt::format("{:g}", c.input.payload.mass_kg)}, c.error, t.header.size()));
         continue;
       }
+      const dynamics::JointReaction& worst = c.most_loaded_joint();
       const loads::ServoMargin& ws = c.weakest_servo();
-      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:g}</td><td>{:.4f} ({})</td><td>{}</td><td>{:.2f}</td><td>{}</td>"
-                       "<td>{:.2f}</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), load_factor(c), c.input.payload.mass_kg, ws.torque_Nm, ws.name,
-                       html_margin(ws.margin), c.capacity.applied_N, html_capacity_margin(c.capacity),
-                       c.most_loaded_joint().force_B_N.norm(), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
+      t.row({c.name, load_factor(c), fmt::format("{:g}", c.input.payload.mass_kg), worst.name(),
+             fmt::format("{:.2f}", worst.force_B_N.norm()),
+             fmt::format("{:.4f} / {:.3f} ({})", ws.torque_Nm, Nm_to_kgcm(ws.torque_Nm), ws.name), margin_text(ws.margin),
+             fmt::format("{:.2f}", c.capacity.applied_N), capacity_margin(c.capacity), verdict_text(c.pass())});
       torque.rows.push_back(c.name);
       torque.values.push_back({c.servos[0].torque_Nm, c.servos[1].torque_Nm, c.servos[2].torque_Nm});
       torque.limit.push_back(c.servos[0].stall_torque_Nm / c.input.factor_of_safety);
@@ -346,69 +260,91 @@ class QuasiStaticKind final : public CaseKind {
       load.limit.push_back(!c.capacity.rated ? 0.0
                                              : c.capacity.allowable_N / (c.capacity.includes_factor_of_safety ? 1.0 : c.input.factor_of_safety));
     }
-    h += "</table>";
-    if (!torque.rows.empty()) h += "<p>" + svg_bars(torque) + "</p><p>" + svg_bars(load) + "</p>";
-    return h;
+    b.table(std::move(t));
+    if (!torque.rows.empty()) b.figure(svg_bars(torque)).figure(svg_bars(load));
+    return b;
   }
 
-  std::string html_section(const loads::Outcome& o) const override {
+  doc::Block section(const loads::Outcome& o) const override {
     const QuasiStaticOutcome& c = as_qs(o);
-    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
-    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
-    h += "<p>" + escape_html(pose_text(c)) + ".";
-    if (c.compliant) h += " " + escape_html(compliant_text(c));
-    h += "</p>";
+    doc::Block b;
+    b.heading(3, c.name);
+    if (!c.ok()) return b.paragraph(error_text(c.error));
+    b.paragraph(fmt::format("{}. Factor of safety {:g}.", pose_text(c), c.input.factor_of_safety));
+    if (c.compliant) b.paragraph(compliant_text(c));
     if (c.robot) {
       // The robot at the case's pose, the most loaded joint marked.
       const dynamics::JointReaction& j = c.most_loaded_joint();
-      h += robot_svg(*c.robot, c.config, {j.p_BJ_B, fmt::format("{} {:.1f} N", j.name(), j.force_B_N.norm())});
+      b.figure(robot_svg(*c.robot, c.config, {j.p_BJ_B, fmt::format("{} {:.1f} N", j.name(), j.force_B_N.norm())}));
     }
-    h += "<table><tr><th>servo</th><th>torque (N m)</th><th>torque (kg-cm)</th><th>stall (kg-cm)</th><th>margin</th>"
-         "<th>gear torque (N m)</th><th>gear strength (N m)</th><th>gear margin</th>";
-    h += c.compliant && c.compliant->equilibrium ? "<th>deflection (deg)</th></tr>" : "</tr>";
+    doc::Table joints{{"joint", "force [x, y, z] (N)", "abs (N)", "moment [x, y, z] (N m)"}, {}};
+    for (const auto& j : c.joints) {
+      joints.row({j.name(), format_vec(j.force_B_N, "{:.3f}"), fmt::format("{:.3f}", j.force_B_N.norm()),
+                  format_vec(j.moment_B_Nm, "{:.4f}")});
+    }
+    b.table(std::move(joints));
+    const bool deflection = c.compliant && c.compliant->equilibrium;
+    doc::Table servos{{"servo", "torque (N m)", "torque (kg-cm)", "stall (kg-cm)", "margin", "gear torque (N m)",
+                       "gear strength (N m)", "gear margin"},
+                      {}};
+    if (deflection) servos.header.push_back("deflection (deg)");
     for (const auto& s : c.servos) {
-      h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{:.2f}</td><td>{}</td><td>{:.4f}</td><td>{:.3f}</td>"
-                       "<td>{}</td>",
-                       s.name, s.torque_Nm, Nm_to_kgcm(s.torque_Nm), Nm_to_kgcm(s.stall_torque_Nm), html_margin(s.margin),
-                       s.gear_torque_Nm, s.gear_strength_Nm, html_margin(s.gear_margin));
-      h += std::isfinite(s.deflection_rad) ? fmt::format("<td>{:+.3f}</td></tr>", rad_to_deg(s.deflection_rad)) : "</tr>";
+      std::vector<doc::Cell> row = {s.name,
+                                    fmt::format("{:.4f}", s.torque_Nm),
+                                    fmt::format("{:.3f}", Nm_to_kgcm(s.torque_Nm)),
+                                    fmt::format("{:.2f}", Nm_to_kgcm(s.stall_torque_Nm)),
+                                    margin_text(s.margin),
+                                    fmt::format("{:.4f}", s.gear_torque_Nm),
+                                    fmt::format("{:.3f}", s.gear_strength_Nm),
+                                    margin_text(s.gear_margin)};
+      if (std::isfinite(s.deflection_rad)) row.emplace_back(fmt::format("{:+.3f}", rad_to_deg(s.deflection_rad)));
+      servos.row(std::move(row));
     }
-    h += "</table>";
+    b.table(std::move(servos));
     if (!c.links.empty()) {
-      h += "<table><tr><th>link</th><th>max axial (N)</th><th>max bending (N m)</th><th>max torsion (N m)</th>"
-           "<th>max von Mises (MPa)</th><th>yield margin</th><th>ultimate margin</th><th>buckling margin</th></tr>";
+      doc::Table links{{"link", "max axial (N)", "max bending (N m)", "max torsion (N m)", "max von Mises (MPa)", "yield margin",
+                        "ultimate margin", "buckling margin"},
+                       {}};
       for (const loads::LinkResult& L : c.links) {
-        const auto [n, b, t] = section_peaks(L);
-        h += fmt::format("<tr><td>{}</td><td>{:.2f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                         L.name, n, b, t, L.has_section ? fmt::format("{:.2f}", L.max_von_mises_Pa * 1e-6) : "-",
-                         L.has_section ? html_margin(L.margin_yield) : "-", L.has_section ? html_margin(L.margin_ultimate) : "-",
-                         L.buckling ? html_margin(L.buckling->margin) : "-");
+        const auto [n, bend, t] = section_peaks(L);
+        links.row({L.name, fmt::format("{:.2f}", n), fmt::format("{:.4f}", bend), fmt::format("{:.4f}", t),
+                   L.has_section ? fmt::format("{:.2f}", Pa_to_MPa(L.max_von_mises_Pa)) : "-",
+                   L.has_section ? margin_text(L.margin_yield) : "-", L.has_section ? margin_text(L.margin_ultimate) : "-",
+                   L.buckling ? margin_text(L.buckling->margin) : "-"});
       }
+      b.table(std::move(links));
     }
     if (!c.servo_shafts.empty()) {
-      h += "</table><table><tr><th>servo shaft</th><th>bending (N m)</th><th>torsion (N m)</th><th>von Mises (MPa)</th>"
-           "<th>yield margin</th><th>ultimate margin</th></tr>";
+      doc::Table shafts{{"servo shaft", "bending (N m)", "torsion (N m)", "von Mises (MPa)", "yield margin", "ultimate margin"}, {}};
       for (const auto& sh : c.servo_shafts) {
-        h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.2f}</td><td>{}</td><td>{}</td></tr>", sh.name, sh.bending_Nm,
-                         sh.torsion_Nm, sh.von_mises_Pa * 1e-6, html_margin(sh.margin_yield), html_margin(sh.margin_ultimate));
+        shafts.row({sh.name, fmt::format("{:.4f}", sh.bending_Nm), fmt::format("{:.4f}", sh.torsion_Nm),
+                    fmt::format("{:.2f}", Pa_to_MPa(sh.von_mises_Pa)), margin_text(sh.margin_yield), margin_text(sh.margin_ultimate)});
       }
+      b.table(std::move(shafts));
     }
     if (!c.joint_checks.empty()) {
-      h += "</table><table><tr><th>joint</th><th>check</th><th>applied (N)</th><th>allowable (N)</th><th>margin</th></tr>";
+      doc::Table checks{{"joint", "check", "applied (N)", "allowable (N)", "margin"}, {}};
       for (const auto& jc : c.joint_checks) {
-        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.0f}</td><td>{}</td></tr>", jc.name, jc.check, jc.applied_N,
-                         jc.allowable_N, html_margin(jc.margin));
+        checks.row({jc.name, jc.check, fmt::format("{:.2f}", jc.applied_N), fmt::format("{:.0f}", jc.allowable_N),
+                    margin_text(jc.margin)});
       }
+      b.table(std::move(checks));
     }
-    h += "</table><table><tr><th>joint</th><th>F<sub>x</sub></th><th>F<sub>y</sub></th><th>F<sub>z</sub></th>"
-         "<th>|F| (N)</th><th>M<sub>x</sub></th><th>M<sub>y</sub></th><th>M<sub>z</sub> (N m)</th></tr>";
-    for (const auto& j : c.joints) {
-      h += fmt::format("<tr><td>{}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.4f}</td><td>{:.4f}</td>"
-                       "<td>{:.4f}</td></tr>",
-                       j.name(), j.force_B_N.x(), j.force_B_N.y(), j.force_B_N.z(), j.force_B_N.norm(), j.moment_B_Nm.x(),
-                       j.moment_B_Nm.y(), j.moment_B_Nm.z());
+    doc::Text capacity;
+    if (c.capacity.rated) {
+      capacity = fmt::format("Rated capacity ({}{}): {:.2f} N applied ({}) against {:.2f} N ({:.2f} kgf): margin ", c.capacity.basis,
+                             c.capacity.includes_factor_of_safety ? ", factor of safety included" : "", c.capacity.applied_N,
+                             c.capacity.applied_where, c.capacity.allowable_N, units::N_to_kgf(c.capacity.allowable_N)) +
+                 margin_text(c.capacity.margin) + ".";
+    } else {
+      capacity = fmt::format("No rated capacity: the robot file declares none, so there is no capacity check. Plate load {:.2f} N ({}).",
+                             c.capacity.applied_N, c.capacity.applied_where);
     }
-    return h + "</table>";
+    b.paragraph(capacity + fmt::format(" The model itself supports {:.1f} N ({:.2f} kgf) of plate load in this case's direction, "
+                                       "limited by {}. Equilibrium residual {:.1e}.",
+                                       c.capacity.model_limited_N, units::N_to_kgf(c.capacity.model_limited_N),
+                                       c.capacity.limiting, c.checks.equilibrium_residual));
+    return b;
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {

@@ -108,80 +108,63 @@ class RandomVibrationKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md = "## Random vibration\n\nResponse to a random base acceleration; margins at the static load plus 3 sigma.\n\n"
-                     "| case | input | direction | plate x / y / z (Grms) | worst servo static + 3 sigma (N m) | margin | result |\n"
-                     "|---|---|---|---|---|---|---|\n";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Random vibration");
+    b.paragraph("Response to a random base acceleration; margins at the static load plus 3 sigma.");
+    doc::Table t{{"case", "input", "direction", "plate x / y / z (Grms)", "worst servo static + 3 sigma (N m)", "margin", "result"},
+                 {}};
     for (const loads::Outcome* o : cases) {
       const RandomVibrationOutcome& c = as_random(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | {} | | | | | **ERROR**: {} |\n", c.name, c.input.psd.name(), c.error);
+        t.rows.push_back(error_row({c.name, c.input.psd.name()}, c.error, t.header.size()));
         continue;
       }
       const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
-      md += fmt::format("| {} | {} ({:.2f} Grms) | {} | {:.2f} / {:.2f} / {:.2f} | {:.4f} ({}) | {} | {} |\n", c.name,
-                        c.input.psd.name(), c.input_grms, format_vec(c.input.direction_B), c.plate_accel_grms.x(),
-                        c.plate_accel_grms.y(), c.plate_accel_grms.z(), std::abs(ws.torque_static_Nm) + ws.torque_3sigma_Nm, ws.name,
-                        md_margin(ws.margin), c.pass() ? "pass" : "**FAIL**");
+      t.row({c.name, fmt::format("{} ({:.2f} Grms)", c.input.psd.name(), c.input_grms), format_vec(c.input.direction_B),
+             fmt::format("{:.2f} / {:.2f} / {:.2f}", c.plate_accel_grms.x(), c.plate_accel_grms.y(), c.plate_accel_grms.z()),
+             fmt::format("{:.4f} ({})", std::abs(ws.torque_static_Nm) + ws.torque_3sigma_Nm, ws.name), margin_text(ws.margin),
+             verdict_text(c.pass())});
     }
-    return md + "\n";
+    b.table(std::move(t));
+    return b;
   }
 
-  std::string markdown_section(const loads::Outcome& o) const override {
+  doc::Block section(const loads::Outcome& o) const override {
     const RandomVibrationOutcome& c = as_random(o);
-    std::string md = fmt::format("## {}\n\n", c.name);
-    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
-    md += c.headline + fmt::format(". Spectra: `{}`.\n\n", csv_name(o));
-    md += "Motor: the servo law's torque (against stall); gear train: the output shaft's, between crank and gears (the "
-          "motor's less the rotor's inertia torque; against the gear strength). The static torque is the same for both.\n\n";
-    md += "| servo | static (N m) | RMS (N m) | 3 sigma (N m) | stall (N m) | margin | gear RMS (N m) | gear 3 sigma (N m) | "
-          "gear strength (N m) | gear margin |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    doc::Block b;
+    b.heading(3, c.name);
+    if (!c.ok()) return b.paragraph(error_text(c.error));
+    b.paragraph(c.headline + ". Spectra: " + doc::code(csv_name(o)) + ".");
+    b.paragraph("Motor: the servo law's torque (against stall); gear train: the output shaft's, between crank and gears (the "
+                "motor's less the rotor's inertia torque; against the gear strength). The static torque is the same for both.");
+    doc::Table servos{{"servo", "static (N m)", "RMS (N m)", "3 sigma (N m)", "stall (N m)", "margin", "gear RMS (N m)",
+                       "gear 3 sigma (N m)", "gear strength (N m)", "gear margin"},
+                      {}};
     for (const auto& s : c.servos) {
-      md += fmt::format("| {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {} | {:.4f} | {:.4f} | {:.3f} | {} |\n", s.name,
-                        s.torque_static_Nm, s.torque_rms_Nm, s.torque_3sigma_Nm, s.stall_torque_Nm, md_margin(s.margin),
-                        s.gear_torque_rms_Nm, s.gear_torque_3sigma_Nm, s.gear_strength_Nm, md_margin(s.gear_margin));
+      servos.row({s.name, fmt::format("{:.4f}", s.torque_static_Nm), fmt::format("{:.4f}", s.torque_rms_Nm),
+                  fmt::format("{:.4f}", s.torque_3sigma_Nm), fmt::format("{:.4f}", s.stall_torque_Nm), margin_text(s.margin),
+                  fmt::format("{:.4f}", s.gear_torque_rms_Nm), fmt::format("{:.4f}", s.gear_torque_3sigma_Nm),
+                  fmt::format("{:.3f}", s.gear_strength_Nm), margin_text(s.gear_margin)});
     }
-    md += "\n| joint | static (N) | RMS x, y, z (N) | 3 sigma (N) |\n|---|---|---|---|\n";
+    b.table(std::move(servos));
+    doc::Table joints{{"joint", "static (N)", "RMS x, y, z (N)", "3 sigma (N)", "static + 3 sigma (N)"}, {}};
     for (const auto& j : c.joints) {
-      md += fmt::format("| {} | {:.3f} | {:.3f}, {:.3f}, {:.3f} | {:.3f} |\n", j.name, j.force_static_N, j.force_rms_N.x(),
-                        j.force_rms_N.y(), j.force_rms_N.z(), j.force_3sigma_N);
+      joints.row({j.name, fmt::format("{:.3f}", j.force_static_N),
+                  fmt::format("{:.3f}, {:.3f}, {:.3f}", j.force_rms_N.x(), j.force_rms_N.y(), j.force_rms_N.z()),
+                  fmt::format("{:.3f}", j.force_3sigma_N), fmt::format("{:.3f}", j.force_static_N + j.force_3sigma_N)});
     }
+    b.table(std::move(joints));
     if (!c.miles.empty()) {
-      md += "\nMiles' equation for each dominant mode (effective mass at least 10 % of the moving mass along the excitation):\n\n"
-            "| mode (Hz) | Q | ASD (g^2/Hz) | eff. mass | Miles (Grms) | full integral (Grms) | ratio |\n|---|---|---|---|---|---|---|\n";
+      b.paragraph("Miles' equation for each dominant mode (effective mass at least 10 % of the moving mass along the excitation):");
+      doc::Table miles{{"mode (Hz)", "Q", "ASD (g^2/Hz)", "eff. mass", "Miles (Grms)", "full integral (Grms)", "ratio"}, {}};
       for (const auto& m : c.miles) {
-        md += fmt::format("| {:.2f} | {:.2f} | {:.4g} | {:.0f} % | {:.3f} | {:.3f} | {:.2f} |\n", m.frequency_Hz, m.q, m.asd_g2_per_Hz,
-                          100 * m.effective_mass_fraction, m.grms_miles, m.grms_full, m.ratio);
+        miles.row({fmt::format("{:.2f}", m.frequency_Hz), fmt::format("{:.2f}", m.q), fmt::format("{:.4g}", m.asd_g2_per_Hz),
+                   fmt::format("{:.0f} %", 100 * m.effective_mass_fraction), fmt::format("{:.3f}", m.grms_miles),
+                   fmt::format("{:.3f}", m.grms_full), fmt::format("{:.2f}", m.ratio)});
       }
+      b.table(std::move(miles));
     }
-    return md + "\n";
-  }
-
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Random vibration</h2><table><tr><th>case</th><th>input</th><th>direction</th><th>plate x / y / z (Grms)</th>"
-                    "<th>worst servo static + 3&sigma; (N m)</th><th>margin</th><th>result</th></tr>";
-    for (const loads::Outcome* o : cases) {
-      const RandomVibrationOutcome& c = as_random(*o);
-      if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name), escape_html(c.error));
-        continue;
-      }
-      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
-      h += fmt::format("<tr><td>{}</td><td>{} ({:.2f} Grms)</td><td>{}</td><td>{:.2f} / {:.2f} / {:.2f}</td><td>{:.4f} ({})</td>"
-                       "<td>{}</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), escape_html(c.input.psd.name()), c.input_grms, format_vec(c.input.direction_B),
-                       c.plate_accel_grms.x(), c.plate_accel_grms.y(), c.plate_accel_grms.z(),
-                       std::abs(ws.torque_static_Nm) + ws.torque_3sigma_Nm, ws.name, html_margin(ws.margin),
-                       c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
-    }
-    return h + "</table>";
-  }
-
-  std::string html_section(const loads::Outcome& o) const override {
-    const RandomVibrationOutcome& c = as_random(o);
-    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
-    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
-    h += "<p>" + escape_html(c.headline) + ". Spectra: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
     LinePlot accel = line_plot("Acceleration spectral density: input and the plate's response", "frequency (Hz)", "ASD (g^2/Hz)");
     LinePlot torque = line_plot("Servo torque spectral density", "frequency (Hz)", "(N m)^2/Hz");
     accel.log_x = accel.log_y = torque.log_x = torque.log_y = true;
@@ -206,32 +189,8 @@ class RandomVibrationKind final : public CaseKind {
       bars.values.push_back({std::abs(s.torque_static_Nm) + s.torque_3sigma_Nm});
       bars.limit.push_back(s.stall_torque_Nm / c.input.base.factor_of_safety);
     }
-    std::string gears = "<table><tr><th>servo</th><th>motor RMS (N m)</th><th>margin</th><th>gear RMS (N m)</th>"
-                        "<th>gear 3&sigma; (N m)</th><th>gear strength (N m)</th><th>gear margin</th></tr>";
-    for (const auto& s : c.servos) {
-      gears += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.3f}</td><td>{}</td></tr>",
-                           escape_html(s.name), s.torque_rms_Nm, html_margin(s.margin), s.gear_torque_rms_Nm,
-                           s.gear_torque_3sigma_Nm, s.gear_strength_Nm, html_margin(s.gear_margin));
-    }
-    gears += "</table>";
-    std::string joints = "<table><tr><th>joint</th><th>static (N)</th><th>3&sigma; (N)</th><th>static + 3&sigma; (N)</th></tr>";
-    for (const auto& j : c.joints) {
-      joints += fmt::format("<tr><td>{}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td></tr>", j.name, j.force_static_N,
-                            j.force_3sigma_N, j.force_static_N + j.force_3sigma_N);
-    }
-    joints += "</table>";
-    std::string miles;
-    if (!c.miles.empty()) {
-      miles = "<table><tr><th>mode (Hz)</th><th>Q</th><th>ASD (g&sup2;/Hz)</th><th>eff. mass</th><th>Miles (Grms)</th>"
-              "<th>full integral (Grms)</th><th>ratio</th></tr>";
-      for (const auto& m : c.miles) {
-        miles += fmt::format("<tr><td>{:.2f}</td><td>{:.2f}</td><td>{:.4g}</td><td>{:.0f} %</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.2f}</td></tr>",
-                             m.frequency_Hz, m.q, m.asd_g2_per_Hz, 100 * m.effective_mass_fraction, m.grms_miles, m.grms_full, m.ratio);
-      }
-      miles += "</table>";
-    }
-    return h + "<p>" + svg_line_plot(accel) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_bars(bars) + "</p>" + gears + joints +
-           miles;
+    b.figure(svg_line_plot(accel)).figure(svg_line_plot(torque)).figure(svg_bars(bars));
+    return b;
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {

@@ -94,69 +94,51 @@ class SineSweepKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md = "## Sine sweeps\n\nSteady response to a sinusoidal base acceleration; margins at the static load plus the "
-                     "amplitude.\n\n| case | direction | plate peak (g, relative) | at (Hz) | worst servo peak load (N m) | margin | result |\n"
-                     "|---|---|---|---|---|---|---|\n";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Sine sweeps");
+    b.paragraph("Steady response to a sinusoidal base acceleration; margins at the static load plus the amplitude.");
+    doc::Table t{{"case", "direction", "plate peak (g, relative)", "at (Hz)", "worst servo peak load (N m)", "margin", "result"}, {}};
     for (const loads::Outcome* o : cases) {
       const SineSweepOutcome& c = as_sine(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | | | | | | **ERROR**: {} |\n", c.name, c.error);
+        t.rows.push_back(error_row({c.name}, c.error, t.header.size()));
         continue;
       }
       const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
-      md += fmt::format("| {} | {} | {:.2f} | {:.1f} | {:.4f} ({}) | {} | {} |\n", c.name, format_vec(c.input.direction_B),
-                        c.plate_peak.value, c.plate_peak.at_Hz, ws.torque_Nm, ws.name, md_margin(ws.margin),
-                        c.pass() ? "pass" : "**FAIL**");
+      t.row({c.name, format_vec(c.input.direction_B), fmt::format("{:.2f}", c.plate_peak.value),
+             fmt::format("{:.1f}", c.plate_peak.at_Hz), fmt::format("{:.4f} ({})", ws.torque_Nm, ws.name), margin_text(ws.margin),
+             verdict_text(c.pass())});
     }
-    return md + "\n";
+    b.table(std::move(t));
+    return b;
   }
 
-  std::string markdown_section(const loads::Outcome& o) const override {
+  doc::Block section(const loads::Outcome& o) const override {
     const SineSweepOutcome& c = as_sine(o);
-    std::string md = fmt::format("## {}\n\n", c.name);
-    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
-    md += c.headline + fmt::format(". Curves: `{}`.\n\n", csv_name(o));
-    md += "Motor: the servo law's torque (against stall); gear train: the output shaft's, between crank and gears (the "
-          "motor's less the rotor's inertia torque; against the gear strength).\n\n";
-    md += "| servo | peak amplitude (N m) | at (Hz) | static (N m) | peak load (N m) | margin | gear peak amplitude (N m) | "
-          "at (Hz) | gear peak load (N m) | gear margin |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    doc::Block b;
+    b.heading(3, c.name);
+    if (!c.ok()) return b.paragraph(error_text(c.error));
+    b.paragraph(c.headline + ". Curves: " + doc::code(csv_name(o)) + ".");
+    b.paragraph("Motor: the servo law's torque (against stall); gear train: the output shaft's, between crank and gears (the "
+                "motor's less the rotor's inertia torque; against the gear strength).");
+    doc::Table servos{{"servo", "peak amplitude (N m)", "at (Hz)", "static (N m)", "peak load (N m)", "margin",
+                       "gear peak amplitude (N m)", "at (Hz)", "gear peak load (N m)", "gear strength (N m)", "gear margin"},
+                      {}};
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
-      md += fmt::format("| {} | {:.4f} | {:.1f} | {:.4f} | {:.4f} | {} | {:.4f} | {:.1f} | {:.4f} | {} |\n", c.servos[i].name,
-                        c.servo_peaks[i].value, c.servo_peaks[i].at_Hz, c.static_servo_torque_Nm[i], c.servos[i].torque_Nm,
-                        md_margin(c.servos[i].margin), c.gear_peaks[i].value, c.gear_peaks[i].at_Hz, c.servos[i].gear_torque_Nm,
-                        md_margin(c.servos[i].gear_margin));
+      const loads::ServoMargin& s = c.servos[i];
+      servos.row({s.name, fmt::format("{:.4f}", c.servo_peaks[i].value), fmt::format("{:.1f}", c.servo_peaks[i].at_Hz),
+                  fmt::format("{:.4f}", c.static_servo_torque_Nm[i]), fmt::format("{:.4f}", s.torque_Nm), margin_text(s.margin),
+                  fmt::format("{:.4f}", c.gear_peaks[i].value), fmt::format("{:.1f}", c.gear_peaks[i].at_Hz),
+                  fmt::format("{:.4f}", s.gear_torque_Nm), fmt::format("{:.3f}", s.gear_strength_Nm), margin_text(s.gear_margin)});
     }
-    md += "\n| joint | peak amplitude (N) | at (Hz) | peak load (N) |\n|---|---|---|---|\n";
+    b.table(std::move(servos));
+    doc::Table joints{{"joint", "peak amplitude (N)", "at (Hz)", "peak load (N)"}, {}};
     for (int j = 0; j < dynamics::kNumJoints; ++j) {
-      md += fmt::format("| {} | {:.3f} | {:.1f} | {:.3f} |\n", c.joint_peaks[j].name, c.joint_peaks[j].value, c.joint_peaks[j].at_Hz,
-                        c.joint_peak_loads[j].value);
+      joints.row({c.joint_peaks[j].name, fmt::format("{:.3f}", c.joint_peaks[j].value), fmt::format("{:.1f}", c.joint_peaks[j].at_Hz),
+                  fmt::format("{:.3f}", c.joint_peak_loads[j].value)});
     }
-    return md + "\n";
-  }
-
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Sine sweeps</h2><table><tr><th>case</th><th>direction</th><th>plate peak (g, relative)</th><th>at (Hz)</th>"
-                    "<th>worst servo peak load (N m)</th><th>margin</th><th>result</th></tr>";
-    for (const loads::Outcome* o : cases) {
-      const SineSweepOutcome& c = as_sine(*o);
-      if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td colspan=5>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name), escape_html(c.error));
-        continue;
-      }
-      const auto& ws = *std::min_element(c.servos.begin(), c.servos.end(), [](const auto& a, const auto& b) { return a.margin < b.margin; });
-      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.1f}</td><td>{:.4f} ({})</td><td>{}</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), format_vec(c.input.direction_B), c.plate_peak.value, c.plate_peak.at_Hz, ws.torque_Nm,
-                       ws.name, html_margin(ws.margin), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
-    }
-    return h + "</table>";
-  }
-
-  std::string html_section(const loads::Outcome& o) const override {
-    const SineSweepOutcome& c = as_sine(o);
-    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
-    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
-    h += "<p>" + escape_html(c.headline) + ". Curves: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
+    b.table(std::move(joints));
     LinePlot accel = line_plot("Plate acceleration relative to the base, and the input", "frequency (Hz)", "amplitude (g)");
     LinePlot torque = line_plot("Servo torque amplitude: motor (solid) and gear train (dashed)", "frequency (Hz)", "torque (N m)");
     LinePlot force = line_plot("Joint force amplitude", "frequency (Hz)", "force (N)");
@@ -180,15 +162,8 @@ class SineSweepKind final : public CaseKind {
       s.name = dynamics::joint_name(j), s.x = c.f_Hz, s.y = c.joint_force_N[j];
       force.series.push_back(s);
     }
-    h += "<table><tr><th>servo</th><th>peak load (N m)</th><th>margin</th><th>gear peak load (N m)</th><th>gear strength (N m)"
-         "</th><th>gear margin</th></tr>";
-    for (const auto& s : c.servos) {
-      h += fmt::format("<tr><td>{}</td><td>{:.4f}</td><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{}</td></tr>",
-                       escape_html(s.name), s.torque_Nm, html_margin(s.margin), s.gear_torque_Nm, s.gear_strength_Nm,
-                       html_margin(s.gear_margin));
-    }
-    h += "</table>";
-    return h + "<p>" + svg_line_plot(accel) + "</p><p>" + svg_line_plot(torque) + "</p><p>" + svg_line_plot(force) + "</p>";
+    for (const LinePlot* p : {&accel, &torque, &force}) b.figure(svg_line_plot(*p));
+    return b;
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {

@@ -143,80 +143,58 @@ class TransientKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md = "## Transients\n\nForward dynamics with the servos driven by their position loops (torque, speed "
-                     "and dead band limits). Margins are the stall torque against the peak torque with the factor of "
-                     "safety.\n\n";
-    md += "| case | plant | load | duration (s) | peak servo torque (N m) | margin | saturated (s) | peak joint force (N) | "
-          "self-check | result |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Transients");
+    b.paragraph("Forward dynamics with the servos driven by their position loops (torque, speed and dead band limits). "
+                "Margins are the stall torque against the peak torque with the factor of safety.");
+    doc::Table t{{"case", "plant", "load", "duration (s)", "peak servo torque (N m)", "margin", "saturated (s)",
+                  "peak joint force (N)", "self-check", "real time", "result"},
+                 {}};
     for (const loads::Outcome* o : cases) {
       const TransientOutcome& c = as_tr(*o);
+      const std::vector<doc::Cell> first = {c.name, dynamics::plant_name(c.input.plant), c.input.base_description,
+                                            fmt::format("{:g}", c.input.duration_s)};
       if (!c.ok()) {
-        md += fmt::format("| {} | {} | {} | {:g} | | | | | | **ERROR**: {} |\n", c.name, dynamics::plant_name(c.input.plant),
-                          c.input.base_description, c.input.duration_s, c.error);
+        t.rows.push_back(error_row(first, c.error, t.header.size()));
         continue;
       }
       const auto& ws = *std::min_element(c.servo_peaks.begin(), c.servo_peaks.end(),
                                          [](const auto& a, const auto& b) { return a.margin < b.margin; });
       const auto& wj = *std::max_element(c.joint_peaks.begin(), c.joint_peaks.end(),
                                          [](const auto& a, const auto& b) { return a.force_N < b.force_N; });
-      md += fmt::format("| {} | {} | {} | {:g} | {:.4f} ({}, {:.3f} s) | {} | {:.3f} | {:.2f} ({}) | {:.1e} vs {} | {} |\n",
-                        c.name, dynamics::plant_name(c.input.plant), c.input.base_description, c.input.duration_s,
-                        ws.torque_Nm, ws.name, ws.at_s, md_margin(ws.margin), ws.saturated_s, wj.force_N, wj.name,
-                        c.self_check.worst_relative_difference, c.self_check.against, c.pass() ? "pass" : "**FAIL**");
+      std::vector<doc::Cell> row = first;
+      row.insert(row.end(), {fmt::format("{:.4f} ({}, {:.3f} s)", ws.torque_Nm, ws.name, ws.at_s), margin_text(ws.margin),
+                             fmt::format("{:.3f}", ws.saturated_s), fmt::format("{:.2f} ({})", wj.force_N, wj.name),
+                             fmt::format("{:.1e} vs {}", c.self_check.worst_relative_difference, c.self_check.against),
+                             fmt::format("{:.0f}x", c.simulated_s / std::max(c.wall_s, 1e-9)), verdict_text(c.pass())});
+      t.row(std::move(row));
     }
-    return md + "\n";
+    b.table(std::move(t));
+    return b;
   }
 
-  std::string markdown_section(const loads::Outcome& o) const override {
+  doc::Block section(const loads::Outcome& o) const override {
     const TransientOutcome& c = as_tr(o);
-    std::string md = fmt::format("## {}\n\n", c.name);
-    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
-    md += c.headline + fmt::format(". Samples: `{}`.\n\n", csv_name(o));
-    md += "| servo | peak torque (N m) | at (s) | margin | gear peak torque (N m) | at (s) | gear margin | saturated (s) | "
-          "max deflection (deg) | final angle (deg) |\n|---|---|---|---|---|---|---|---|---|---|\n";
-    const loads::TransientSample& f = c.samples.back();
+    doc::Block b;
+    b.heading(3, c.name);
+    if (!c.ok()) return b.paragraph(error_text(c.error));
+    b.paragraph(c.headline + ". Samples: " + doc::code(csv_name(o)) + ".");
+    doc::Table servos{{"servo", "peak torque (N m)", "at (s)", "margin", "gear peak torque (N m)", "at (s)", "gear margin",
+                       "saturated (s)", "max deflection (deg)", "final angle (deg)"},
+                      {}};
+    const loads::TransientSample& last = c.samples.back();
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
       const auto& p = c.servo_peaks[i];
-      md += fmt::format("| {} | {:.4f} | {:.3f} | {} | {:.4f} | {:.3f} | {} | {:.3f} | {:.3f} | {:.3f} |\n", p.name, p.torque_Nm,
-                        p.at_s, md_margin(p.margin), p.gear_torque_Nm, p.gear_at_s, md_margin(p.gear_margin), p.saturated_s,
-                        rad_to_deg(p.max_deflection_rad), rad_to_deg(f.servo_rad[i]));
+      servos.row({p.name, fmt::format("{:.4f}", p.torque_Nm), fmt::format("{:.3f}", p.at_s), margin_text(p.margin),
+                  fmt::format("{:.4f}", p.gear_torque_Nm), fmt::format("{:.3f}", p.gear_at_s), margin_text(p.gear_margin),
+                  fmt::format("{:.3f}", p.saturated_s), fmt::format("{:.3f}", rad_to_deg(p.max_deflection_rad)),
+                  fmt::format("{:.3f}", rad_to_deg(last.servo_rad[i]))});
     }
-    md += "\n| joint | peak force (N) | at (s) |\n|---|---|---|\n";
-    for (const auto& p : c.joint_peaks) md += fmt::format("| {} | {:.3f} | {:.3f} |\n", p.name, p.force_N, p.at_s);
-    return md + "\n";
-  }
-
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Transients</h2><table><tr><th>case</th><th>plant</th><th>load</th><th>peak servo torque (N m)</th>"
-                    "<th>margin</th><th>saturated (s)</th><th>peak joint force (N)</th><th>self-check</th><th>real time</th>"
-                    "<th>result</th></tr>";
-    for (const loads::Outcome* o : cases) {
-      const TransientOutcome& c = as_tr(*o);
-      if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td>{}</td><td colspan=7>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name),
-                         dynamics::plant_name(c.input.plant), escape_html(c.error));
-        continue;
-      }
-      const auto& ws = *std::min_element(c.servo_peaks.begin(), c.servo_peaks.end(),
-                                         [](const auto& a, const auto& b) { return a.margin < b.margin; });
-      const auto& wj = *std::max_element(c.joint_peaks.begin(), c.joint_peaks.end(),
-                                         [](const auto& a, const auto& b) { return a.force_N < b.force_N; });
-      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.4f} ({})</td><td>{}</td><td>{:.3f}</td><td>{:.2f} ({})</td>"
-                       "<td>{:.1e} vs {}</td><td>{:.0f}x</td><td class={}>{}</td></tr>",
-                       escape_html(c.name), dynamics::plant_name(c.input.plant), escape_html(c.input.base_description),
-                       ws.torque_Nm, ws.name, html_margin(ws.margin), ws.saturated_s, wj.force_N, wj.name,
-                       c.self_check.worst_relative_difference, c.self_check.against,
-                       c.simulated_s / std::max(c.wall_s, 1e-9), c.pass() ? "pass" : "fail", c.pass() ? "pass" : "FAIL");
-    }
-    return h + "</table>";
-  }
-
-  std::string html_section(const loads::Outcome& o) const override {
-    const TransientOutcome& c = as_tr(o);
-    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
-    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
-    h += "<p>" + escape_html(c.headline) + ". Samples: <code>" + escape_html(csv_name(o)) + "</code>.</p>";
+    b.table(std::move(servos));
+    doc::Table joint_peaks{{"joint", "peak force (N)", "at (s)"}, {}};
+    for (const auto& p : c.joint_peaks) joint_peaks.row({p.name, fmt::format("{:.3f}", p.force_N), fmt::format("{:.3f}", p.at_s)});
+    b.table(std::move(joint_peaks));
     std::vector<std::pair<double, std::string>> events;
     if (c.input.servo_step) events.push_back({c.input.servo_step->at_s, "servo step"});
     LinePlot torque = line_plot("Servo torque: motor (solid) and gear train (dashed)", "time (s)", "torque (N m)");
@@ -254,7 +232,7 @@ class TransientKind final : public CaseKind {
     roll.name = "roll (deg)";
     pitch.name = "pitch (deg)";
     for (const auto& s : c.samples) {
-      heave.x.push_back(s.t_s), heave.y.push_back((s.p_BP_B.z() - z0) * 1e3);
+      heave.x.push_back(s.t_s), heave.y.push_back(units::m_to_mm(s.p_BP_B.z() - z0));
       roll.x.push_back(s.t_s), roll.y.push_back(rad_to_deg(s.rpy_rad[0]));
       pitch.x.push_back(s.t_s), pitch.y.push_back(rad_to_deg(s.rpy_rad[1]));
     }
@@ -266,8 +244,8 @@ class TransientKind final : public CaseKind {
       for (const auto& s : c.samples) f.x.push_back(s.t_s), f.y.push_back(s.joint_force_B_N[j].norm());
       joints.series.push_back(std::move(f));
     }
-    return h + "<p>" + svg_line_plot(torque) + "</p><p>" + svg_line_plot(angle) + "</p><p>" + svg_line_plot(plate) +
-           "</p><p>" + svg_line_plot(joints) + "</p>";
+    for (const LinePlot* p : {&torque, &angle, &plate, &joints}) b.figure(svg_line_plot(*p));
+    return b;
   }
 
   void files(const loads::Outcome& o, ReportFiles& f) const override {

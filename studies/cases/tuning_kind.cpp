@@ -129,92 +129,88 @@ class TuningKind final : public CaseKind {
     return c;
   }
 
-  std::string markdown_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string md = "## Tuning\n\nThe paper's tuning methods repeated on the simulated plant with the firmware in the loop. "
-                     "Each gain set flies a closed-loop step: the base tilts and the plate must level again.\n\n";
-    md += "| case | method | overshoot | settles in | final tilt (deg) | result |\n|---|---|---|---|---|---|\n";
+  doc::Block summary(const std::vector<const loads::Outcome*>& cases) const override {
+    doc::Block b;
+    b.heading(2, "Tuning");
+    b.paragraph("The paper's tuning methods repeated on the simulated plant with the firmware in the loop. Each gain set flies a "
+                "closed-loop step: the base tilts and the plate must level again.");
+    doc::Table t{{"case", "method", "overshoot", "settles in", "final tilt (deg)", "result"}, {}};
     for (const loads::Outcome* o : cases) {
       const TuningOutcome& c = as_tu(*o);
       if (!c.ok()) {
-        md += fmt::format("| {} | | | | | **ERROR**: {} |\n", c.name, c.error);
+        t.rows.push_back(error_row({c.name}, c.error, t.header.size()));
         continue;
       }
       for (const auto& m : c.methods) {
-        md += fmt::format("| {} | {} | {:.0f} % | {} | {:.2f} | {} |\n", c.name, m.method, 100 * m.step.overshoot,
-                          settle_text(m.step), rad_to_deg(m.step.final_tilt_rad), m.step.settled ? "settles" : "**does not settle**");
+        t.row({c.name, m.method, fmt::format("{:.0f} %", 100 * m.step.overshoot), settle_text(m.step),
+               fmt::format("{:.2f}", rad_to_deg(m.step.final_tilt_rad)),
+               m.step.settled ? doc::pass("settles") : doc::fail("does not settle")});
       }
     }
-    return md + "\n";
+    b.table(std::move(t));
+    return b;
   }
 
-  std::string markdown_section(const loads::Outcome& o) const override {
+  doc::Block section(const loads::Outcome& o) const override {
     const TuningOutcome& c = as_tu(o);
-    std::string md = fmt::format("## {}\n\n", c.name);
-    if (!c.ok()) return md + fmt::format("**Error:** {}\n\n", c.error);
-    md += c.headline + ".\n\nGains in the paper's units, read as deg/mm (servo degrees per millimetre of ball height); "
-                       "SI in report.json.\n\n";
+    doc::Block b;
+    b.heading(3, c.name);
+    if (!c.ok()) return b.paragraph(error_text(c.error));
+    b.paragraph(c.headline + ".");
+    b.paragraph("Gains in the paper's units, read as deg/mm (servo degrees per millimetre of ball height); SI in report.json.");
     for (const auto& m : c.methods) {
       if (m.method == "ziegler_nichols") {
-        md += "Ziegler-Nichols (closed loop, proportional only, one leg at a time to a fixed set-point):\n\n"
-              "| leg | Ku | tau_u (s) | Kp | Ti (s) | Td (s) | paper Ku | paper tau_u | paper Kp | paper Ti | paper Td |\n"
-              "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        b.paragraph("Ziegler-Nichols (closed loop, proportional only, one leg at a time to a fixed set-point):");
+        doc::Table t{{"leg", "Ku", "tau_u (s)", "Kp", "Ti (s)", "Td (s)", "paper Ku", "paper tau_u", "paper Kp", "paper Ti", "paper Td"},
+                     {}};
         for (std::size_t i = 0; i < m.legs.size(); ++i) {
           const auto& l = m.legs[i];
           const auto& p = loads::paper_ziegler_nichols()[i];
-          if (!l.ok) md += fmt::format("| {} | {} | | | | | {} | {} | {} | {} | {} |\n", l.leg, l.why, p.ku, p.tu, p.kp, p.ti, p.td);
-          else md += fmt::format("| {} | {:.2f} | {:.3f} | {:.2f} | {:.3f} | {:.4f} | {} | {} | {} | {} | {} |\n", l.leg, paper(l.ku), l.tu_s,
-                                 paper(l.gains.kp), l.gains.ti_s(), l.gains.td_s(), p.ku, p.tu, p.kp, p.ti, p.td);
+          std::vector<doc::Cell> row = {l.leg};
+          if (!l.ok) {
+            row.emplace_back(doc::Text(l.why), 5);
+          } else {
+            row.insert(row.end(), {fmt::format("{:.2f}", paper(l.ku)), fmt::format("{:.3f}", l.tu_s), fmt::format("{:.2f}", paper(l.gains.kp)),
+                                   fmt::format("{:.3f}", l.gains.ti_s()), fmt::format("{:.4f}", l.gains.td_s())});
+          }
+          row.insert(row.end(), {fmt::format("{}", p.ku), fmt::format("{}", p.tu), fmt::format("{}", p.kp), fmt::format("{}", p.ti),
+                                 fmt::format("{}", p.td)});
+          t.row(std::move(row));
         }
+        b.table(std::move(t));
       } else if (m.method == "cohen_coon") {
-        md += "\nCohen-Coon (open-loop servo step, first order plus dead time through the paper's two points):\n\n"
-              "| leg | K (mm/deg) | tau_d (s) | tau_m (s) | Kp | Ti (s) | Td (s) | paper K | paper tau_d | paper tau_m | "
-              "paper Kp | paper Ti | paper Td |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        b.paragraph("Cohen-Coon (open-loop servo step, first order plus dead time through the paper's two points):");
+        doc::Table t{{"leg", "K (mm/deg)", "tau_d (s)", "tau_m (s)", "Kp", "Ti (s)", "Td (s)", "paper K", "paper tau_d", "paper tau_m",
+                      "paper Kp", "paper Ti", "paper Td"},
+                     {}};
         for (std::size_t i = 0; i < m.legs.size(); ++i) {
           const auto& l = m.legs[i];
           const auto& p = loads::paper_cohen_coon()[i];
-          if (!l.ok) md += fmt::format("| {} | {} | | | | | | {} | {} | {} | {} | {} | {} |\n", l.leg, l.why, p.k, p.tau_d, p.tau_m, p.kp, p.ti, p.td);
-          else md += fmt::format("| {} | {:.3f} | {:.4f} | {:.4f} | {:.2f} | {:.4f} | {:.4f} | {} | {} | {} | {} | {} | {} |\n", l.leg,
-                                 l.k * 1e3 * units::kPi / 180.0, l.tau_d_s, l.tau_m_s, paper(l.gains.kp), l.gains.ti_s(),
-                                 l.gains.td_s(), p.k, p.tau_d, p.tau_m, p.kp, p.ti, p.td);
+          std::vector<doc::Cell> row = {l.leg};
+          if (!l.ok) {
+            row.emplace_back(doc::Text(l.why), 6);
+          } else {
+            // K in m/rad, shown in mm per degree.
+            row.insert(row.end(), {fmt::format("{:.3f}", units::deg_to_rad(units::m_to_mm(l.k))), fmt::format("{:.4f}", l.tau_d_s),
+                                   fmt::format("{:.4f}", l.tau_m_s), fmt::format("{:.2f}", paper(l.gains.kp)),
+                                   fmt::format("{:.4f}", l.gains.ti_s()), fmt::format("{:.4f}", l.gains.td_s())});
+          }
+          row.insert(row.end(), {fmt::format("{}", p.k), fmt::format("{}", p.tau_d), fmt::format("{}", p.tau_m), fmt::format("{}", p.kp),
+                                 fmt::format("{}", p.ti), fmt::format("{}", p.td)});
+          t.row(std::move(row));
         }
+        b.table(std::move(t));
       }
     }
-    md += "\n| step response | overshoot | settles in | final tilt (deg) | saturated steps | peak servo (N m) |\n"
-          "|---|---|---|---|---|---|\n";
+    doc::Table steps{{"step response", "overshoot", "settles in", "final tilt (deg)", "saturated steps", "peak servo (N m)"}, {}};
     auto row = [&](const loads::StepResponse& s) {
-      md += fmt::format("| {} | {:.0f} % | {} | {:.2f} | {} | {:.3f} |\n", s.label, 100 * s.overshoot, settle_text(s),
-                        rad_to_deg(s.final_tilt_rad), s.saturated_steps, s.peak_servo_torque_Nm);
+      steps.row({s.label, fmt::format("{:.0f} %", 100 * s.overshoot), settle_text(s), fmt::format("{:.2f}", rad_to_deg(s.final_tilt_rad)),
+                 std::to_string(s.saturated_steps), fmt::format("{:.3f}", s.peak_servo_torque_Nm)});
     };
     for (const auto& m : c.methods) row(m.step);
     row(c.signed_error);
     row(c.paper_error);
-    return md + "\n";
-  }
-
-  std::string html_summary(const std::vector<const loads::Outcome*>& cases) const override {
-    std::string h = "<h2>Tuning</h2><table><tr><th>case</th><th>method</th><th>overshoot</th><th>settles in</th>"
-                    "<th>final tilt (deg)</th><th>result</th></tr>";
-    for (const loads::Outcome* o : cases) {
-      const TuningOutcome& c = as_tu(*o);
-      if (!c.ok()) {
-        h += fmt::format("<tr><td>{}</td><td colspan=4>{}</td><td class=err>ERROR</td></tr>", escape_html(c.name), escape_html(c.error));
-        continue;
-      }
-      for (const auto& m : c.methods) {
-        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.0f} %</td><td>{}</td><td>{:.2f}</td><td class={}>{}</td></tr>",
-                         escape_html(c.name), m.method, 100 * m.step.overshoot, settle_text(m.step),
-                         rad_to_deg(m.step.final_tilt_rad), m.step.settled ? "pass" : "fail",
-                         m.step.settled ? "settles" : "does not settle");
-      }
-    }
-    return h + "</table>";
-  }
-
-  std::string html_section(const loads::Outcome& o) const override {
-    const TuningOutcome& c = as_tu(o);
-    std::string h = fmt::format("<h3>{}</h3>", escape_html(c.name));
-    if (!c.ok()) return h + "<p class=err>" + escape_html(c.error) + "</p>";
-    h += "<p>" + escape_html(c.headline) + ".</p>";
+    b.table(std::move(steps));
     LinePlot methods = line_plot("Closed-loop step: plate tilt about the step's axis", "time (s)", "tilt (deg)");
     LinePlot modes = line_plot("Error modes with the firmware's gains: signed E and the paper's abs(E)", "time (s)", "tilt (deg)");
     auto series = [](const loads::StepResponse& s) {
@@ -227,7 +223,8 @@ class TuningKind final : public CaseKind {
     methods.series.push_back(series(c.signed_error));
     modes.series = {series(c.signed_error), series(c.paper_error)};
     methods.x_markers = modes.x_markers = {{3.0, "base tilts"}};
-    return h + "<p>" + svg_line_plot(methods) + "</p><p>" + svg_line_plot(modes) + "</p>";
+    b.figure(svg_line_plot(methods)).figure(svg_line_plot(modes));
+    return b;
   }
 };
 }  // namespace

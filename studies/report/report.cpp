@@ -18,6 +18,7 @@
 #include "geometry/units.h"
 #include "studies/cases/case_kind.h"
 #include "studies/input/config.h"
+#include "studies/report/document.h"
 #include "studies/report/report_format.h"
 #include "studies/report/svg_plot.h"
 
@@ -97,16 +98,6 @@ std::size_t failure_count(const StudyReport& r) {
   return n;
 }
 }  // namespace
-
-std::string format_margin(double m) { return std::isfinite(m) ? fmt::format("{:+.2f}", m) : "inf"; }
-std::string html_margin(double m) {
-  return m < 0 ? "<span class=\"neg\">" + format_margin(m) + "</span>" : format_margin(m);
-}
-std::string md_margin(double m) { return m < 0 ? "**" + format_margin(m) + "**" : format_margin(m); }
-std::string format_vec(const Eigen::Vector3d& v, const char* spec) {
-  return "[" + fmt::format(fmt::runtime(spec), v.x()) + ", " + fmt::format(fmt::runtime(spec), v.y()) + ", " +
-         fmt::format(fmt::runtime(spec), v.z()) + "]";
-}
 
 std::string& ReportFiles::table(const std::string& file, const std::string& header) {
   auto it = files_.find(file);
@@ -233,72 +224,52 @@ std::string StudySizing::text(double stall_Nm) const {
   return t;
 }
 
-std::string report_markdown(const StudyReport& report) {
-  std::string md = fmt::format("# Study `{}`: {}\n\n", report.study.name, report.verdict_line());
-  if (!report.study.description.empty()) md += report.study.description + "\n\n";
-  md += fmt::format(
-      "Robot **{}** (`{}`): moving mass {:.1f} g, {} DoF (rank of the constraint Jacobian; "
-      "Gruebler-Kutzbach gives {}).\n\n",
-      report.robot_name, report.study.robot_path, units::kg_to_g(report.moving_mass_kg), report.topology.dof,
-      report.topology.gruebler_dof);
-  if (const auto w = study_sizing(report)) md += "**Sizing.** " + w->text(report.stall_torque_Nm) + "\n\n";
+namespace {
+// report.md and report.html, written once: the study's headline, its robot, sizing, failing
+// checks and warnings, then each kind's summary and each case's section.
+doc::Block report_document(const StudyReport& report) {
+  doc::Block b;
+  const StudyReport::Counts n = report.counts();
+  const std::string verdict = report.verdict_line();
+  b.heading(1, "Study " + doc::code(report.study.name) + ": " +
+                   (n.fail + n.error == 0 ? doc::pass(verdict) : doc::fail(verdict)));
+  if (!report.study.description.empty()) b.paragraph(report.study.description);
+  b.paragraph("Robot " + doc::bold(report.robot_name) + " (" + doc::code(report.study.robot_path) + ")" +
+              fmt::format(": moving mass {:.1f} g, {} DoF (rank of the constraint Jacobian; Gruebler-Kutzbach gives {}). "
+                          "Margin = allowable / (factor of safety x applied) - 1; a case passes when every margin is >= 0. "
+                          "A case that could not be evaluated is an ",
+                          units::kg_to_g(report.moving_mass_kg), report.topology.dof, report.topology.gruebler_dof) +
+              doc::error("ERROR") + ", not a failure.");
+  if (const auto w = study_sizing(report)) b.paragraph(doc::bold("Sizing.") + " " + w->text(report.stall_torque_Nm));
   if (const std::size_t nf = failure_count(report); nf > 0) {
-    md += fmt::format("**Every failing check** ({}):\n\n| case | check | name | margin |\n|---|---|---|---|\n", nf);
+    b.paragraph(doc::bold("Every failing check") + fmt::format(" ({}):", nf));
+    doc::Table t{{"case", "check", "name", "margin"}, {}};
     for (const auto& o : report.cases) {
-      for (const loads::Failure& f : o->governing.failures) {
-        md += fmt::format("| {} | {} | {} | {} |\n", o->name, f.check, f.name, md_margin(f.margin));
-      }
+      for (const loads::Failure& f : o->governing.failures) t.row({o->name, f.check, f.name, margin_text(f.margin)});
     }
-    md += "\n";
+    b.table(std::move(t));
   }
   if (!report.study.warnings.empty()) {
-    md += "**Warnings** (values that ran but look wrong):\n\n";
-    for (const auto& w : report.study.warnings) md += "- " + w + "\n";
-    md += "\n";
+    b.paragraph(doc::bold("Warnings") + " (values that ran but look wrong):");
+    b.list({report.study.warnings.begin(), report.study.warnings.end()});
   }
-  const auto groups = by_kind(report);
-  for (const auto& [kind, cases] : groups) md += kind->markdown_summary(cases);
-  for (const auto& o : report.cases) md += kind_of(*o).markdown_section(*o);
-  return md;
+  for (const auto& [kind, cases] : by_kind(report)) b.append(kind->summary(cases));
+  for (const auto& o : report.cases) b.append(kind_of(*o).section(*o));
+  b.paragraph("Base frame, SI units. Frames and signs: docs/conventions.md.");
+  return b;
 }
+}  // namespace
+
+std::string report_markdown(const StudyReport& report) { return doc::to_markdown(report_document(report)); }
 
 std::string report_html(const StudyReport& report) {
-  const StudyReport::Counts n = report.counts();
-  const bool pass = n.fail + n.error == 0;
-  std::string h = R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>stewie: )" + escape_html(report.study.name) +
-                  R"(</title>
+  return R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>stewie: )" + escape_html(report.study.name) +
+         R"(</title>
 <style>body{font-family:sans-serif;max-width:1040px;margin:2em auto;color:#222}table{border-collapse:collapse;margin:1em 0}
 td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#eee}td:first-child{text-align:left}
 .pass{color:#1e7b34;font-weight:bold}.fail{color:#c0392b;font-weight:bold}.err{color:#8e44ad;font-weight:bold}
-.neg{background:#f8d7d3;color:#a02a1c;font-weight:bold;padding:0 3px}</style></head><body>)";
-  h += fmt::format("<h1>Study <code>{}</code>: <span class=\"{}\">{}</span></h1>", escape_html(report.study.name),
-                   pass ? "pass" : "fail", escape_html(report.verdict_line()));
-  h += "<p>" + escape_html(report.study.description) + "</p>";
-  h += fmt::format("<p>Robot <b>{}</b> (<code>{}</code>): moving mass {:.1f} g, {} DoF (Gruebler-Kutzbach {}). "
-                   "Margin = allowable / (factor of safety &times; applied) &minus; 1; a case passes when every margin is "
-                   "&ge; 0. A case that could not be evaluated is an <span class=err>ERROR</span>, not a failure.</p>",
-                   escape_html(report.robot_name), escape_html(report.study.robot_path),
-                   units::kg_to_g(report.moving_mass_kg), report.topology.dof, report.topology.gruebler_dof);
-  if (const auto w = study_sizing(report)) h += "<p><b>Sizing.</b> " + escape_html(w->text(report.stall_torque_Nm)) + "</p>";
-  if (const std::size_t nf = failure_count(report); nf > 0) {
-    h += fmt::format("<p><b>Every failing check</b> ({}):</p><table><tr><th>case</th><th>check</th><th>name</th><th>margin</th></tr>", nf);
-    for (const auto& o : report.cases) {
-      for (const loads::Failure& f : o->governing.failures) {
-        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", escape_html(o->name), escape_html(f.check),
-                         escape_html(f.name), html_margin(f.margin));
-      }
-    }
-    h += "</table>";
-  }
-  if (!report.study.warnings.empty()) {
-    h += "<p><b>Warnings</b> (values that ran but look wrong):</p><ul>";
-    for (const auto& w : report.study.warnings) h += "<li>" + escape_html(w) + "</li>";
-    h += "</ul>";
-  }
-  const auto groups = by_kind(report);
-  for (const auto& [kind, cases] : groups) h += kind->html_summary(cases);
-  for (const auto& o : report.cases) h += kind_of(*o).html_section(*o);
-  return h + "<p style=\"color:#666\">Base frame, SI units. Frames and signs: docs/conventions.md.</p></body></html>\n";
+.neg{background:#f8d7d3;color:#a02a1c;font-weight:bold;padding:0 3px}</style></head><body>)" +
+         doc::to_html(report_document(report)) + "</body></html>\n";
 }
 
 namespace {

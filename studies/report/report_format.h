@@ -5,6 +5,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "studies/report/document.h"
 
 namespace stewie::studies {
 
@@ -14,11 +17,17 @@ inline nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann
 
 /// "+0.25", or "inf" when nothing is applied.
 std::string format_margin(double margin);
-/// A margin for an HTML table cell: negative ones are highlighted.
-std::string html_margin(double margin);
-/// The same for Markdown: negative ones in bold.
-std::string md_margin(double margin);
+/// A margin in a report: negative ones stand out.
+doc::Text margin_text(double margin);
 /// "[1, 0, -12]" for a load factor, "[0.1, 2.3, 4.0] mm" and the like.
 std::string format_vec(const Eigen::Vector3d& v, const char* spec = "{:g}");
+
+/// A case's result: "pass" or "FAIL".
+doc::Text verdict_text(bool pass);
+/// The row of a summary table for a case that could not be evaluated: its first cells, the
+/// error across the columns up to the last, and ERROR in the last.
+doc::Row error_row(std::vector<doc::Cell> first, const std::string& error, std::size_t columns);
+/// "Error: <why>", for a case's section.
+doc::Text error_text(const std::string& error);
 
 }  // namespace stewie::studies

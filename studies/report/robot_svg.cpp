@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "geometry/shapes.h"
+#include "geometry/units.h"
 #include "studies/report/svg_plot.h"
 
 namespace stewie::studies {
@@ -193,7 +194,7 @@ std::string robot_svg(const dynamics::Robot& robot, const dynamics::Configuratio
     s += fmt::format(R"(<line class="scale" x1="{0:.3f}" x2="{1:.3f}" y1="{2:.1f}" y2="{2:.1f}" stroke="#333" stroke-width="1.5"/>)",
                      bar_x0, bar_x1, bar_y);
     s += fmt::format(R"(<path d="M{0:.1f},{2:.1f}v-4M{1:.1f},{2:.1f}v-4" stroke="#333"/>)", bar_x0, bar_x1, bar_y);
-    s += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" fill="#333">{:g} mm</text>)", bar_x1 + 5.0, bar_y + 3.0, bar_m * 1e3);
+    s += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" fill="#333">{:g} mm</text>)", bar_x1 + 5.0, bar_y + 3.0, units::m_to_mm(bar_m));
 
     // The mark: a red ring, its label beside it on the side with more room in this half.
     const double mx = horizontal_px(view, mark.p_B_m), my = vertical_px(mark.p_B_m);

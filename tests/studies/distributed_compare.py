@@ -11,7 +11,7 @@ Compared:
   report.md     text, with the same quantities masked where the text prints them (the
   report.html   envelope's "in X s on N threads (Y cases/s)" and its cases/s column, the
                 transients' and flights' "simulated/flown in X s (Nx real time)" and their
-                real-time factor columns ("98x").
+                real-time factor columns ("98x", in both).
   *.gz          decompressed, byte for byte (the envelope's rows: one gzip member per block, and
                 blocks begin where each rank's share begins, so the compressed bytes differ).
   every other   byte for byte (the CSVs, the glTF).
@@ -45,8 +45,9 @@ TEXT_MASKS = [
     (re.compile(r"[0-9.e+-]+ cases/s"), "<r> cases/s"),
     # transients and flights: "0.10 s simulated in 0.000892 s (112x real time", "2 s flown in 0.01 s (181x real time"
     (re.compile(r"(simulated|flown) in [0-9.e+-]+ s \([0-9.e+-]+x real time"), r"\1 in <s> (<f>x real time"),
-    # the real-time factor columns of the HTML transient and flight tables: "<td>98x</td>"
+    # the real-time factor columns of the transient and flight tables: "<td>98x</td>", "| 98x |"
     (re.compile(r"<td>[0-9.]+x</td>"), "<td><f>x</td>"),
+    (re.compile(r"\| [0-9.]+x \|"), "| <f>x |"),
     # the tuning headline's wall time: "the signed E 0.29 deg (0.2 s)"
     (re.compile(r"the signed E (-?[0-9.]+) deg \([0-9.]+ s\)"), r"the signed E \1 deg (<s> s)"),
     # a processor-in-the-loop flight's wait for QEMU: "QEMU and the link took 2.12 s"

@@ -33,8 +33,9 @@ const StudyReport& study_report() {
 // Everything a kind renders of one outcome: report.json's fields, its sections, its summary
 // (as the only case of its kind), its files.
 std::string rendered(const CaseKind& kind, const loads::Outcome& o) {
-  std::string s = kind.to_json(o).dump(1) + "\n--md\n" + kind.markdown_section(o) + "\n--html\n" + kind.html_section(o) +
-                  "\n--summary\n" + kind.markdown_summary({&o}) + "\n--html summary\n" + kind.html_summary({&o});
+  const doc::Block section = kind.section(o), summary = kind.summary({&o});
+  std::string s = kind.to_json(o).dump(1) + "\n--md\n" + doc::to_markdown(section) + "\n--html\n" + doc::to_html(section) +
+                  "\n--summary\n" + doc::to_markdown(summary) + "\n--html summary\n" + doc::to_html(summary);
   ReportFiles files;
   kind.files(o, files);
   for (const auto& [name, content] : files.files()) s += "\n--file " + name + "\n" + content;

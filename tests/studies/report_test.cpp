@@ -82,7 +82,7 @@ TEST(Report, MarkdownHasEveryTableOfTheHtml) {
   const std::string md = report_markdown(report), html = report_html(report);
   for (const auto& [h, m] : std::vector<std::pair<std::string, std::string>>{
            {"<th>link</th>", "| link |"}, {"<th>servo shaft</th>", "| servo shaft |"}, {"<th>joint</th><th>check</th>", "| joint | check |"},
-           {"<th>joint</th><th>F<sub>x</sub>", "| joint | force [x, y, z] (N) |"}}) {
+           {"<th>joint</th><th>force [x, y, z] (N)</th>", "| joint | force [x, y, z] (N) |"}}) {
     std::size_t nh = 0, nm = 0;
     for (std::size_t at = html.find(h); at != std::string::npos; at = html.find(h, at + 1)) ++nh;
     for (std::size_t at = md.find(m); at != std::string::npos; at = md.find(m, at + 1)) ++nm;
