@@ -24,7 +24,7 @@ std::string csv_name(const loads::Outcome& o) { return case_file(o.name, "modes.
 // The robot's skeleton seen from the front (x-z) and from the side (y-z): at rest in grey and
 // in the mode's shape (exaggerated) in colour.
 std::string svg_mode(const ModalOutcome& c, const loads::ModeResult& m, double exaggeration) {
-  auto moved = [&](const Eigen::Vector3d& p, int body) {
+  auto moved = [&](const Eigen::Vector3d& p, int body) -> Eigen::Vector3d {
     const loads::BodyShape& s = m.shape[body];
     return p + exaggeration * (s.translation_m + s.rotation_rad.cross(p - c.body_origin_B[body]));
   };
