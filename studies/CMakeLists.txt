@@ -18,7 +18,9 @@ add_library(stewie_studies
   cases/flight_kind.cpp
   cases/tuning_kind.cpp
   cases/envelope_kind.cpp
+  report/document.cpp
   report/report.cpp
+  report/report_format.cpp
   report/svg_plot.cpp
   report/robot_svg.cpp
   run/run.cpp
