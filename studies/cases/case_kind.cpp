@@ -1,8 +1,18 @@
 #include "studies/cases/case_kind.h"
 
-#include "studies/cases/kinds.h"
-
 namespace stewie::studies {
+
+// The kinds, one per file in this folder (each defines its function). A new kind is declared
+// here and listed in case_kinds() below: docs/architecture.md, "Adding a case kind".
+const CaseKind& quasi_static_kind();
+const CaseKind& clearance_sweep_kind();
+const CaseKind& transient_kind();
+const CaseKind& modal_kind();
+const CaseKind& sine_sweep_kind();
+const CaseKind& random_vibration_kind();
+const CaseKind& flight_kind();
+const CaseKind& tuning_kind();
+const CaseKind& envelope_kind();
 
 const std::vector<const CaseKind*>& case_kinds() {
   // The one list of case types: reports show them in this order.

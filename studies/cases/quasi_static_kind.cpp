@@ -5,7 +5,6 @@
 #include "geometry/units.h"
 #include "studies/cases/case_kind.h"
 #include "studies/input/case_reading.h"
-#include "studies/cases/kinds.h"
 #include "studies/report/report_format.h"
 #include "studies/report/robot_svg.h"
 #include "studies/report/svg_plot.h"

@@ -4,7 +4,7 @@
 #include "geometry/units.h"
 #include "loads/vibration/sine_sweep.h"
 #include "studies/input/case_reading.h"
-#include "studies/cases/kinds.h"
+#include "studies/cases/case_kind.h"
 #include "studies/report/report_format.h"
 #include "studies/report/svg_plot.h"
 

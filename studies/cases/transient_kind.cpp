@@ -8,7 +8,7 @@
 #include "loads/transient/transient.h"
 #include "studies/input/base_motion_csv.h"
 #include "studies/input/case_reading.h"
-#include "studies/cases/kinds.h"
+#include "studies/cases/case_kind.h"
 #include "studies/report/report_format.h"
 #include "studies/report/svg_plot.h"
 

@@ -83,6 +83,54 @@ TEST(Units, RobotFilePositionsAndMasses) {
   EXPECT_EQ(error_of([&] { studies::load_robot(work + "/robot.yaml"); }), "(no error)");
 }
 
+// Issue 22: `stewie describe` flags a part whose shape weighs more than 10 % off its declared
+// mass (CHECK), unless the robot file's mass_note says why; a noted part is shown with its note
+// and not warned about on loading. The base plate's shape weighs 87.86 g: declared 80 g it is
+// 9.8 % off (not flagged), declared 79 g 11.2 % (flagged).
+TEST(Units, MassReconciliationFlagsAPartMoreThanTenPercentOffUnlessNoted) {
+  const std::string work = fresh_dir("units_mass_flag");
+  const std::string ref = reference_robot_text();
+  auto describe = [&](const std::string& text) {
+    write_text(work + "/robot.yaml", text);
+    const Result r = run_stewie({"describe", "--robot", "robot.yaml"}, work, 120.0);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return r.output;
+  };
+  auto row = [](const std::string& out, const std::string& part) {
+    const std::size_t at = out.find("  " + part + " ");
+    return at == std::string::npos ? std::string() : out.substr(at, out.find('\n', at) - at);
+  };
+  // The reference: every part past 10 % has its note, so nothing is marked.
+  std::string out = describe(ref);
+  EXPECT_NE(row(out, "plate.top_plate").find("note 1"), std::string::npos) << out;
+  EXPECT_NE(out.find("note 1: plate.top_plate: PAPER: 53 g is the paper's top plate"), std::string::npos) << out;
+  EXPECT_EQ(out.find("CHECK "), std::string::npos) << out;
+  EXPECT_EQ(out.find("marked CHECK"), std::string::npos) << out;
+  // The plate's note removed: it is marked, and the count says so.
+  std::string text = std::regex_replace(ref, std::regex("\n *mass_note: \"PAPER: 53 g[^\n]*"), "");
+  out = describe(text);
+  EXPECT_NE(row(out, "plate.top_plate").find("CHECK"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 part(s) marked CHECK"), std::string::npos) << out;
+  // The crank's note removed: its 3.1x warns again.
+  auto warnings = [&](const std::string& t) {
+    write_text(work + "/robot.yaml", t);
+    std::string all;
+    for (const auto& w : studies::load_robot(work + "/robot.yaml").warnings) all += w + "\n";
+    return all;
+  };
+  EXPECT_EQ(warnings(ref).find("times what the shape weighs"), std::string::npos) << warnings(ref);
+  text = std::regex_replace(ref, std::regex("\n *mass_note: \"PAPER: 13 g[^\n]*"), "");
+  EXPECT_NE(warnings(text).find("bodies.crank.parts[0].mass_g: 13 g is 3.1 times what the shape weighs"), std::string::npos)
+      << warnings(text);
+  // Either side of 10 %, on a part without a note.
+  out = describe(std::regex_replace(ref, std::regex("mass_g: 85\\b"), "mass_g: 80"));
+  EXPECT_NE(row(out, "base.base_plate").find("+9.8 %"), std::string::npos) << out;
+  EXPECT_EQ(row(out, "base.base_plate").find("CHECK"), std::string::npos) << out;
+  out = describe(std::regex_replace(ref, std::regex("mass_g: 85\\b"), "mass_g: 79"));
+  EXPECT_NE(row(out, "base.base_plate").find("+11.2 %"), std::string::npos) << out;
+  EXPECT_NE(row(out, "base.base_plate").find("CHECK"), std::string::npos) << out;
+}
+
 // Warnings: they run, and say so in the log and the report.
 TEST(Units, UnusualValuesWarnInTheLogAndTheReport) {
   const std::string work = fresh_dir("units_warnings");

@@ -15,17 +15,28 @@ namespace {
 using nlohmann::json;
 
 const std::string kGolden = std::string(STEWIE_SOURCE_DIR) + "/tests/golden/altair-loads.json";
-// The whole report.json of the reference study, its wall-clock fields removed (gzip: 1 MB of
+// The whole report.json of the reference study, its wall-clock fields removed and its paths
+// into the checkout made relative (gzip: 1 MB of
 // text is 0.1 MB). It showed that the layout change of issue 18 moved no number; it now
 // guards every field against drift. Regenerate it (STEWIE_UPDATE_GOLDEN=1) with any change
 // that is meant to move a number, and review its diff.
 const std::string kWholeReport = std::string(STEWIE_SOURCE_DIR) + "/tests/golden/altair-loads-report.json.gz";
 
 // The fields that time the run rather than compute it.
-const std::set<std::string> kWallClock = {"elapsed_s", "wall_s", "qemu_wall_s", "seconds", "self_check_seconds", "cases_per_s",
+// "threads": the cores the machine offered, which do not change a result (the envelope's
+// reduction is independent of its order).
+const std::set<std::string> kWallClock = {"elapsed_s", "wall_s", "qemu_wall_s", "seconds", "self_check_seconds", "cases_per_s", "threads",
                                            "real_time_factor"};
 
+// Paths into the checkout (the study and robot files) are written relative to it, so that the
+// golden holds in any clone.
 json without_wall_clock(const json& j) {
+  if (j.is_string()) {
+    std::string s = j.get<std::string>();
+    const std::string root = STEWIE_SOURCE_DIR;
+    for (std::size_t at; (at = s.find(root)) != std::string::npos;) s.replace(at, root.size(), "$SOURCE");
+    return s;
+  }
   if (j.is_object()) {
     json out = json::object();
     for (auto it = j.begin(); it != j.end(); ++it)
