@@ -1,6 +1,7 @@
 #include "geometry/cad_cache.h"
 
 #include "geometry/input_file.h"
+#include "geometry/mesh_health.h"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -20,7 +21,7 @@ namespace stewie::geometry {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr char kMagic[8] = {'s', 't', 'w', 'c', 'a', 'd', '0', '1'};  // bump the digits when the layout changes
+constexpr char kMagic[8] = {'s', 't', 'w', 'c', 'a', 'd', '0', '2'};  // bump the digits when the layout changes
 constexpr std::size_t kKeepEntries = 64;
 std::atomic<long> hits{0}, misses{0};
 
@@ -121,6 +122,7 @@ std::string encode(const CadFile& f) {
     for (const auto& t : p.mesh.triangles) o.raw(t);
     o.raw(static_cast<std::int32_t>(p.instances));
     o.raw(static_cast<std::int32_t>(p.merged_vertices));
+    o.raw(p.solid.value_or(false));
     o.raw(p.exact_unit_properties.has_value());
     if (p.exact_unit_properties) {
       const MassProperties& m = *p.exact_unit_properties;
@@ -158,6 +160,7 @@ CadFile decode(const std::string& bytes, const std::string& path) {
     }
     p.instances = in.raw<std::int32_t>();
     p.merged_vertices = in.raw<std::int32_t>();
+    p.solid = in.raw<bool>();
     if (in.raw<bool>()) {
       MassProperties m;
       m.mass_kg = in.raw<double>();
@@ -234,6 +237,7 @@ CadFile read_cad_cached(const std::string& path, LengthUnit units_if_unstated, c
   }
   CadFile f = read_cad(path, units_if_unstated, tol);
   ++misses;
+  for (CadPart& p : f.parts) p.solid = check_mesh(p.mesh).is_solid();
   const fs::path tmp = entry.string() + fmt::format(".{}.tmp", ::getpid());
   {
     std::ofstream out(tmp, std::ios::binary);

@@ -44,6 +44,9 @@ struct CadPart {
   /// STEP only: exact B-rep properties at unit density from OpenCASCADE (an independent
   /// check on the tessellated mesh); absent for meshes.
   std::optional<MassProperties> exact_unit_properties;
+  /// Whether the mesh bounds a solid (check_mesh(mesh).is_solid()), when read_cad_cached()
+  /// knows it: checked once when the entry is made, so a robot's load need not check it again.
+  std::optional<bool> solid;
 };
 
 struct CadFile {

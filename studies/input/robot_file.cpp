@@ -122,8 +122,11 @@ class ShapeReader {
       for (const auto& a : r.actions) notes_->push_back(fmt::format("{}: repaired: {}", source, a));
       mesh = std::move(r.mesh);
     }
-    const geometry::MeshHealth health = geometry::check_mesh(mesh);
-    if (!health.is_solid()) {
+    // A part the CAD cache has checked as solid (and not repaired here) needs no second check;
+    // any other is checked, and a failing one says why.
+    const bool known_solid = !repair && part->solid.value_or(false);
+    const geometry::MeshHealth health = known_solid ? geometry::MeshHealth{} : geometry::check_mesh(mesh);
+    if (!known_solid && !health.is_solid()) {
       std::string why;
       for (const auto& p : health.problems()) why += "\n  - " + p;
       c.fail_message("file", fmt::format("{} cannot give a volume or inertia:{}\n  (inspect it with `stewie geometry "

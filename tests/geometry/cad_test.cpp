@@ -176,8 +176,12 @@ TEST(CadCache, ACachedReadIsTheReadersAnswerToTheBit) {
   same(read_cad_cached(step, LengthUnit::kMillimetre, coarse));  // written
   counted(0, 1);
   ASSERT_EQ(entries().size(), 1u);
-  same(read_cad_cached(step, LengthUnit::kMillimetre, coarse));  // read back
+  const CadFile back = read_cad_cached(step, LengthUnit::kMillimetre, coarse);  // read back
+  same(back);
   counted(1, 1);
+  // Each part's solid check travels with it, and is the checker's own answer.
+  for (const CadPart& p : back.parts) EXPECT_EQ(p.solid, std::optional<bool>(check_mesh(p.mesh).is_solid())) << p.name;
+  EXPECT_FALSE(direct.parts[0].solid.has_value());
   // Damaged: recomputed and replaced.
   std::ofstream(entries()[0], std::ios::binary | std::ios::trunc) << "stwcad01 not an entry";
   same(read_cad_cached(step, LengthUnit::kMillimetre, coarse));
