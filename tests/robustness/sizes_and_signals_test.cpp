@@ -108,6 +108,24 @@ std::string slow_envelope() {
 }
 
 // Nothing of a run is left in the system's temporary folder: stewie points TMPDIR at its own.
+// The run is given a system temporary folder of its own (TMPDIR, inherited by the child), so
+// that what other tests running at the same time write to /tmp cannot be mistaken for its.
+class PrivateSystemTmp {
+ public:
+  explicit PrivateSystemTmp(const std::string& work) : dir_(work + "/system-tmp") {
+    fs::create_directories(dir_);
+    if (const char* t = std::getenv("TMPDIR")) had_ = true, previous_ = t;
+    setenv("TMPDIR", dir_.c_str(), 1);
+  }
+  ~PrivateSystemTmp() {
+    if (had_) setenv("TMPDIR", previous_.c_str(), 1);
+    else unsetenv("TMPDIR");
+  }
+
+ private:
+  std::string dir_, previous_;
+  bool had_ = false;
+};
 std::vector<std::string> stewie_files_in_tmp() {
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(fs::temp_directory_path())) {
@@ -148,7 +166,9 @@ TEST_P(StopSignal, StopsCleanlyAndSaysWhatWasKept) {
   const int sig = GetParam();
   const std::string work = fresh_dir(std::string("signal_") + (sig == SIGINT ? "int" : "term"));
   write_text(work + "/study.yaml", slow_envelope());
+  const PrivateSystemTmp system_tmp(work);
   const auto tmp_before = stewie_files_in_tmp();
+  EXPECT_TRUE(tmp_before.empty());
   const Result r = run_stewie_and_signal({"run", "study.yaml", "--out", "out"}, work, sig, "size of case 'sweep'", 1.0);
   ASSERT_FALSE(r.timed_out) << r.output;
   EXPECT_EQ(r.exit_code, 128 + sig) << r.output;
@@ -166,7 +186,9 @@ INSTANTIATE_TEST_SUITE_P(IntAndTerm, StopSignal, ::testing::Values(SIGINT, SIGTE
 TEST(StopSignal, KilledRunsLeftoversAreRemovedByTheNext) {
   const std::string work = fresh_dir("signal_kill");
   write_text(work + "/study.yaml", slow_envelope());
+  const PrivateSystemTmp system_tmp(work);
   const auto tmp_before = stewie_files_in_tmp();
+  EXPECT_TRUE(tmp_before.empty());
   const Result killed = run_stewie_and_signal({"run", "study.yaml", "--out", "out"}, work, SIGKILL, "size of case 'sweep'", 2.0);
   ASSERT_EQ(killed.exit_code, 128 + SIGKILL) << killed.output;
   ASSERT_TRUE(fs::exists(work + "/out/.stewie-tmp"));
