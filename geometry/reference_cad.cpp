@@ -20,6 +20,7 @@
 #include <Message_PrinterOStream.hxx>
 #include <fmt/format.h>
 #include <map>
+#include <variant>
 
 #include "geometry/cad_import.h"
 #include "geometry/reference_cad.h"
@@ -100,14 +101,16 @@ Eigen::Isometry3d product_frame_in_part(const ReferenceCadParams& p, const std::
   return X_SP;
 }
 
-void write_reference_step(const ReferenceCadParams& params, const std::vector<ProductInstance>& instances,
-                          const std::string& path, StepSchema schema) {
+namespace {
+// One product per name, each placed by its instances, as an AP203/214/242 assembly in mm.
+void write_assembly(const std::map<std::string, TopoDS_Shape>& products, const std::vector<ProductInstance>& instances,
+                    const std::string& path, StepSchema schema) {
   Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));  // no transfer chatter
   Handle(TDocStd_Document) doc;
   XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
   const Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
   std::map<std::string, TDF_Label> labels;
-  for (const auto& [name, shape] : make_products(params)) {
+  for (const auto& [name, shape] : products) {
     const TDF_Label label = tool->AddShape(shape, false);
     TDataStd_Name::Set(label, TCollection_ExtendedString(name.c_str()));
     labels[name] = label;
@@ -116,7 +119,7 @@ void write_reference_step(const ReferenceCadParams& params, const std::vector<Pr
   TDataStd_Name::Set(assembly, "stewie");
   for (const auto& inst : instances) {
     const auto it = labels.find(inst.product);
-    if (it == labels.end()) throw CadError(fmt::format("no product '{}' in the reference CAD", inst.product));
+    if (it == labels.end()) throw CadError(fmt::format("no product '{}' in the assembly", inst.product));
     tool->AddComponent(assembly, it->second, TopLoc_Location(to_trsf(inst.X_WP)));
   }
   tool->UpdateAssemblies();
@@ -128,6 +131,38 @@ void write_reference_step(const ReferenceCadParams& params, const std::vector<Pr
   writer.SetNameMode(true);
   if (!writer.Transfer(doc, STEPControl_AsIs)) throw CadError(fmt::format("{}: STEP transfer failed", path));
   if (writer.Write(path.c_str()) != IFSelect_RetDone) throw CadError(fmt::format("{}: cannot write the STEP file", path));
+}
+
+// A part's analytic shape as a solid centred on its frame, as geometry/shapes.h defines them.
+TopoDS_Shape solid_of(const std::string& name, const Shape& shape) {
+  const gp_Dir axes[3] = {gp::DX(), gp::DY(), gp::DZ()};
+  auto along = [&](int axis, double length_m) {
+    Eigen::Vector3d base = Eigen::Vector3d::Zero();
+    base[axis] = -length_m / 2;
+    return gp_Pnt(mm(base.x()), mm(base.y()), mm(base.z()));
+  };
+  if (const auto* b = std::get_if<Box>(&shape)) return centred_box(b->size_m, Eigen::Vector3d::Zero());
+  if (const auto* c = std::get_if<Cylinder>(&shape)) return cylinder(along(c->axis, c->length_m), axes[c->axis], mm(c->radius_m), mm(c->length_m));
+  if (const auto* t = std::get_if<Tube>(&shape)) {
+    TopoDS_Shape outer = cylinder(along(t->axis, t->length_m), axes[t->axis], mm(t->outer_radius_m), mm(t->length_m));
+    if (t->inner_radius_m <= 0) return outer;
+    return cut(outer, cylinder(along(t->axis, t->length_m + 0.002), axes[t->axis], mm(t->inner_radius_m), mm(t->length_m) + 2));
+  }
+  if (const auto* s = std::get_if<Sphere>(&shape)) return BRepPrimAPI_MakeSphere(gp_Pnt(0, 0, 0), mm(s->radius_m)).Shape();
+  throw CadError(fmt::format("part '{}': a mesh shape cannot be written as a STEP solid (only box, cylinder, tube and sphere)", name));
+}
+}  // namespace
+
+void write_reference_step(const ReferenceCadParams& params, const std::vector<ProductInstance>& instances,
+                          const std::string& path, StepSchema schema) {
+  write_assembly(make_products(params), instances, path, schema);
+}
+
+void write_shapes_step(const std::map<std::string, Shape>& products, const std::vector<ProductInstance>& instances,
+                       const std::string& path, StepSchema schema) {
+  std::map<std::string, TopoDS_Shape> solids;
+  for (const auto& [name, shape] : products) solids[name] = solid_of(name, shape);
+  write_assembly(solids, instances, path, schema);
 }
 
 }  // namespace stewie::geometry

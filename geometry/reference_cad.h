@@ -4,10 +4,12 @@
 // names the robot file maps to bodies. Each product is modelled in its body's own frame (see
 // dynamics/robot.h), so the robot file places it with an identity transform.
 
+#include <map>
 #include <string>
 #include <vector>
 
 #include "geometry/mesh.h"
+#include "geometry/shapes.h"
 
 namespace stewie::geometry {
 
@@ -58,5 +60,12 @@ enum class StepSchema { kAP203, kAP214, kAP242 };
 /// Throws CadError on failure.
 void write_reference_step(const ReferenceCadParams& params, const std::vector<ProductInstance>& instances,
                           const std::string& path, StepSchema schema = StepSchema::kAP214);
+
+/// Writes any robot's parts as a STEP assembly "stewie": one product per name, the solid of its
+/// analytic shape (box, cylinder, tube, sphere) centred on its own frame as geometry/shapes.h
+/// defines them, so that an instance is placed at the part's X_WS. A mesh shape is refused
+/// (CadError).
+void write_shapes_step(const std::map<std::string, Shape>& products, const std::vector<ProductInstance>& instances,
+                       const std::string& path, StepSchema schema = StepSchema::kAP214);
 
 }  // namespace stewie::geometry

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fmt/format.h>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -159,20 +161,38 @@ int repair_geometry(const std::string& in, const std::string& out, geometry::Len
 std::vector<geometry::ProductInstance> write_robot_step(const dynamics::Robot& robot, const dynamics::Configuration& config,
                                                          const std::string& path) {
   const dynamics::Kinematics kin(robot);
-  geometry::ReferenceCadParams p;
-  p.crank_length_m = robot.crank_length_m;
-  p.rod_length_m = robot.rod_length_m;
-  for (const auto& leg : robot.legs) p.socket_xy_m.push_back(leg.p_PBall_P.head<2>());
-  // Each robot part maps to the product of its name (servo1..3 are one product, "servo").
+  const auto placed = dynamics::place_parts(robot, kin.body_poses(config));
+  // STEWIE's own parts (stewie-solids.yaml names every reference product, servo1..3 being
+  // "servo") become the reference products, drawn with their holes and hub; any other robot's
+  // parts are written as their own shapes.
+  static const std::set<std::string> kReferenceProducts = {"top_plate", "link1",        "link2", "ball_joint",
+                                                           "base_plate", "middle_plate", "servo"};
+  auto product_of = [](const std::string& part) { return part.rfind("servo", 0) == 0 ? std::string("servo") : part; };
+  std::set<std::string> names;
+  for (const auto& pp : placed) names.insert(product_of(pp.part->name));
   std::vector<geometry::ProductInstance> instances;
-  for (const auto& placed : dynamics::place_parts(robot, kin.body_poses(config))) {
-    std::string product = placed.part->name;
-    if (product.rfind("servo", 0) == 0) product = "servo";
+  if (names == kReferenceProducts) {
+    geometry::ReferenceCadParams p;
+    p.crank_length_m = robot.crank_length_m;
+    p.rod_length_m = robot.rod_length_m;
+    for (const auto& leg : robot.legs) p.socket_xy_m.push_back(leg.p_PBall_P.head<2>());
     // The product's own frame, not the shape's centre: the solids robot's shapes are centred,
     // the products are drawn from the part's joint or face (product_frame_in_part).
-    instances.push_back({product, placed.X_BS * geometry::product_frame_in_part(p, product)});
+    for (const auto& pp : placed) {
+      const std::string product = product_of(pp.part->name);
+      instances.push_back({product, pp.X_BS * geometry::product_frame_in_part(p, product)});
+    }
+    geometry::write_reference_step(p, instances, path);
+    return instances;
   }
-  geometry::write_reference_step(p, instances, path);
+  // One product per part name (a leg's parts are one product with three instances), each its
+  // shape centred on its frame: placed at the part's own X_BS.
+  std::map<std::string, geometry::Shape> products;
+  for (const auto& pp : placed) {
+    products.emplace(pp.part->name, pp.part->shape);
+    instances.push_back({pp.part->name, pp.X_BS});
+  }
+  geometry::write_shapes_step(products, instances, path);
   return instances;
 }
 

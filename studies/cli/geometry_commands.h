@@ -32,8 +32,10 @@ void export_gltf(const std::string& robot_path, double roll_rad, double pitch_ra
 
 /// Writes `robot`'s parts as STEWIE's reference STEP assembly (geometry/reference_cad.h) at the
 /// pose `config`: each part becomes an instance of the product of its name, placed so that the
-/// product sits where the robot places the part. Returns the instances. For the reference
-/// robot's solids (stewie-solids.yaml), whose part names are the products'.
+/// product sits where the robot places the part. Returns the instances. The reference robot's
+/// solids (stewie-solids.yaml, whose part names are the reference products) become the detailed
+/// reference products; any other robot's parts are written as their own analytic shapes
+/// (geometry::write_shapes_step; a mesh part is refused).
 std::vector<geometry::ProductInstance> write_robot_step(const dynamics::Robot& robot, const dynamics::Configuration& config,
                                                          const std::string& path);
 

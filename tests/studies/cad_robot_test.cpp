@@ -21,6 +21,7 @@
 #include "geometry/shapes.h"
 #include "studies/input/config.h"
 #include "studies/cli/geometry_commands.h"
+#include "studies/cli/starter_files.h"
 #include "studies/input/robot_file.h"
 #include "studies/run/run.h"
 
@@ -116,6 +117,45 @@ TEST(ReferenceCad, StepInstancesSitWhereTheModelPlacesTheParts) {
       const auto in_step = centroid_and_box(*mesh, instances[i].X_WP);
       const auto in_model = centroid_and_box(*mesh, model[i].X_BS);
       for (int k = 0; k < 3; ++k) EXPECT_LT((in_step[k] - in_model[k]).norm(), 1e-6) << model[i].name << " quantity " << k;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// The same for a robot of the user's own (`stewie init robot`): its parts are written as their
+// own shapes, centred on their frames. Each instance's product mesh placed by the STEP against
+// the same mesh placed by the model (1e-6 m, as above), and the product's exact B-rep centroid
+// (OpenCASCADE's volume properties) placed by the STEP against the model's part centre, where
+// a centred shape has its centroid (1e-6 m: the B-rep is exact, so only round-off remains).
+TEST(ReferenceCad, AStarterRobotsStepInstancesSitWhereTheModelPlacesTheParts) {
+  const fs::path dir = temp_dir("starter-step");
+  ASSERT_EQ(write_starter_file("robot", (dir / "robot.yaml").string()), 0);
+  const dynamics::Robot robot = load_robot((dir / "robot.yaml").string());
+  const dynamics::Kinematics kin(robot);
+  for (const auto& [roll_deg, pitch_deg, heave_mm] : std::vector<std::array<double, 3>>{{0, 0, 0}, {5, -3, 2}, {-4, 6, -2}}) {
+    SCOPED_TRACE(fmt::format("roll {} deg, pitch {} deg, heave {} mm", roll_deg, pitch_deg, heave_mm));
+    const auto pose = kin.inverse(units::deg_to_rad(roll_deg), units::deg_to_rad(pitch_deg), units::mm_to_m(heave_mm));
+    ASSERT_TRUE(pose.ok) << pose.error;
+    const std::string step = (dir / "robot.step").string();
+    write_robot_step(robot, pose.config, step);
+    const auto instances = geometry::read_step_instances(step);
+    const auto products = geometry::read_step(step);
+    const auto model = dynamics::place_parts(robot, kin.body_poses(pose.config));
+    ASSERT_EQ(instances.size(), model.size());
+    for (std::size_t i = 0; i < model.size(); ++i) {
+      ASSERT_EQ(instances[i].product, model[i].part->name) << i;
+      const geometry::CadPart* product = nullptr;
+      for (const auto& p : products.parts)
+        if (p.name == instances[i].product) product = &p;
+      ASSERT_TRUE(product && product->exact_unit_properties) << instances[i].product;
+      Eigen::Vector3d lo_s = Eigen::Vector3d::Constant(1e9), hi_s = -lo_s, lo_m = lo_s, hi_m = hi_s;
+      for (const auto& v : product->mesh.vertices) {
+        lo_s = lo_s.cwiseMin(instances[i].X_WP * v), hi_s = hi_s.cwiseMax(instances[i].X_WP * v);
+        lo_m = lo_m.cwiseMin(model[i].X_BS * v), hi_m = hi_m.cwiseMax(model[i].X_BS * v);
+      }
+      EXPECT_LT((lo_s - lo_m).norm() + (hi_s - hi_m).norm(), 1e-6) << model[i].name;
+      const Eigen::Vector3d centroid_W = instances[i].X_WP * product->exact_unit_properties->p_BoBcm_B;
+      EXPECT_LT((centroid_W - model[i].X_BS.translation()).norm(), 1e-6) << model[i].name;
     }
   }
   fs::remove_all(dir);
