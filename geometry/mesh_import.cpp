@@ -192,9 +192,11 @@ bool parse_off_header(const std::string& buf, OffHeader* h) {
 }
 
 // The lines assimp's OFF reader takes after the header, checked as it will read them: it skips a
-// face line whose corner count is 0 or above 9, and a file whose faces are all skipped crashes
-// it (assimp 5.2.5); a line over 4095 characters overflows its line buffer; a corner past the
-// vertices it takes for the last vertex.
+// face line whose corner count is 0 or above 9, and its two passes over the faces then disagree
+// (assimp 5.2.5): a file whose faces are all skipped crashes it, and so does one with a skipped
+// face before a good one (a fuzz finding, tests/fuzz/findings/assimp-off-skipped-face-segv.off),
+// so any such face is refused; a line over 4095 characters overflows its line buffer; a corner
+// past the vertices it takes for the last vertex.
 void check_off_body(const std::string& path, const std::string& buf, const OffHeader& h) {
   const char* p = buf.c_str() + h.data_offset;
   auto line_end = [](char c) { return c == '\r' || c == '\n' || c == '\0' || c == '\f'; };
@@ -217,8 +219,6 @@ void check_off_body(const std::string& path, const std::string& buf, const OffHe
   for (Count i = 0; i < h.vertices; ++i) {
     if (!next_line(&line, &length)) return;  // fewer vertices than declared: assimp reads what is there
   }
-  Count read_faces = 0;
-  std::string first_skipped;  // the first face assimp skips, for the message
   for (Count i = 0; i < h.faces; ++i) {
     if (!next_line(&line, &length)) break;  // fewer faces than declared: assimp reads what is there
     const char* q = line;
@@ -226,13 +226,10 @@ void check_off_body(const std::string& path, const std::string& buf, const OffHe
     Count corners = 0;
     while (*q >= '0' && *q <= '9') corners = saturating_add(saturating_mul(corners, 10), static_cast<Count>(*q++ - '0'));
     if (corners == 0 || corners > 9) {
-      if (first_skipped.empty()) {
-        first_skipped = fmt::format("face {} of the OFF file (line {} after the header) has {} corners: expected 1 to 9 "
-                                    "(found '{}')", i + 1, number, corners, printable(std::string(line, length), 40));
-      }
-      continue;
+      throw CadError(fmt::format("{}: face {} of the OFF file (line {} after the header) has {} corners: expected 1 to 9 "
+                                 "(found '{}'; assimp skips such a face, and then misreads the others)",
+                                 path, i + 1, number, corners, printable(std::string(line, length), 40)));
     }
-    ++read_faces;
     // Each corner's index, read as assimp reads it (a word's leading digits; at a word without
     // any it stops, and reads the rest as 0). assimp takes an index past the vertices for the last
     // vertex, silently: refused here.
@@ -253,10 +250,6 @@ void check_off_body(const std::string& path, const std::string& buf, const OffHe
                                    h.vertices - 1, printable(std::string(line, length), 40)));
       }
     }
-  }
-  if (read_faces == 0 && !first_skipped.empty()) {
-    throw CadError(fmt::format("{}: {}; and no face of the file has 1 to 9 corners (assimp skips such a face, and "
-                               "crashes when it skips every one)", path, first_skipped));
   }
 }
 

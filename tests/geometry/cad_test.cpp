@@ -771,6 +771,10 @@ TEST(BrokenFiles, MeshesThatCrashedAssimpAreClearErrors) {
       // the line and out of its buffer (SEGV; the CI fuzz smoke's finding after the OFF checks
       // were loosened to let the corpus's invalid.off through)
       {"assimp-off-face-without-its-indices-segv.off", "face 1 of the OFF file (line 5 after the header) has 6 corners but 0 indices"},
+      // two faces assimp skips ("0 10 0", "0 0 FF") before a good one ("2 0 0 FF"): its two passes
+      // over the faces disagreed and it crashed after reading (SEGV; the CI fuzz smoke's finding),
+      // so a face of 0 or over 9 corners is refused wherever it is
+      {"assimp-off-skipped-face-segv.off", "face 1 of the OFF file (line 3 after the header) has 0 corners: expected 1 to 9"},
       // "nOFF"'s dimension written as 8888888 and 98 zeros: assimp's strtoul10 wraps it to 0 (10^32
       // is 0 modulo 2^32), takes the next numbers for 404634779 vertices and asked for 4.9 GB
       {"assimp-off-wrapped-dimension-oom.off", "the nOFF header's dimension is past 2^32 (assimp would read it as 0"},

@@ -169,9 +169,10 @@ std::string read_with_stewie(const std::string& path) {
 const std::map<std::string, std::string> kRefusedOnPurpose = {
     // glTF2 accessor bounds of +-inf and vertices to match: not a finite point
     {"glTF2/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb", "is (-inf, -0.5, 0.5) m: its x coordinate is infinite"},
-    // a face line with its corner count and none of its indices: assimp reads on past the line
-    // (here into the next line's numbers; in a fuzz finding, out of its buffer: SEGV)
-    {"OFF/invalid.off", "corners but 0 indices"},
+    // a face of 0 corners first, which assimp skips (and then its two passes over the faces
+    // disagree: SEGV in a fuzz finding), then a face line with its corner count and none of its
+    // indices, which assimp reads on past (out of its buffer in another finding)
+    {"OFF/invalid.off", "face 1 of the OFF file (line 4 after the header) has 0 corners: expected 1 to 9"},
 };
 
 const char* kind_name(Outcome::Kind k) {
