@@ -208,16 +208,15 @@ std::string cad_cache_dir() {
 }
 
 CadFile read_cad_cached(const std::string& path, LengthUnit units_if_unstated, const Tessellation& tol) {
-  const std::string ext = fs::path(path).extension().string();
-  std::string lower(ext);
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  const std::string dir = (lower == ".step" || lower == ".stp") ? cad_cache_dir() : "";
+  const std::string dir = is_step_path(path) ? cad_cache_dir() : "";
   if (dir.empty() || executable_key().empty()) return read_cad(path, units_if_unstated, tol);
-
-  // Only a regular file of a readable size is hashed (a FIFO or /dev/zero would block or never
-  // end); read_cad() refuses anything else with its own message.
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > kMaxCadBytes || ec) return read_cad(path, units_if_unstated, tol);
+  // Only a file the reader would open is hashed (a FIFO or /dev/zero would block or never end);
+  // read_cad() refuses anything else with its own message.
+  try {
+    check_input_file(path, kMaxCadBytes, "STEP file");
+  } catch (const InputFileError&) {
+    return read_cad(path, units_if_unstated, tol);
+  }
   Fnv64 key;
   if (!key.add_file(path)) return read_cad(path, units_if_unstated, tol);
   key.add_value(tol.chordal_m);
@@ -249,6 +248,7 @@ CadFile read_cad_cached(const std::string& path, LengthUnit units_if_unstated, c
       return f;  // a full disk or a read-only cache costs the next run time, nothing else
     }
   }
+  std::error_code ec;
   fs::rename(tmp, entry, ec);
   if (ec) fs::remove(tmp, ec);
   prune(dir);

@@ -83,6 +83,9 @@ std::vector<StepInstance> read_step_instances(const std::string& path);
 /// units and are read in `units_if_unstated`. Throws CadError.
 CadFile read_mesh_file(const std::string& path, LengthUnit units_if_unstated);
 
+/// Whether read_cad() reads `path` as STEP (by its extension: .step or .stp, any case).
+bool is_step_path(const std::string& path);
+
 /// Either of the above, chosen by the file's extension.
 CadFile read_cad(const std::string& path, LengthUnit units_if_unstated, const Tessellation& tol = {});
 

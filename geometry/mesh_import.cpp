@@ -782,9 +782,13 @@ CadFile read_mesh_file(const std::string& path, LengthUnit units_if_unstated) {
   return out;
 }
 
-CadFile read_cad(const std::string& path, LengthUnit units_if_unstated, const Tessellation& tol) {
+bool is_step_path(const std::string& path) {
   const std::string ext = extension(path);
-  if (ext == ".step" || ext == ".stp") return read_step(path, tol);
+  return ext == ".step" || ext == ".stp";
+}
+
+CadFile read_cad(const std::string& path, LengthUnit units_if_unstated, const Tessellation& tol) {
+  if (is_step_path(path)) return read_step(path, tol);
   return read_mesh_file(path, units_if_unstated);
 }
 

@@ -118,7 +118,9 @@ MassProperties exact_properties(const TopoDS_Shape& shape) {
 }
 }  // namespace
 
-CadFile read_step(const std::string& path, const Tessellation& tol) {
+namespace {
+// Checks the file, reads it with XDE and transfers it into `doc`. Throws CadError.
+void read_step_document(const std::string& path, STEPCAFControl_Reader& reader, Handle(TDocStd_Document)& doc) {
   try {
     check_input_file(path, kMaxCadBytes, "STEP file");
   } catch (const InputFileError& e) {
@@ -126,14 +128,19 @@ CadFile read_step(const std::string& path, const Tessellation& tol) {
   }
   if (std::filesystem::file_size(path) == 0) throw CadError(fmt::format("{}: the file is empty", path));
   quiet_occt();
-  Handle(TDocStd_Document) doc;
   XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
-  STEPCAFControl_Reader reader;
   reader.SetNameMode(true);
   if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) {
     throw CadError(fmt::format("{}: not a readable STEP file (OpenCASCADE could not parse it)", path));
   }
   if (!reader.Transfer(doc)) throw CadError(fmt::format("{}: the STEP file holds no transferable shapes", path));
+}
+}  // namespace
+
+CadFile read_step(const std::string& path, const Tessellation& tol) {
+  STEPCAFControl_Reader reader;
+  Handle(TDocStd_Document) doc;
+  read_step_document(path, reader, doc);
   const Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
 
   CadFile out;
@@ -174,19 +181,9 @@ CadFile read_step(const std::string& path, const Tessellation& tol) {
 }
 
 std::vector<StepInstance> read_step_instances(const std::string& path) {
-  try {
-    check_input_file(path, kMaxCadBytes, "STEP file");
-  } catch (const InputFileError& e) {
-    throw CadError(e.what());
-  }
-  quiet_occt();
-  Handle(TDocStd_Document) doc;
-  XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
   STEPCAFControl_Reader reader;
-  reader.SetNameMode(true);
-  if (reader.ReadFile(path.c_str()) != IFSelect_RetDone || !reader.Transfer(doc)) {
-    throw CadError(fmt::format("{}: not a readable STEP file (OpenCASCADE could not parse it)", path));
-  }
+  Handle(TDocStd_Document) doc;
+  read_step_document(path, reader, doc);
   const Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
   std::vector<StepInstance> out;
   // Down every assembly from the free shapes, composing each component's location.

@@ -120,20 +120,25 @@ std::shared_ptr<const dynamics::Plant> load_all(const std::string& study_path, c
   return plant;
 }
 
-// Runs one case, timed, with a bar while it runs (on a terminal) and its line after.
+// Runs one case, timed, with a bar while it runs (on a terminal) and its line after. With
+// `split`, a case that splits itself runs its share on this process (Analysis::run_split), and
+// the outcome is null on every rank but 0.
 std::unique_ptr<loads::Outcome> run_case(const loads::Analysis& analysis, const loads::RunContext& context,
                                          CurrentProgress& current, std::FILE* progress, const std::string& label,
-                                         double quiet_s, const std::string& prefix = "") {
+                                         double quiet_s, const std::string& prefix = "", loads::Collective* split = nullptr) {
   TerminalProgress bar(prefix.empty() ? progress : nullptr, label, quiet_s);
   current.target = &bar;
   const auto tc = std::chrono::steady_clock::now();
-  std::unique_ptr<loads::Outcome> outcome = analysis.run(context);
-  outcome->elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
+  std::unique_ptr<loads::Outcome> outcome = split ? analysis.run_split(context, *split) : analysis.run(context);
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
   bar.clear();
   current.target = nullptr;
+  if (!outcome) return outcome;
+  outcome->elapsed_s = elapsed_s;
   if (progress) {
-    fmt::print(progress, "{}{} {:<5} {:.2f} ms  {}\n", prefix, label, loads::verdict_label(outcome->verdict),
-               units::s_to_ms(outcome->elapsed_s), outcome->headline);
+    fmt::print(progress, "{}{} {:<5} {:.2f} ms  {}{}\n", prefix, label, loads::verdict_label(outcome->verdict),
+               units::s_to_ms(outcome->elapsed_s), outcome->headline,
+               split ? fmt::format(" (over {} ranks)", split->size()) : "");
   }
   return outcome;
 }
@@ -170,20 +175,10 @@ std::vector<std::unique_ptr<loads::Outcome>> run_everywhere(const Study& study, 
   for (std::size_t i = 0; i < n; ++i) {
     const loads::Analysis& analysis = *study.cases[i];
     const std::string label = fmt::format("[{}/{}] {:<28}", i + 1, n, analysis.name());
-    if (analysis.splits()) {  // every process runs its share
-      TerminalProgress bar(rank == 0 ? progress : nullptr, label, quiet_s);
-      current.target = &bar;
-      const auto tc = std::chrono::steady_clock::now();
-      std::unique_ptr<loads::Outcome> o = analysis.run_split(context, processes);
-      bar.clear();
-      current.target = nullptr;
-      if (rank != 0) continue;
-      o->elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
-      if (progress) {
-        fmt::print(progress, "{} {:<5} {:.2f} ms  {} (over {} ranks)\n", label, loads::verdict_label(o->verdict),
-                   units::s_to_ms(o->elapsed_s), o->headline, size);
-      }
-      outcomes[i] = std::move(o);
+    if (analysis.splits()) {  // every process runs its share; rank 0 gets the outcome
+      std::unique_ptr<loads::Outcome> o =
+          run_case(analysis, context, current, rank == 0 ? progress : nullptr, label, quiet_s, "", &processes);
+      if (rank == 0) outcomes[i] = std::move(o);
       continue;
     }
     if (static_cast<int>(dealt++ % size) != rank) continue;

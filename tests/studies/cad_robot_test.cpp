@@ -73,19 +73,19 @@ TEST(ReferenceCad, CommittedStepMatchesTheGenerator) {
   fs::remove_all(dir);
 }
 
-// Issue 22: the written STEP assembly, read back with OpenCASCADE's XDE reader (each instance's
-// location applied), puts every product where the model puts the part. The model is the CAD
-// robot (stewie.yaml), whose parts are these products placed by the robot file; the STEP is
-// written from the solids robot (stewie-solids.yaml), whose centred shapes the writer maps to
-// the products' own frames. Each instance's world bounding box and centroid, its product's
-// mesh placed by the STEP, against the same mesh placed by the model, at home and two tilted
-// poses, to 1e-6 m (the meshes are the same file's: the two agree to round-off, ~1e-15 m; a
-// product placed from its shape's centre instead, the bug, is off by 2 to 32 mm).
-TEST(ReferenceCad, StepInstancesSitWhereTheModelPlacesTheParts) {
-  const fs::path dir = temp_dir("placement");
-  const dynamics::Robot solids = load_robot(reference_solids_robot_path());
-  const dynamics::Robot cad = load_robot(reference_robot_path());
-  const dynamics::Kinematics kin_solids(solids), kin_cad(cad);
+// Issue 22: the STEP that write_robot_step() makes of `written` at each pose, read back with
+// OpenCASCADE's XDE reader (each instance's location applied), against the parts `shown` places
+// at the same pose. Each instance's product (named product_of(part)) has its mesh placed by the
+// STEP and by the model: their vertex centroids and their bounding boxes agree to 1e-6 m (the
+// meshes are the same file's, so the two agree to round-off, ~1e-15 m; a product placed from
+// its shape's centre instead, the bug, is off by 2 to 32 mm). With `centred`, the product's
+// exact B-rep centroid (OpenCASCADE's volume properties) placed by the STEP is also the
+// model's part centre, where a centred shape has it (1e-6 m: only round-off remains).
+void expect_step_where_the_model_places_the_parts(const dynamics::Robot& written, const dynamics::Robot& shown,
+                                                  const std::vector<std::array<double, 3>>& poses_deg_deg_mm,
+                                                  const std::function<std::string(const std::string&)>& product_of,
+                                                  bool centred, const fs::path& dir) {
+  const dynamics::Kinematics kin_written(written), kin_shown(shown);
   auto centroid_and_box = [](const geometry::TriangleMesh& m, const Eigen::Isometry3d& X) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero(), lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
     for (const auto& v : m.vertices) {
@@ -95,69 +95,54 @@ TEST(ReferenceCad, StepInstancesSitWhereTheModelPlacesTheParts) {
     }
     return std::array<Eigen::Vector3d, 3>{c / static_cast<double>(m.vertices.size()), lo, hi};
   };
-  for (const auto& [roll_deg, pitch_deg, heave_mm] : std::vector<std::array<double, 3>>{{0, 0, 0}, {6, -4, 2}, {-5, 7, -3}}) {
+  for (const auto& [roll_deg, pitch_deg, heave_mm] : poses_deg_deg_mm) {
     SCOPED_TRACE(fmt::format("roll {} deg, pitch {} deg, heave {} mm", roll_deg, pitch_deg, heave_mm));
-    const auto pose_solids = kin_solids.inverse(units::deg_to_rad(roll_deg), units::deg_to_rad(pitch_deg), units::mm_to_m(heave_mm));
-    const auto pose_cad = kin_cad.inverse(units::deg_to_rad(roll_deg), units::deg_to_rad(pitch_deg), units::mm_to_m(heave_mm));
-    ASSERT_TRUE(pose_solids.ok && pose_cad.ok);
+    const double roll = units::deg_to_rad(roll_deg), pitch = units::deg_to_rad(pitch_deg), heave = units::mm_to_m(heave_mm);
+    const auto pose_written = kin_written.inverse(roll, pitch, heave), pose_shown = kin_shown.inverse(roll, pitch, heave);
+    ASSERT_TRUE(pose_written.ok && pose_shown.ok) << pose_written.error << pose_shown.error;
     const std::string step = (dir / "robot.step").string();
-    write_robot_step(solids, pose_solids.config, step);
+    write_robot_step(written, pose_written.config, step);
     const auto instances = geometry::read_step_instances(step);
     const auto products = geometry::read_step(step);
-    const auto model = dynamics::place_parts(cad, kin_cad.body_poses(pose_cad.config));
+    const auto model = dynamics::place_parts(shown, kin_shown.body_poses(pose_shown.config));
     ASSERT_EQ(instances.size(), model.size());
     for (std::size_t i = 0; i < model.size(); ++i) {
-      std::string product = model[i].part->name;
-      if (product.rfind("servo", 0) == 0) product = "servo";
-      ASSERT_EQ(instances[i].product, product) << i;
-      const geometry::TriangleMesh* mesh = nullptr;
-      for (const auto& p : products.parts)
-        if (p.name == product) mesh = &p.mesh;
-      ASSERT_TRUE(mesh) << product;
-      const auto in_step = centroid_and_box(*mesh, instances[i].X_WP);
-      const auto in_model = centroid_and_box(*mesh, model[i].X_BS);
-      for (int k = 0; k < 3; ++k) EXPECT_LT((in_step[k] - in_model[k]).norm(), 1e-6) << model[i].name << " quantity " << k;
-    }
-  }
-  fs::remove_all(dir);
-}
-
-// The same for a robot of the user's own (`stewie init robot`): its parts are written as their
-// own shapes, centred on their frames. Each instance's product mesh placed by the STEP against
-// the same mesh placed by the model (1e-6 m, as above), and the product's exact B-rep centroid
-// (OpenCASCADE's volume properties) placed by the STEP against the model's part centre, where
-// a centred shape has its centroid (1e-6 m: the B-rep is exact, so only round-off remains).
-TEST(ReferenceCad, AStarterRobotsStepInstancesSitWhereTheModelPlacesTheParts) {
-  const fs::path dir = temp_dir("starter-step");
-  ASSERT_EQ(write_starter_file("robot", (dir / "robot.yaml").string()), 0);
-  const dynamics::Robot robot = load_robot((dir / "robot.yaml").string());
-  const dynamics::Kinematics kin(robot);
-  for (const auto& [roll_deg, pitch_deg, heave_mm] : std::vector<std::array<double, 3>>{{0, 0, 0}, {5, -3, 2}, {-4, 6, -2}}) {
-    SCOPED_TRACE(fmt::format("roll {} deg, pitch {} deg, heave {} mm", roll_deg, pitch_deg, heave_mm));
-    const auto pose = kin.inverse(units::deg_to_rad(roll_deg), units::deg_to_rad(pitch_deg), units::mm_to_m(heave_mm));
-    ASSERT_TRUE(pose.ok) << pose.error;
-    const std::string step = (dir / "robot.step").string();
-    write_robot_step(robot, pose.config, step);
-    const auto instances = geometry::read_step_instances(step);
-    const auto products = geometry::read_step(step);
-    const auto model = dynamics::place_parts(robot, kin.body_poses(pose.config));
-    ASSERT_EQ(instances.size(), model.size());
-    for (std::size_t i = 0; i < model.size(); ++i) {
-      ASSERT_EQ(instances[i].product, model[i].part->name) << i;
+      ASSERT_EQ(instances[i].product, product_of(model[i].part->name)) << i;
       const geometry::CadPart* product = nullptr;
       for (const auto& p : products.parts)
         if (p.name == instances[i].product) product = &p;
       ASSERT_TRUE(product && product->exact_unit_properties) << instances[i].product;
-      Eigen::Vector3d lo_s = Eigen::Vector3d::Constant(1e9), hi_s = -lo_s, lo_m = lo_s, hi_m = hi_s;
-      for (const auto& v : product->mesh.vertices) {
-        lo_s = lo_s.cwiseMin(instances[i].X_WP * v), hi_s = hi_s.cwiseMax(instances[i].X_WP * v);
-        lo_m = lo_m.cwiseMin(model[i].X_BS * v), hi_m = hi_m.cwiseMax(model[i].X_BS * v);
+      const auto in_step = centroid_and_box(product->mesh, instances[i].X_WP);
+      const auto in_model = centroid_and_box(product->mesh, model[i].X_BS);
+      EXPECT_LT((in_step[0] - in_model[0]).norm(), 1e-6) << model[i].name << ": vertex centroid";
+      EXPECT_LT((in_step[1] - in_model[1]).norm() + (in_step[2] - in_model[2]).norm(), 1e-6) << model[i].name << ": box";
+      if (centred) {
+        const Eigen::Vector3d centroid_W = instances[i].X_WP * product->exact_unit_properties->p_BoBcm_B;
+        EXPECT_LT((centroid_W - model[i].X_BS.translation()).norm(), 1e-6) << model[i].name << ": exact centroid";
       }
-      EXPECT_LT((lo_s - lo_m).norm() + (hi_s - hi_m).norm(), 1e-6) << model[i].name;
-      const Eigen::Vector3d centroid_W = instances[i].X_WP * product->exact_unit_properties->p_BoBcm_B;
-      EXPECT_LT((centroid_W - model[i].X_BS.translation()).norm(), 1e-6) << model[i].name;
     }
   }
+}
+
+// STEWIE: the STEP is written from the solids robot (stewie-solids.yaml), whose centred shapes
+// the writer maps to the reference products' own frames; the model is the CAD robot
+// (stewie.yaml), whose parts are these products placed by the robot file.
+TEST(ReferenceCad, StepInstancesSitWhereTheModelPlacesTheParts) {
+  const fs::path dir = temp_dir("placement");
+  expect_step_where_the_model_places_the_parts(
+      load_robot(reference_solids_robot_path()), load_robot(reference_robot_path()), {{0, 0, 0}, {6, -4, 2}, {-5, 7, -3}},
+      [](const std::string& part) { return part.rfind("servo", 0) == 0 ? std::string("servo") : part; }, false, dir);
+  fs::remove_all(dir);
+}
+
+// A robot of the user's own (`stewie init robot`): its parts are written as their own shapes,
+// one product per part name, centred on their frames.
+TEST(ReferenceCad, AStarterRobotsStepInstancesSitWhereTheModelPlacesTheParts) {
+  const fs::path dir = temp_dir("starter-step");
+  ASSERT_EQ(write_starter_file("robot", (dir / "robot.yaml").string()), 0);
+  const dynamics::Robot robot = load_robot((dir / "robot.yaml").string());
+  expect_step_where_the_model_places_the_parts(robot, robot, {{0, 0, 0}, {5, -3, 2}, {-4, 6, -2}},
+                                               [](const std::string& part) { return part; }, true, dir);
   fs::remove_all(dir);
 }
 
