@@ -203,6 +203,37 @@ TEST(CadCache, ACachedReadIsTheReadersAnswerToTheBit) {
   fs::remove_all(cache);
 }
 
+// STEP files another tool wrote (Debian's occt-misc: linkrods.step, written by Matra Datavision's
+// Euclid in 1998, and screw.step): each is one product and no assembly, so its one instance is
+// the product itself, unmoved, as read_step counts it; and the tessellation cache gives the
+// reader's own answer for it to the bit.
+TEST(StepImport, FilesAnotherToolWroteReadAsOneUnmovedInstanceAndCacheExactly) {
+  const fs::path cache = temp_dir("cad-cache-foreign");
+  setenv("STEWIE_CACHE_DIR", cache.c_str(), 1);
+  const Tessellation coarse{1e-4, 0.3};
+  for (const char* name : {"linkrods.step", "screw.step"}) {
+    SCOPED_TRACE(name);
+    const std::string path = std::string("/usr/share/opencascade/data/step/") + name;
+    ASSERT_TRUE(fs::exists(path)) << path << ": install Debian's occt-misc (./stewie does)";
+    const CadFile direct = read_step(path, coarse);
+    const std::vector<StepInstance> instances = read_step_instances(path);
+    ASSERT_EQ(direct.parts.size(), 1u);
+    ASSERT_EQ(instances.size(), 1u);
+    EXPECT_EQ(instances[0].product, direct.parts[0].name);
+    EXPECT_EQ(direct.parts[0].instances, 1);
+    EXPECT_TRUE(instances[0].X_WP.isApprox(Eigen::Isometry3d::Identity(), 0.0)) << instances[0].X_WP.matrix();
+    for (int pass = 0; pass < 2; ++pass) {  // written, then read back
+      const CadFile cached = read_cad_cached(path, LengthUnit::kMillimetre, coarse);
+      ASSERT_EQ(cached.parts.size(), 1u);
+      EXPECT_EQ(cached.parts[0].mesh.triangles, direct.parts[0].mesh.triangles);
+      EXPECT_EQ(cached.parts[0].mesh.vertices, direct.parts[0].mesh.vertices);
+      EXPECT_EQ(cached.parts[0].exact_unit_properties->mass_kg, direct.parts[0].exact_unit_properties->mass_kg);
+    }
+  }
+  unsetenv("STEWIE_CACHE_DIR");
+  fs::remove_all(cache);
+}
+
 // Tessellation bound for curved parts: with chordal deviation 1 um and angular 0.05 rad, a facet
 // spans at most 2 alpha of a circle of radius r, alpha = min(sqrt(2 delta / r), 0.025); the
 // inscribed polygon's area is short by (2/3) alpha^2 = 4.2e-4 relative at r = 2.5 mm. 1e-3
