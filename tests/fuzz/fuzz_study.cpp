@@ -3,8 +3,22 @@
 #include <cstdint>
 
 #include "studies/input/config.h"
+#include "studies/input/robot_file.h"
 #include "studies/input/study_file.h"
 #include "tests/fuzz/fuzz_support.h"
+
+// OpenCASCADE's one-time STEP set-up, made before the first input (fuzz_support.h): the
+// reference robot reads its parts from a STEP file.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  stewie::fuzz::once_before_inputs([] {
+    try {
+      (void)stewie::studies::load_robot(STEWIE_FUZZ_SOURCE "/studies/robots/stewie.yaml");
+    } catch (const std::exception&) {
+      // the warm-up's only job is OpenCASCADE's set-up; a failure shows in the tests
+    }
+  });
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = stewie::fuzz::write_input(data, size, "study.yaml");

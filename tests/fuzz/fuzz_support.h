@@ -2,6 +2,7 @@
 // What the fuzz targets share: each input is written to a file (the readers take paths), in a
 // directory of this process's own that is removed when it exits.
 
+#include <sanitizer/lsan_interface.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -37,6 +38,17 @@ inline std::string write_input(const std::uint8_t* data, std::size_t size, const
     std::abort();
   }
   return path;
+}
+
+/// Runs `warm_up` with LeakSanitizer's accounting off: OpenCASCADE allocates its STEP
+/// translator's tables once per process (STEPControl_Controller, IFSelect_Editor) and never frees
+/// them. That happens on the first STEP a process reads; made here, before any input, it is not
+/// taken for a leak of the input that happened to be first. Leaks made by an input are still found.
+template <typename F>
+void once_before_inputs(F&& warm_up) {
+  __lsan_disable();
+  warm_up();
+  __lsan_enable();
 }
 
 }  // namespace stewie::fuzz
