@@ -1,7 +1,7 @@
 # geometry: shapes, materials, mass properties, CAD import and export, mesh health, clearance.
 # The heavy libraries each stay in their own translation units behind plain headers:
 #   OpenCASCADE: step_import.cpp, reference_cad.cpp    assimp: mesh_import.cpp
-#   CGAL: mesh_health.cpp, clearance.cpp
+#   CGAL: mesh_health.cpp, clearance.cpp             Gmsh: tet_mesh.cpp
 find_package(OpenCASCADE REQUIRED)
 find_package(assimp REQUIRED)
 find_package(CGAL REQUIRED)
@@ -20,7 +20,8 @@ add_library(stewie_geometry
   cad_cache.cpp
   reference_cad.cpp
   mesh_health.cpp
-  clearance.cpp)
+  clearance.cpp
+  tet_mesh.cpp)
 target_include_directories(stewie_geometry PUBLIC ${STEWIE_ROOT})
 target_link_libraries(stewie_geometry PUBLIC Eigen3::Eigen fmt::fmt PRIVATE nlohmann_json::nlohmann_json)
 
@@ -30,3 +31,7 @@ set_source_files_properties(step_import.cpp reference_cad.cpp PROPERTIES COMPILE
 target_link_libraries(stewie_geometry PRIVATE TKXDESTEP TKSTEP TKXCAF TKLCAF TKCAF TKMesh TKBO TKPrim TKTopAlgo
                       TKGeomAlgo TKBRep TKGeomBase TKG3d TKG2d TKMath TKernel TKXSBase)
 target_link_libraries(stewie_geometry PRIVATE assimp::assimp CGAL::CGAL)
+# Gmsh (libgmsh-dev): its C++ API in tet_mesh.cpp only.
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)  # /usr/include: no include option needed
+target_link_libraries(stewie_geometry PRIVATE ${GMSH_LIBRARY})

@@ -78,6 +78,11 @@ struct StepInstance {
 /// applied), in the file's order. Throws CadError.
 std::vector<StepInstance> read_step_instances(const std::string& path);
 
+/// Writes STEP product `product`'s solid, in the product's own coordinates and OpenCASCADE's
+/// millimetres, as an OpenCASCADE .brep file (for the FE mesher, geometry/tet_mesh.h). Throws
+/// CadError when the file or the product is not there.
+void write_step_product_brep(const std::string& step_path, const std::string& product, const std::string& brep_path);
+
 /// Reads a mesh file through assimp (STL ASCII/binary, OBJ, PLY, OFF, glTF/GLB, 3MF, ...).
 /// glTF is metres by its specification and 3MF millimetres by default; the others carry no
 /// units and are read in `units_if_unstated`. Throws CadError.

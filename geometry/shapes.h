@@ -39,6 +39,10 @@ struct MeshShape {
   std::shared_ptr<const TriangleMesh> mesh;  ///< in the shape frame, metres
   MassProperties unit_properties;            ///< polyhedron_unit_properties(*mesh)
   std::string source;                        ///< "file.step#product" or "file.stl"
+  /// Where its exact solid is, for finite elements (geometry/tet_mesh.h): the STEP file (a path
+  /// that opens from the working directory) and its product. Empty for a mesh file's part.
+  std::string step_path;
+  std::string step_product;
 };
 
 using Shape = std::variant<Box, Cylinder, Tube, Sphere, MeshShape>;

@@ -1,5 +1,6 @@
 // The OpenCASCADE translation unit for reading STEP: XDE keeps the product names.
 #include <BRepGProp.hxx>
+#include <BRepTools.hxx>
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRep_Tool.hxx>
 #include <GProp_GProps.hxx>
@@ -212,6 +213,29 @@ std::vector<StepInstance> read_step_instances(const std::string& path) {
   tool->GetFreeShapes(free);
   for (int i = 1; i <= free.Length(); ++i) walk(free.Value(i), gp_Trsf());
   return out;
+}
+
+void write_step_product_brep(const std::string& step_path, const std::string& product, const std::string& brep_path) {
+  STEPCAFControl_Reader reader;
+  Handle(TDocStd_Document) doc;
+  read_step_document(step_path, reader, doc);
+  const Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
+  TDF_LabelSequence shapes;
+  tool->GetShapes(shapes);
+  std::string names;
+  for (int i = 1; i <= shapes.Length(); ++i) {
+    const TDF_Label label = shapes.Value(i);
+    if (!XCAFDoc_ShapeTool::IsSimpleShape(label)) continue;
+    const std::string name = label_name(label);
+    names += (names.empty() ? "" : ", ") + name;
+    if (name != product) continue;
+    const TopoDS_Shape shape = XCAFDoc_ShapeTool::GetShape(label);
+    if (!BRepTools::Write(shape, brep_path.c_str())) {
+      throw CadError(fmt::format("{}: cannot write product {}'s B-rep to {}", step_path, product, brep_path));
+    }
+    return;
+  }
+  throw CadError(fmt::format("{}: no product named {} (it has: {})", step_path, product, names));
 }
 
 }  // namespace stewie::geometry

@@ -145,6 +145,10 @@ class ShapeReader {
     shape.unit_properties = geometry::polyhedron_unit_properties(mesh);
     shape.mesh = std::make_shared<const geometry::TriangleMesh>(std::move(mesh));
     shape.source = source;
+    if (step && !repair) {
+      shape.step_path = path;
+      shape.step_product = part->name;
+    }
     return shape;
   }
 
