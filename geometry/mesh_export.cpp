@@ -1,6 +1,7 @@
 #include "geometry/mesh_export.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <cstring>
 #include <fmt/format.h>
 #include <fstream>
@@ -132,8 +133,22 @@ std::string gltf_document(const std::vector<PlacedMesh>& meshes, const std::vect
                          {"pbrMetallicRoughness", {{"baseColorFactor", {meshes[i].rgb.x(), meshes[i].rgb.y(), meshes[i].rgb.z(), 1.0}},
                                                    {"metallicFactor", 0.1}, {"roughnessFactor", 0.7}}}});
     const auto [pa, ia] = accessor_of[geometry_of[i]];
+    json attributes = {{"POSITION", pa}};
+    if (!meshes[i].vertex_rgb.empty()) {
+      // COLOR_0 multiplies the base colour: white, so the field shows as it is.
+      if (meshes[i].vertex_rgb.size() != meshes[i].mesh->vertices.size()) {
+        throw std::invalid_argument(meshes[i].name + ": one vertex colour per vertex expected");
+      }
+      materials.back()["pbrMetallicRoughness"]["baseColorFactor"] = {1.0, 1.0, 1.0, 1.0};
+      const std::size_t c_offset = buffer.size();
+      for (const auto& c : meshes[i].vertex_rgb)
+        for (int k = 0; k < 3; ++k) put<float>(buffer, static_cast<float>(std::clamp(c[k], 0.0, 1.0)));
+      accessors.push_back({{"bufferView", add_view(c_offset, buffer.size() - c_offset, 34962)}, {"componentType", 5126},
+                           {"count", meshes[i].vertex_rgb.size()}, {"type", "VEC3"}});
+      attributes["COLOR_0"] = accessors.size() - 1;
+    }
     jmeshes.push_back({{"name", meshes[i].name},
-                       {"primitives", {{{"attributes", {{"POSITION", pa}}}, {"indices", ia}, {"mode", 4}, {"material", i}}}}});
+                       {"primitives", {{{"attributes", attributes}, {"indices", ia}, {"mode", 4}, {"material", i}}}}});
     json node = {{"name", meshes[i].name}, {"mesh", i}};
     trs(meshes[i].X_WM, &node);
     nodes.push_back(node);

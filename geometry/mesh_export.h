@@ -18,6 +18,8 @@ struct PlacedMesh {
   const TriangleMesh* mesh;       ///< in its own frame; placed meshes may share one
   Eigen::Isometry3d X_WM;         ///< where it is placed
   Eigen::Vector3d rgb = {0.7, 0.7, 0.75};
+  /// Colours per vertex (glTF COLOR_0, 0-1), e.g. a stress field; empty: `rgb` alone.
+  std::vector<Eigen::Vector3d> vertex_rgb;
 };
 
 /// An animation of the placed meshes: at each key time, every mesh's pose (rigid motions only).

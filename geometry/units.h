@@ -53,6 +53,7 @@ constexpr double Nm_to_kgcm(double Nm) { return Nm / (kStandardGravity_mps2 * 1e
 constexpr double MPa_to_Pa(double MPa) { return MPa * 1e6; }
 constexpr double Pa_to_MPa(double Pa) { return Pa * 1e-6; }
 constexpr double GPa_to_Pa(double GPa) { return GPa * 1e9; }
+constexpr double Pa_to_GPa(double Pa) { return Pa * 1e-9; }
 
 // Accelerations: a load factor in g (apparent gravity) and its milli- and micro-g.
 constexpr double gee_to_mps2(double gee) { return gee * kStandardGravity_mps2; }

@@ -18,11 +18,15 @@ add_library(stewie_studies
   cases/flight_kind.cpp
   cases/tuning_kind.cpp
   cases/envelope_kind.cpp
+  cases/fe_case_reading.cpp
+  cases/fe_static_kind.cpp
+  cases/fe_modal_kind.cpp
   report/document.cpp
   report/report.cpp
   report/report_format.cpp
   report/svg_plot.cpp
   report/robot_svg.cpp
+  report/fe_picture.cpp
   run/run.cpp
   run/scratch_dir.cpp
   cli/starter_files.cpp

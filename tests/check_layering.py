@@ -22,7 +22,7 @@ SOURCES = ("control", "geometry", "dynamics", "firmware", "loads", "studies")
 EXTENSIONS = (".h", ".hpp", ".c", ".cc", ".cpp")
 INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 
-LOADS_KINDS = ("statics", "vibration", "transient", "flight")
+LOADS_KINDS = ("statics", "vibration", "transient", "flight", "fe")
 STUDIES_PARTS = ("cli", "input", "cases", "report", "run")
 
 
@@ -83,6 +83,8 @@ ALLOWED_EDGES = [
      "a transient starts at rest at a PoseSpec, resolved and margined as the statics do it"),
     ("loads/vibration", "loads/statics/quasi_static.h",
      "vibration cases linearise about a PoseSpec and margin the servos as the statics do it"),
+    ("loads/fe", "loads/statics/quasi_static.h",
+     "an FE case takes its loads from a quasi-static case's solve (its joint reactions and pose)"),
 ]
 
 # Includes that break the rules today, named one by one: printed as known, not failed. They are

@@ -23,6 +23,8 @@ struct CaseDefaults {
   double yield_factor = 1.25;     ///< NASA-STD-5001B, metallic flight structure verified by test
   double ultimate_factor = 1.4;
   std::string study_dir;  ///< files a case names (a base-motion CSV) are relative to it
+  /// The cases read before this one, in order (a case that takes another's loads names one).
+  const std::vector<std::unique_ptr<loads::Analysis>>* earlier = nullptr;
 };
 
 /// Where a case's own file lives in its report: cases/<case>/<file>. Study-level files

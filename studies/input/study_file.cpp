@@ -74,6 +74,7 @@ Study load_study(const std::string& path) {
   defaults.study_dir = dir.empty() ? "." : dir;
 
   std::set<std::string> names;
+  defaults.earlier = &study.cases;
   for (const ConfigNode& c : root.list("cases")) {
     const std::string type = c.choice("type", case_type_names());
     const CaseKind* kind = find_case_kind(type);

@@ -1,0 +1,199 @@
+#include "loads/fe/fe_static.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "dynamics/plant.h"
+#include "geometry/units.h"
+#include "loads/fe/calculix.h"
+#include "loads/margins.h"
+
+namespace stewie::loads {
+namespace {
+
+using fe::PartModel;
+
+// The deformation without the rigid motion a 3-2-1 hold leaves in it: u less its least-squares
+// translation and small rotation about the centroid.
+std::vector<Eigen::Vector3d> deformation_only(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& u) {
+  const std::size_t n = x.size();
+  Eigen::Vector3d c = Eigen::Vector3d::Zero(), ub = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) c += x[i], ub += u[i];
+  c /= static_cast<double>(n);
+  ub /= static_cast<double>(n);
+  // theta minimises sum |u_i - ub - theta x d_i|^2: (sum [d]x^T [d]x) theta = sum d_i x (u_i - ub).
+  Eigen::Matrix3d T = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = x[i] - c;
+    T += d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose();
+    rhs += d.cross(u[i] - ub);
+  }
+  const Eigen::Vector3d theta = T.ldlt().solve(rhs);
+  std::vector<Eigen::Vector3d> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = u[i] - ub - theta.cross(x[i] - c);
+  return out;
+}
+
+struct Solved {
+  PartModel model;
+  fe::StaticSolution solution;
+  std::vector<Eigen::Vector3d> deformation;
+  std::vector<fe::SeatLoad> seat_loads;
+  std::vector<std::string> fixed_seats;
+  Eigen::Vector3d resultant = Eigen::Vector3d::Zero();
+  double largest = 0.0;
+  int max_vm_node = 0, max_u_node = 0;
+};
+
+Solved solve_at(const dynamics::Robot& robot, const FeStaticCase& c, const fe::PartRef& ref, const fe::MeshSpec& spec,
+                const fe::MechanismLoad& load) {
+  Solved s{fe::build_part_model(robot, ref, spec, c.print_knockdown, c.cad_density), {}, {}, {}, {}, {}, 0.0, 0, 0};
+  const PartModel& m = s.model;
+  fe::Problem p;
+  p.mesh = &m.mesh;
+  p.material = {m.material.E_Pa, m.material.nu, m.material.rho_kgpm3};
+  fe::MechanismLoad applied = load;
+  if (c.supports == FeStaticCase::Supports::kPaper) {
+    // The paper's Ansys set-up: the ball-joint seats held, so their reactions are not loads
+    // (the supports carry them).
+    for (const fe::Seat& seat : m.seats) {
+      if (seat.joint_id < 0 || dynamics::joint_type(seat.joint_id) != dynamics::JointType::kBall) continue;
+      for (int n : seat.nodes) p.supports.push_back({n, {true, true, true}});
+      s.fixed_seats.push_back(seat.name);
+    }
+    if (s.fixed_seats.empty()) {
+      throw std::runtime_error(fmt::format("supports: paper holds the ball-joint seats, and {} has none "
+                                           "(use supports: inertia_relief)",
+                                           ref.label));
+    }
+    for (dynamics::JointReaction& r : applied.joints) {
+      if (dynamics::joint_type(r.id) == dynamics::JointType::kBall) r.force_B_N.setZero(), r.moment_B_Nm.setZero();
+    }
+  } else {
+    p.supports = fe::three_two_one(m.mesh);
+  }
+  std::vector<Eigen::Vector3d> nodal = fe::mechanism_nodal_loads(robot, m, applied, &s.seat_loads);
+  s.seat_loads.erase(std::remove_if(s.seat_loads.begin(), s.seat_loads.end(),
+                                    [](const fe::SeatLoad& l) {
+                                      return l.force_S_N.squaredNorm() == 0 && l.moment_S_Nm.squaredNorm() == 0;
+                                    }),
+                     s.seat_loads.end());
+  for (const auto& f : nodal) s.resultant += f;
+  for (const auto& l : s.seat_loads) s.largest = std::max(s.largest, l.force_S_N.norm());
+  s.largest = std::max(s.largest, m.material.mass_kg * load.gravity_B_mps2.norm());
+  p.nodal_force_N = std::move(nodal);
+  s.solution = fe::solve_static(p);
+  s.deformation = c.supports == FeStaticCase::Supports::kPaper ? s.solution.u_m
+                                                                : deformation_only(m.mesh.nodes_S_m, s.solution.u_m);
+  for (std::size_t i = 0; i < m.mesh.nodes_S_m.size(); ++i) {
+    if (s.solution.von_mises_Pa[i] > s.solution.von_mises_Pa[s.max_vm_node]) s.max_vm_node = static_cast<int>(i);
+    if (s.deformation[i].norm() > s.deformation[s.max_u_node].norm()) s.max_u_node = static_cast<int>(i);
+  }
+  return s;
+}
+
+}  // namespace
+
+std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const {
+  auto out = make_blank_outcome<FeStaticOutcome>(case_, type());
+  const dynamics::Robot& robot = context.plant().robot();
+  auto fail = [&](const std::string& why) {
+    out->verdict = Verdict::kError;
+    out->error = fmt::format("{}: {}", case_.name, why);
+    out->headline = out->error;
+    return std::move(out);
+  };
+  std::string why;
+  const auto ref = fe::find_part(robot, case_.part, &why);
+  if (!ref) return fail("part: " + why);
+  out->part_label = ref->label;
+
+  // The mechanism's answer for the loads: the joint reactions and the pose.
+  const QuasiStaticOutcome qs = evaluate(context.plant(), case_.loads);
+  if (!qs.ok()) {
+    return fail(fmt::format("the loads ({}) have no answer: {}",
+                            case_.loads_from.empty() ? "this case's own" : "case " + case_.loads_from, qs.error));
+  }
+  fe::MechanismLoad load;
+  load.joints = qs.joints;
+  load.poses = context.plant().kinematics().body_poses(qs.config);
+  load.gravity_B_mps2 = case_.loads.gravity_B_mps2;
+  load.payload = case_.loads.payload;
+  load.plate_force_B_N = case_.loads.plate_force_B_N;
+
+  try {
+    context.progress().update(0.0);
+    Solved s = solve_at(robot, case_, *ref, case_.mesh, load);
+    const PartModel& m = s.model;
+    out->mesh = fe::MeshInfo::of(m.mesh, case_.mesh);
+    out->material = m.material;
+    out->seat_loads = s.seat_loads;
+    out->fixed_seats = s.fixed_seats;
+    out->load_resultant_N = s.resultant;
+    out->largest_load_N = s.largest;
+    out->support_reaction_N = s.solution.support_reaction_N;
+    out->max_von_mises_Pa = s.solution.von_mises_Pa[s.max_vm_node];
+    out->max_von_mises_at = fe::locate(m, s.max_vm_node);
+    out->max_displacement_m = s.deformation[s.max_u_node].norm();
+    out->max_displacement_at = fe::locate(m, s.max_u_node);
+    out->solve_seconds = s.solution.solve_seconds;
+    const StrengthFactors& f = case_.loads.strength;
+    out->margin_yield = margin_of_safety(m.material.yield_Pa, f.yield, out->max_von_mises_Pa);
+    out->margin_ultimate = margin_of_safety(m.material.ultimate_Pa, f.ultimate, out->max_von_mises_Pa);
+    out->surface = fe::Surface::of(m.mesh);
+    out->node_p_S_m = m.mesh.nodes_S_m;
+    out->node_von_mises_Pa = s.solution.von_mises_Pa;
+    out->node_displacement_m = s.deformation;
+
+    // A link: the beam's answer beside the solid's.
+    if (ref->body != dynamics::BodyKind::kPlate) {
+      const std::string link = fmt::format("leg{}.{}", ref->leg + 1, ref->body == dynamics::BodyKind::kCrank ? "crank" : "rod");
+      for (const LinkResult& l : qs.links) {
+        if (l.name == link && l.has_section) out->beam_von_mises_Pa = l.max_von_mises_Pa;
+      }
+    }
+    out->governs = out->beam_von_mises_Pa > 0
+                       ? fmt::format("the solid's peak, {:.3g} MPa at the {}, governs: the beam ({:.3g} MPa) knows no hole or "
+                                     "fillet",
+                                     units::Pa_to_MPa(out->max_von_mises_Pa), out->max_von_mises_at.feature,
+                                     units::Pa_to_MPa(out->beam_von_mises_Pa))
+                       : fmt::format("the solid's peak, {:.3g} MPa at the {}", units::Pa_to_MPa(out->max_von_mises_Pa),
+                                     out->max_von_mises_at.feature);
+
+    // Mesh convergence: the same case at 2 h and sqrt(2) h.
+    if (case_.convergence) {
+      for (double factor : {2.0, std::sqrt(2.0)}) {
+        context.progress().update(factor == 2.0 ? 0.3 : 0.6);
+        fe::MeshSpec coarse = case_.mesh;
+        coarse.size_m *= factor;
+        const Solved c = solve_at(robot, case_, *ref, coarse, load);
+        out->convergence.push_back({coarse.size_m, static_cast<int>(c.model.mesh.tets.size()),
+                                    c.solution.von_mises_Pa[c.max_vm_node], c.deformation[c.max_u_node].norm()});
+      }
+      out->convergence.push_back({case_.mesh.size_m, out->mesh.elements, out->max_von_mises_Pa, out->max_displacement_m});
+    }
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+
+  out->governing.consider("fe_yield", out->part_label, out->margin_yield);
+  out->governing.consider("fe_ultimate", out->part_label, out->margin_ultimate);
+  out->verdict = out->governing.margin >= 0 ? Verdict::kPass : Verdict::kFail;
+  out->headline = fmt::format("{}: {:.3g} MPa von Mises at the {} (margin {:+.2f} yield), {:.3g} mm deformation; {} nodes, "
+                              "{} C3D10",
+                              out->part_label, units::Pa_to_MPa(out->max_von_mises_Pa), out->max_von_mises_at.feature,
+                              out->margin_yield, units::m_to_mm(out->max_displacement_m), out->mesh.nodes, out->mesh.elements);
+  return out;
+}
+
+STEWIE_OUTCOME_FIELDS(FeStaticOutcome, x.part_label, x.mesh, x.material, x.seat_loads, x.fixed_seats, x.load_resultant_N,
+                      x.largest_load_N, x.support_reaction_N, x.max_von_mises_Pa, x.max_von_mises_at,
+                      x.max_displacement_m, x.max_displacement_at, x.margin_yield, x.margin_ultimate, x.beam_von_mises_Pa,
+                      x.governs, x.convergence, x.extrapolated_von_mises_Pa, x.extrapolated_displacement_m,
+                      x.discretisation_error_von_mises, x.discretisation_error_displacement, x.convergence_note, x.surface,
+                      x.node_von_mises_Pa, x.node_displacement_m, x.node_p_S_m, x.solve_seconds)
+
+}  // namespace stewie::loads

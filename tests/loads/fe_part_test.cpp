@@ -1,0 +1,237 @@
+// The FE cases of the reference robot's parts (docs/fe.md): the loads the mechanism puts on a
+// part balance, the distributing couplings carry exactly their force and moment, the paper's
+// set-up carries its 70 N into the seats, and a crank's solid agrees with its beam away from
+// the holes (Saint-Venant). Meshes: C3D10, sizes stated in each test.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include "geometry/units.h"
+#include "loads/fe/calculix.h"
+#include "loads/fe/fe_modal.h"
+#include "loads/fe/fe_static.h"
+#include "loads/fe/part_model.h"
+#include "loads/statics/quasi_static.h"
+#include "tests/test_support.h"
+
+namespace stewie {
+namespace {
+
+using testing::reference_plant;
+using testing::reference_robot;
+
+loads::QuasiStaticCase boost_case() {
+  loads::QuasiStaticCase c;
+  c.name = "boost";
+  c.gravity_B_mps2 = Eigen::Vector3d(0, 0, -units::gee_to_mps2(12));
+  c.payload = dynamics::Payload::point(0.6);
+  return c;
+}
+
+loads::fe::MechanismLoad mechanism_load(const loads::QuasiStaticCase& c) {
+  const loads::QuasiStaticOutcome qs = loads::evaluate(reference_plant(), c);
+  EXPECT_TRUE(qs.ok()) << qs.error;
+  loads::fe::MechanismLoad l;
+  l.joints = qs.joints;
+  l.poses = reference_plant().kinematics().body_poses(qs.config);
+  l.gravity_B_mps2 = c.gravity_B_mps2;
+  l.payload = c.payload;
+  l.plate_force_B_N = c.plate_force_B_N;
+  return l;
+}
+
+loads::fe::PartRef part(const std::string& spec) {
+  std::string why;
+  const auto ref = loads::fe::find_part(reference_robot(), spec, &why);
+  EXPECT_TRUE(ref) << why;
+  return *ref;
+}
+
+TEST(FePart, PartNamesResolveOrSayWhatToWrite) {
+  EXPECT_EQ(part("plate").label, "plate.top_plate");
+  EXPECT_EQ(part("top_plate").label, "plate.top_plate");
+  EXPECT_EQ(part("leg2.rod").label, "leg2.rod.link2");  // the rod's heaviest part, not its ball
+  EXPECT_EQ(part("leg3.rod.ball_joint").label, "leg3.rod.ball_joint");
+  EXPECT_EQ(part("leg1.link1").label, "leg1.crank.link1");
+  std::string why;
+  EXPECT_FALSE(loads::fe::find_part(reference_robot(), "link1", &why));
+  EXPECT_NE(why.find("name the leg"), std::string::npos) << why;
+  EXPECT_FALSE(loads::fe::find_part(reference_robot(), "leg4.crank", &why));
+  EXPECT_FALSE(loads::fe::find_part(reference_robot(), "plate.lid", &why));
+  EXPECT_NE(why.find("top_plate"), std::string::npos) << why;
+}
+
+// The coupling's forces sum to F and their moment about r0 is M, to round-off, for a seat of
+// random nodes and weights.
+TEST(FePart, DistributingCouplingCarriesItsForceAndMomentExactly) {
+  geometry::TetMesh mesh;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  loads::fe::Seat seat;
+  for (int i = 0; i < 40; ++i) {
+    mesh.nodes_S_m.push_back({u(rng), u(rng), u(rng)});
+    seat.nodes.push_back(i);
+    seat.weights.push_back(1e-6 * (1.0 + std::abs(u(rng)) * 100));
+  }
+  const Eigen::Vector3d r0(0.003, -0.02, 0.005), F(3.0, -40.0, 12.0), M(0.2, 0.05, -0.7);
+  std::vector<Eigen::Vector3d> nodal(mesh.nodes_S_m.size(), Eigen::Vector3d::Zero());
+  const Eigen::Vector3d lost = loads::fe::add_distributing_coupling(mesh, seat, r0, F, M, &nodal);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < nodal.size(); ++i) sum += nodal[i], moment += (mesh.nodes_S_m[i] - r0).cross(nodal[i]);
+  EXPECT_LT((sum - F).norm(), 1e-12 * F.norm());
+  EXPECT_LT((moment - M).norm(), 1e-12 * M.norm());
+  EXPECT_EQ(lost.norm(), 0.0);
+}
+
+// The plate under the boost (12 g, a 0.6 kg payload): the three ball reactions, the payload
+// over the load patch and the plate's own inertia sum to zero, so the 3-2-1 hold carries
+// nothing. Tolerances: the loads' sum within 1e-9 of the largest load (the reactions are solved
+// to round-off, and the inertia is integrated exactly over the same curved elements whose
+// volume sets the density); the hold's reaction within 1e-4 (CalculiX's solve of 30k nodes and
+// its printed totals: 5e-6 measured). Leaving out the payload's 7 N, or the plate's own 6 N,
+// fails both. Mesh: C3D10 at 3 mm.
+TEST(FePart, PlateLoadsFromTheMechanismBalance) {
+  loads::FeStaticCase c;
+  c.name = "plate-boost";
+  c.part = "plate";
+  c.mesh.size_m = 3e-3;
+  c.loads = boost_case();
+  const auto out = loads::FeStaticAnalysis(c).run(loads::RunContext(reference_plant(), nullptr));
+  const auto& r = static_cast<const loads::FeStaticOutcome&>(*out);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_LT(r.load_resultant_N.norm(), 1e-9 * r.largest_load_N);
+  EXPECT_LT(r.support_reaction_N.norm(), 1e-4 * r.largest_load_N);
+  EXPECT_NEAR(r.material.mass_kg, 0.053, 1e-12);  // the declared 53 g, smeared
+  // 12 g on (plate + payload) is what the three balls carry up.
+  double up = 0;
+  for (const auto& s : r.seat_loads)
+    if (s.seat.find(".ball") != std::string::npos) up += s.force_S_N.z();
+  EXPECT_NEAR(up, (0.6 + 0.053) * units::gee_to_mps2(12), 1e-9 * up);
+  EXPECT_GT(r.max_von_mises_Pa, 0.0);
+  EXPECT_TRUE(std::isfinite(r.margin_yield));
+}
+
+// The paper's set-up: the ball seats held, 70 N down over the load patch. The supports carry
+// the 70 N (CalculiX's reaction total, 1e-6: its printed precision), the plate moves down
+// where the load is, and the stress is linear in the load (twice the load, twice the stress,
+// 1e-4: the .frd's five digits). Mesh: C3D10 at 3 mm.
+TEST(FePart, PaperSetupCarriesItsSeventyNewtonsIntoTheBallSeats) {
+  auto run = [](double newtons) {
+    loads::FeStaticCase c;
+    c.name = "plate-paper";
+    c.part = "plate";
+    c.mesh.size_m = 3e-3;
+    c.supports = loads::FeStaticCase::Supports::kPaper;
+    c.loads.plate_force_B_N = Eigen::Vector3d(0, 0, -newtons);
+    auto out = loads::FeStaticAnalysis(c).run(loads::RunContext(reference_plant(), nullptr));
+    return std::unique_ptr<loads::FeStaticOutcome>(static_cast<loads::FeStaticOutcome*>(out.release()));
+  };
+  const auto a = run(70.0), b = run(140.0);
+  ASSERT_TRUE(a->ok()) << a->error;
+  ASSERT_TRUE(b->ok()) << b->error;
+  EXPECT_EQ(a->fixed_seats.size(), 3u);
+  EXPECT_NEAR(a->support_reaction_N.z(), 70.0, 70.0 * 1e-6);
+  EXPECT_NEAR(b->max_von_mises_Pa / a->max_von_mises_Pa, 2.0, 2e-4);
+  // The plate's centre region goes down (a sign flip of the load or of the supports fails it).
+  double dz = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < a->node_p_S_m.size(); ++i) {
+    if (a->node_p_S_m[i].head<2>().norm() < 0.010) dz += a->node_displacement_m[i].z(), ++n;
+  }
+  ASSERT_GT(n, 0);
+  EXPECT_LT(dz / n, 0.0);
+}
+
+// Beams against solids (Saint-Venant): the crank of leg 1 under the boost. At its mid-span
+// section (x = 7.5 mm, 6 mm from each pin hole's edge) sigma_xx of the solid, fitted as
+// a + b y + c z over the nodes within 0.25 mm of the section, gives the beam's axial force and
+// bending moments; its peak over the 10 x 6 mm section agrees with link_loads' within 5 %
+// (the tolerance: the section is about one depth from the holes, so some of their
+// disturbance remains). At the holes the solid's peak is higher and governs. Mesh: C3D10 at
+// 0.8 mm.
+TEST(FePart, CrankSolidAgreesWithItsBeamAwayFromTheHoles) {
+  const loads::QuasiStaticCase qc = boost_case();
+  const loads::QuasiStaticOutcome qs = loads::evaluate(reference_plant(), qc);
+  ASSERT_TRUE(qs.ok());
+  const loads::fe::PartRef ref = part("leg1.crank");
+  loads::fe::MeshSpec spec;
+  spec.size_m = 0.8e-3;
+  const loads::fe::PartModel m = loads::fe::build_part_model(reference_robot(), ref, spec, 1.0, false);
+  std::vector<loads::fe::SeatLoad> seats;
+  loads::fe::Problem p;
+  p.mesh = &m.mesh;
+  p.material = {m.material.E_Pa, m.material.nu, m.material.rho_kgpm3};
+  p.nodal_force_N = loads::fe::mechanism_nodal_loads(reference_robot(), m, mechanism_load(qc), &seats);
+  p.supports = loads::fe::three_two_one(m.mesh);
+  const loads::fe::StaticSolution s = loads::fe::solve_static(p);
+
+  const double x_section = 7.5e-3, half = 0.25e-3;
+  Eigen::MatrixXd A(0, 4);
+  Eigen::VectorXd y(0);
+  for (std::size_t i = 0; i < m.mesh.nodes_S_m.size(); ++i) {
+    const Eigen::Vector3d& x = m.mesh.nodes_S_m[i];
+    if (std::abs(x.x() - x_section) > half) continue;
+    A.conservativeResize(A.rows() + 1, 4);
+    y.conservativeResize(y.size() + 1);
+    A.row(A.rows() - 1) << 1.0, x.y(), x.z(), x.x() - x_section;
+    y(y.size() - 1) = s.stress_Pa[i][0];
+  }
+  ASSERT_GT(A.rows(), 20);
+  const Eigen::Vector4d fit = A.colPivHouseholderQr().solve(y);
+  const double cy = 5e-3, cz = 3e-3;  // the 10 x 6 mm bar's half depths
+  const double fe_peak = std::abs(fit[0]) + std::abs(fit[1]) * cy + std::abs(fit[2]) * cz;
+  // The beam at the same section: interpolate link_loads' sections of leg1.crank.
+  const loads::LinkResult* crank = nullptr;
+  for (const auto& l : qs.links)
+    if (l.name == "leg1.crank") crank = &l;
+  ASSERT_NE(crank, nullptr);
+  const loads::LinkSection* at = &crank->sections.front();
+  for (const auto& sec : crank->sections)
+    if (std::abs(sec.s_m - x_section) < std::abs(at->s_m - x_section)) at = &sec;
+  ASSERT_NEAR(at->s_m, x_section, 1e-9) << "no beam section at mid-span";
+  const double area = 10e-3 * 6e-3, Iy = 10e-3 * std::pow(6e-3, 3) / 12, Iz = 6e-3 * std::pow(10e-3, 3) / 12;
+  const double beam_peak = std::abs(at->axial_N) / area + std::abs(at->bending_Nm[0]) * cz / Iy + std::abs(at->bending_Nm[1]) * cy / Iz;
+  std::printf("crank mid-span: solid %.4g MPa, beam %.4g MPa; fit a %.4g b %.4g c %.4g; solid peak %.4g MPa\n", fe_peak * 1e-6,
+              beam_peak * 1e-6, fit[0], fit[1], fit[2], *std::max_element(s.von_mises_Pa.begin(), s.von_mises_Pa.end()) * 1e-6);
+  EXPECT_NEAR(fe_peak / beam_peak, 1.0, 0.05);
+  // The sign of the bending: the fitted gradients have the beam's signs (b = -Mz / Iz, c = My / Iy).
+  EXPECT_GT(fit[1] * (-at->bending_Nm[1]), 0.0);
+  EXPECT_GT(*std::max_element(s.von_mises_Pa.begin(), s.von_mises_Pa.end()), beam_peak);
+}
+
+// The free plate's modes: six rigid motions near 0 Hz, then the elastic ones; CalculiX's total
+// effective mass in x, y and z is the plate's mass (1e-3: its printed digits). C3D10 at 3 mm.
+TEST(FePart, FreePlateHasSixRigidModesAndItsOwnMass) {
+  loads::FeModalCase c;
+  c.name = "plate-free";
+  c.part = "plate";
+  c.mesh.size_m = 3e-3;
+  c.supports = loads::FeModalCase::Supports::kFree;
+  c.modes = 3;
+  const auto out = loads::FeModalAnalysis(c).run(loads::RunContext(reference_plant(), nullptr));
+  const auto& r = static_cast<const loads::FeModalOutcome&>(*out);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.rigid_modes, 6);
+  ASSERT_EQ(r.modes.size(), 3u);
+  EXPECT_GT(r.modes.front().frequency_Hz, 100.0);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(r.total_mass[k], r.material.mass_kg, 1e-3 * r.material.mass_kg);
+}
+
+// No CalculiX: an error naming it, never numbers.
+TEST(FePart, AMissingSolverIsAnErrorThatNamesIt) {
+  ::setenv("STEWIE_CCX", "/nonexistent/ccx", 1);
+  loads::FeModalCase c;
+  c.name = "no-ccx";
+  c.part = "plate";
+  c.mesh.size_m = 5e-3;
+  const auto out = loads::FeModalAnalysis(c).run(loads::RunContext(reference_plant(), nullptr));
+  ::unsetenv("STEWIE_CCX");
+  EXPECT_FALSE(out->ok());
+  EXPECT_NE(out->error.find("calculix-ccx"), std::string::npos) << out->error;
+}
+
+}  // namespace
+}  // namespace stewie
