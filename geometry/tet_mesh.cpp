@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <algorithm>
 #include <map>
 #include <mutex>
 
@@ -240,6 +241,32 @@ TetMesh mesh_solid(const Shape& shape, const TetMeshOptions& options) {
     throw MeshingError(fmt::format("Gmsh failed on the {}: {}", describe(shape), e.what()));
   } catch (...) {
     throw MeshingError(fmt::format("Gmsh failed on the {}", describe(shape)));
+  }
+
+  // The boundary's triangles turned outward: away from the fourth corner of their element.
+  {
+    std::map<std::array<int, 3>, int> opposite;  // a tetrahedron's face (sorted corners) -> its fourth corner
+    for (const auto& t : out.tets) {
+      for (int k = 0; k < 4; ++k) {
+        std::array<int, 3> f{};
+        for (int j = 0, n = 0; j < 4; ++j)
+          if (j != k) f[n++] = t[j];
+        std::sort(f.begin(), f.end());
+        opposite[f] = t[k];
+      }
+    }
+    const auto& x = out.nodes_S_m;
+    for (auto& b : out.boundary) {
+      std::array<int, 3> f = {b[0], b[1], b[2]};
+      std::sort(f.begin(), f.end());
+      const auto it = opposite.find(f);
+      if (it == opposite.end()) continue;
+      const Eigen::Vector3d n = (x[b[1]] - x[b[0]]).cross(x[b[2]] - x[b[0]]);
+      if (n.dot(x[it->second] - x[b[0]]) > 0) {
+        std::swap(b[1], b[2]);  // corners 1 and 2, and with them the midsides of 0-1 and 2-0
+        std::swap(b[3], b[5]);
+      }
+    }
   }
 
   // Orientation, quality and volume of every element from its corners. A midside node away

@@ -39,8 +39,8 @@ struct TetMesh {
   std::vector<Eigen::Vector3d> nodes_S_m;  ///< shape frame, metres
   std::vector<std::array<int, 10>> tets;   ///< node indices
   /// The boundary as six-node triangles (corners 0-2, then the midsides of 0-1, 1-2, 2-0),
-  /// each with the tag of the B-rep face it lies on (`face_of`). Their winding is Gmsh's (the
-  /// face's own orientation), not always outward.
+  /// each with the tag of the B-rep face it lies on (`face_of`), wound outward (counter-clockwise
+  /// seen from outside).
   std::vector<std::array<int, 6>> boundary;
   std::vector<int> face_of;
   /// Element quality, the radius ratio 3 r_in / R_circ of each tetrahedron's corners (1 for a

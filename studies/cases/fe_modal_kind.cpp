@@ -127,14 +127,14 @@ class FeModalKind final : public CaseKind {
                 (c.rigid_modes ? fmt::format("{} rigid motions near 0 Hz set apart. ", c.rigid_modes) : std::string()) +
                 "Modes: " + doc::code(csv_name(o)) + "; the first mode's shape coloured: " + doc::code(gltf_name(o)) + ".");
     b.table(fe_mesh_table(c.mesh, c.material));
-    doc::Table t{{"mode", "f (Hz)", "participation x, y, z", "eff. mass x, y, z (g)", "shape (top, side)"}, {}};
+    doc::Table t{{"mode", "f (Hz)", "participation x, y, z", "eff. mass x, y, z (g)", "shape (top, side; the first three)"}, {}};
     for (std::size_t i = 0; i < c.modes.size(); ++i) {
       const auto& m = c.modes[i];
       t.row({std::to_string(i + 1), fmt::format("{:.2f}", m.frequency_Hz),
              fmt::format("{:.3g}, {:.3g}, {:.3g}", m.participation[0], m.participation[1], m.participation[2]),
              fmt::format("{:.3g}, {:.3g}, {:.3g}", units::kg_to_g(m.effective_mass[0]), units::kg_to_g(m.effective_mass[1]),
                          units::kg_to_g(m.effective_mass[2])),
-             i < 5 ? doc::picture(svg_mode(c, m)) : doc::Cell("")});
+             i < 3 ? doc::picture(svg_mode(c, m)) : doc::Cell("")});
     }
     b.table(std::move(t));
     const loads::fe::Reference& ref = c.input.reference;

@@ -194,10 +194,10 @@ class FeStaticKind final : public CaseKind {
     b.paragraph(fmt::format("Balance: the loads sum to {} N against a largest load of {:.4g} N; the supports carry {} N.",
                             format_vec(c.load_resultant_N, "{:.3g}"), c.largest_load_N,
                             format_vec(c.support_reaction_N, "{:.3g}")));
-    doc::Table pics{{"von Mises (MPa)", "deformation (mm)"}, {}};
-    pics.row({doc::picture(svg_surface_field(c.surface, surface_values(c, true), units::Pa_to_MPa(1.0), "MPa")),
-              doc::picture(svg_surface_field(c.surface, surface_values(c, false), units::m_to_mm(1.0), "mm"))});
-    b.table(std::move(pics));
+    b.paragraph("Von Mises stress (MPa), top and side:");
+    b.figure(svg_surface_field(c.surface, surface_values(c, true), units::Pa_to_MPa(1.0), "MPa"));
+    b.paragraph("Deformation (mm), top and side:");
+    b.figure(svg_surface_field(c.surface, surface_values(c, false), units::m_to_mm(1.0), "mm"));
     if (!c.convergence.empty()) {
       doc::Table t{{"mesh size (mm)", "C3D10", "max von Mises (MPa)", "max deformation (mm)"}, {}};
       for (const auto& p : c.convergence) {

@@ -237,3 +237,35 @@ cases:
     heave_mm: [-7, 7, 5]
     load_factor_g: {magnitude: [1, 16, 16], directions: 200}
     payload_kg: 0.612
+
+  # Parts by finite elements (docs/fe.md): the top plate's own stresses and modes, from its
+  # STEP solid, meshed in ten-node tetrahedra (Gmsh) and solved by CalculiX. ABS is printed:
+  # its modulus and strengths are taken at half the moulded values (print_knockdown 0.5,
+  # ASSUMPTION), and the declared 53 g is smeared over the CAD disc.
+  # The plate under the worst boost case: the mechanism's three ball reactions on their seats,
+  # the payload on the top face and the plate's own inertia, balanced (inertia relief).
+  - name: plate-fe-design-16g
+    type: fe_static
+    part: plate
+    loads_from: design-16g
+    mesh_size_mm: 2.5
+
+  # The paper's Ansys static analysis: 70 N down at the plate centre, the ball seats held,
+  # with a mesh-convergence study (2.5, 3.5 and 5 mm, Richardson).
+  - name: plate-fe-paper-70N
+    type: fe_static
+    part: plate
+    supports: paper
+    load_factor_g: [0, 0, 0]
+    plate_force_N: [0, 0, -70]
+    mesh_size_mm: 2.5
+    reference: {source: "paper (Ansys)", max_von_mises_MPa: 6.637, max_displacement_mm: 4.098e-4}
+
+  # The paper's Ansys modal analysis: five modes of the plate with its ball seats fixed.
+  - name: plate-fe-modes
+    type: fe_modal
+    part: plate
+    supports: paper
+    modes: 5
+    mesh_size_mm: 2.5
+    reference: {source: "paper (Ansys)", first_frequency_Hz: 761.13}

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
-#include <numeric>
 
 namespace stewie::studies {
 
@@ -28,10 +27,12 @@ std::string svg_surface_field(const loads::fe::Surface& surface, const std::vect
   // Views: (horizontal axis, vertical axis, depth axis, depth sign): top looks down -z, side along +y.
   struct View {
     int u, v, d;
-    double sign;
+    double sign;  // the viewer is on this side of the depth axis
     const char* name;
   };
   const View views[2] = {{0, 1, 2, 1.0, "top (x-y)"}, {0, 2, 1, -1.0, "side (x-z)"}};
+  // Triangles facing away from the viewer are hidden behind the ones facing it (the surface is
+  // closed and wound outward): only the facing half is drawn.
   for (int k = 0; k < 2; ++k) {
     const View& vw = views[k];
     double umin = 1e30, umax = -1e30, vmin = 1e30, vmax = -1e30;
@@ -43,8 +44,12 @@ std::string svg_surface_field(const loads::fe::Surface& surface, const std::vect
     auto Y = [&](const Eigen::Vector3d& q) { return h / 2 - (q[vw.v] - 0.5 * (vmin + vmax)) * sc; };
     s += fmt::format(R"(<rect x="{}" y="0" width="{}" height="{}" fill="#fafafa" stroke="#ddd"/>)", x0, w, h);
     // Painter's order: farthest first.
-    std::vector<std::size_t> order(surface.triangles.size());
-    std::iota(order.begin(), order.end(), 0);
+    std::vector<std::size_t> order;
+    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+      const auto& tri = surface.triangles[t];
+      const Eigen::Vector3d n = (p[tri[1]] - p[tri[0]]).cross(p[tri[2]] - p[tri[0]]);
+      if (vw.sign * n[vw.d] > 0) order.push_back(t);
+    }
     auto depth = [&](std::size_t t) {
       const auto& tri = surface.triangles[t];
       return vw.sign * (p[tri[0]][vw.d] + p[tri[1]][vw.d] + p[tri[2]][vw.d]);

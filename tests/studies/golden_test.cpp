@@ -25,7 +25,7 @@ const std::string kWholeReport = std::string(STEWIE_SOURCE_DIR) + "/tests/golden
 // The fields that time the run rather than compute it.
 // "threads": the cores the machine offered, which do not change a result (the envelope's
 // reduction is independent of its order).
-const std::set<std::string> kWallClock = {"elapsed_s", "wall_s", "qemu_wall_s", "seconds", "self_check_seconds", "cases_per_s", "threads",
+const std::set<std::string> kWallClock = {"elapsed_s", "wall_s", "qemu_wall_s", "seconds", "self_check_seconds", "cases_per_s", "threads", "mesh_seconds", "solve_seconds",
                                            "real_time_factor"};
 
 // Paths into the checkout (the study and robot files) are written relative to it, so that the
@@ -113,6 +113,9 @@ constexpr double kTransient_rad = 1e-6;
 constexpr double kFlightLoadRelative = 1e-9;
 constexpr double kFlightRelative = 0.05;
 constexpr double kTuningRelative = 1e-3;
+// FE (fe_static, fe_modal): a deterministic mesh and solve in one build; 1e-4 leaves room for
+// another Gmsh or CalculiX build of the same version (the .frd holds five digits).
+constexpr double kFeRelative = 1e-4;
 
 TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
   const json report = report_json(run_study(std::string(STEWIE_SOURCE_DIR) + "/studies/examples/altair-loads.yaml", nullptr));
@@ -170,6 +173,13 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
                               {"envelope_servo_torque_Nm", w.at("servo_torque").at("value_Nm")},
                               {"envelope_joint_force_N", w.at("joint_force").at("value_N")},
                               {"envelope_cases_evaluated", c.at("cases_evaluated")}});
+      } else if (c.at("type") == "fe_static") {
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"fe_max_von_mises_Pa", c.at("max_von_mises_Pa")},
+                              {"fe_max_displacement_m", c.at("max_displacement_m")}, {"fe_nodes", c.at("mesh").at("nodes")}});
+      } else if (c.at("type") == "fe_modal") {
+        json f = json::array();
+        for (const auto& m : c.at("modes")) f.push_back(m.at("frequency_Hz"));
+        g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")}, {"fe_frequency_Hz", f}, {"fe_nodes", c.at("mesh").at("nodes")}});
       } else {
         g["cases"].push_back({{"name", c.at("name")}, {"pass", c.at("pass")},
                               {"min_clearance_m", c.at("clearance").at("min_clearance_m")},
@@ -270,6 +280,21 @@ TEST(Golden, ReferenceStudyMatchesItsGoldenResults) {
             EXPECT_NEAR(l.at("ku_rad_per_m").get<double>(), ku, kTuningRelative * ku);
           }
       EXPECT_EQ(i, g.at("ku_rad_per_m").size());
+    } else if (g.contains("fe_nodes")) {
+      // Gmsh's mesh and CalculiX's answer, deterministic in one build; kFeRelative allows for
+      // another Gmsh or CalculiX build (the .frd's five digits).
+      EXPECT_EQ(c.at("mesh").at("nodes"), g.at("fe_nodes"));
+      if (g.contains("fe_max_von_mises_Pa")) {
+        const double vm = g.at("fe_max_von_mises_Pa").get<double>(), u = g.at("fe_max_displacement_m").get<double>();
+        EXPECT_NEAR(c.at("max_von_mises_Pa").get<double>(), vm, kFeRelative * vm);
+        EXPECT_NEAR(c.at("max_displacement_m").get<double>(), u, kFeRelative * u);
+      } else {
+        ASSERT_EQ(c.at("modes").size(), g.at("fe_frequency_Hz").size());
+        for (std::size_t k = 0; k < c.at("modes").size(); ++k) {
+          const double f = g.at("fe_frequency_Hz")[k].get<double>();
+          EXPECT_NEAR(c.at("modes")[k].at("frequency_Hz").get<double>(), f, kFeRelative * f);
+        }
+      }
     } else {
       EXPECT_NEAR(c.at("clearance").at("min_clearance_m").get<double>(), g.at("min_clearance_m").get<double>(), kClearance_m);
       EXPECT_EQ(c.at("clearance").at("pair"), g.at("pair"));

@@ -40,3 +40,5 @@ cases:
     payload_kg: 0.612
     duration_s: 2
   - {name: tune-custom, type: tuning, methods: [custom], payload_kg: 0.612}
+  - {name: plate-fe, type: fe_static, part: plate, loads_from: lateral-tilted-5g, mesh_size_mm: 5}
+  - {name: plate-fe-modes, type: fe_modal, part: plate, modes: 2, mesh_size_mm: 5}
