@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <functional>
 #include <map>
 #include <mutex>
 
@@ -68,22 +69,22 @@ struct AddSolid {
     gmsh::model::occ::addBox(-s.x() / 2, -s.y() / 2, -s.z() / 2, s.x(), s.y(), s.z());
     return "analytic box";
   }
-  static void cylinder(double r_m, double l_m, int axis) {
+  static int cylinder(double r_m, double l_m, int axis) {
     Eigen::Vector3d d = Eigen::Vector3d::Zero();
     d[axis] = to_gmsh(l_m);
     const Eigen::Vector3d o = -d / 2;
-    gmsh::model::occ::addCylinder(o.x(), o.y(), o.z(), d.x(), d.y(), d.z(), to_gmsh(r_m));
+    return gmsh::model::occ::addCylinder(o.x(), o.y(), o.z(), d.x(), d.y(), d.z(), to_gmsh(r_m));
   }
   std::string operator()(const Cylinder& c) const {
     cylinder(c.radius_m, c.length_m, c.axis);
     return "analytic cylinder";
   }
   std::string operator()(const Tube& t) const {
-    cylinder(t.outer_radius_m, t.length_m, t.axis);
-    cylinder(t.inner_radius_m, t.length_m, t.axis);
+    const int outer = cylinder(t.outer_radius_m, t.length_m, t.axis);
+    const int inner = cylinder(t.inner_radius_m, t.length_m, t.axis);
     gmsh::vectorpair out;
     std::vector<gmsh::vectorpair> map;
-    gmsh::model::occ::cut({{3, 1}}, {{3, 2}}, out, map);
+    gmsh::model::occ::cut({{3, outer}}, {{3, inner}}, out, map);
     return "analytic tube";
   }
   std::string operator()(const Sphere& s) const {
@@ -148,7 +149,12 @@ double radius_ratio(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
   return R > 0 ? 3.0 * r_in / R : 0.0;
 }
 
-TetMesh mesh_solid(const Shape& shape, const TetMeshOptions& options) {
+namespace {
+
+// Meshes the solid that `add_solid` builds in Gmsh's (empty) model and returns it as C3D10;
+// `add_solid` returns what it built (TetMesh::source), `what` names the solid in messages.
+TetMesh mesh_built_solid(const std::function<std::string(const ScratchFolder&)>& add_solid, const std::string& what,
+                         const TetMeshOptions& options) {
   if (!(options.size_m > 0) || !std::isfinite(options.size_m)) {
     throw MeshingError(fmt::format("the element size must be a positive length, got {} m", options.size_m));
   }
@@ -159,7 +165,7 @@ TetMesh mesh_solid(const Shape& shape, const TetMeshOptions& options) {
   TetMesh out;
   try {
     GmshSession session;
-    out.source = std::visit(AddSolid{scratch}, shape);
+    out.source = add_solid(scratch);
     if (gmsh::model::occ::getMaxTag(3) > 0) gmsh::model::occ::synchronize();
 
     // Sizes: the global size, finer in a ball around each refinement point.
@@ -237,9 +243,9 @@ TetMesh mesh_solid(const Shape& shape, const TetMeshOptions& options) {
   } catch (const CadError& e) {
     throw MeshingError(e.what());
   } catch (const std::exception& e) {
-    throw MeshingError(fmt::format("Gmsh failed on the {}: {}", describe(shape), e.what()));
+    throw MeshingError(fmt::format("Gmsh failed on the {}: {}", what, e.what()));
   } catch (...) {
-    throw MeshingError(fmt::format("Gmsh failed on the {}", describe(shape)));
+    throw MeshingError(fmt::format("Gmsh failed on the {}", what));
   }
 
   // Orientation, quality and volume of every element from its corners. A midside node away
@@ -270,6 +276,36 @@ TetMesh mesh_solid(const Shape& shape, const TetMeshOptions& options) {
   out.quality_mean = quality_sum / static_cast<double>(out.tets.size());
   out.mesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+}  // namespace
+
+TetMesh mesh_solid(const Shape& shape, const TetMeshOptions& options) {
+  return mesh_built_solid([&](const ScratchFolder& scratch) { return std::visit(AddSolid{scratch}, shape); },
+                          describe(shape), options);
+}
+
+TetMesh mesh_plate_with_hole(double length_m, double width_m, double thickness_m, double hole_diameter_m,
+                             const TetMeshOptions& options) {
+  const std::string what = fmt::format("plate {} x {} x {} mm with a {} mm hole", units::m_to_mm(length_m),
+                                       units::m_to_mm(width_m), units::m_to_mm(thickness_m),
+                                       units::m_to_mm(hole_diameter_m));
+  for (double v : {length_m, width_m, thickness_m, hole_diameter_m}) {
+    if (!(v > 0) || !std::isfinite(v)) throw MeshingError(fmt::format("{}: every length must be positive", what));
+  }
+  if (!(hole_diameter_m < width_m) || !(hole_diameter_m < length_m)) {
+    throw MeshingError(fmt::format("{}: the hole must be narrower than the plate", what));
+  }
+  auto add = [&](const ScratchFolder&) {
+    const double L = to_gmsh(length_m), W = to_gmsh(width_m), t = to_gmsh(thickness_m);
+    const int plate = gmsh::model::occ::addBox(-L / 2, -W / 2, -t / 2, L, W, t);
+    const int hole = gmsh::model::occ::addCylinder(0, 0, -t / 2, 0, 0, t, to_gmsh(hole_diameter_m) / 2);
+    gmsh::vectorpair out;
+    std::vector<gmsh::vectorpair> map;
+    gmsh::model::occ::cut({{3, plate}}, {{3, hole}}, out, map);
+    return std::string("analytic plate with a hole");
+  };
+  return mesh_built_solid(add, what, options);
 }
 
 }  // namespace stewie::geometry

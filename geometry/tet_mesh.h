@@ -59,6 +59,12 @@ struct TetMesh {
 /// reentrant: calls are serialised. Throws MeshingError.
 TetMesh mesh_solid(const Shape& shape, const TetMeshOptions& options);
 
+/// A test solid: a plate `length_m` (x) by `width_m` (y) by `thickness_m` (z), centred on the
+/// origin, with a through hole of `hole_diameter_m` along z at its centre. For checks against
+/// stress concentration factors; not a part's shape. Throws MeshingError.
+TetMesh mesh_plate_with_hole(double length_m, double width_m, double thickness_m, double hole_diameter_m,
+                             const TetMeshOptions& options);
+
 /// The radius ratio 3 r_in / R_circ of a tetrahedron (1 regular, 0 degenerate).
 double radius_ratio(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                     const Eigen::Vector3d& d);
