@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -326,15 +327,11 @@ ModalSolution solve_modal(const Problem& p, int modes) {
     return a;
   };
   for (const auto& row : dat_table(dat, "P A R T I C I P A T I O N   F A C T O R S")) out.participation.push_back(six(row));
-  const std::size_t at = dat.find("E F F E C T I V E   M O D A L   M A S S");
   for (const auto& row : dat_table(dat, "E F F E C T I V E   M O D A L   M A S S")) out.effective_mass.push_back(six(row));
-  if (at != std::string::npos) {
-    const std::size_t total = dat.find("TOTAL", at);
-    if (total != std::string::npos) {
-      std::istringstream s(dat.substr(total + 5, 200));
-      for (double& v : out.total_mass) s >> v;
-    }
-  }
+  // The model's own total (its unconstrained nodes' mass and inertia about the origin), not the
+  // TOTAL row under the modal masses, which only sums the modes computed.
+  const auto total = dat_table(dat, "T O T A L   E F F E C T I V E   M A S S");
+  if (!total.empty() && total[0].size() >= 6) std::copy_n(total[0].begin(), 6, out.total_mass.begin());
   out.participation.resize(out.frequency_hz.size());
   out.effective_mass.resize(out.frequency_hz.size());
   for (const FrdBlock& b : read_frd(dir.path() / "job.frd", n)) {

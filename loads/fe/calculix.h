@@ -60,7 +60,9 @@ struct ModalSolution {
   /// (kg and kg m^2), as CalculiX prints them (mass-normalised modes).
   std::vector<std::array<double, 6>> participation;
   std::vector<std::array<double, 6>> effective_mass;
-  std::array<double, 6> total_mass{};  ///< CalculiX's total effective mass of the model's rigid motions
+  /// CalculiX's total effective mass: the mass of the unconstrained nodes along x, y, z and their
+  /// inertia about the origin's axes (what the modes' effective masses would sum to, all modes).
+  std::array<double, 6> total_mass{};
   std::vector<std::vector<Eigen::Vector3d>> shapes;  ///< per mode, per node (mass-normalised)
   double solve_seconds = 0.0;
 };
