@@ -33,7 +33,8 @@ add_library(stewie_loads
   flight/openrocket_csv.cpp
   flight/flight.cpp
   flight/tuning.cpp
-  fe/calculix.cpp)
+  fe/calculix.cpp
+  fe/convergence.cpp)
 target_include_directories(stewie_loads PUBLIC ${STEWIE_ROOT})
 # The firmware only through stewie_loop: no other part of loads/ includes firmware/ (tests/check_layering.py).
 target_link_libraries(stewie_loads PUBLIC stewie_dynamics stewie_loop stewie_control fmt::fmt PRIVATE PkgConfig::FFTW3)
