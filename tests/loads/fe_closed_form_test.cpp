@@ -8,6 +8,7 @@
 #include "geometry/tet_mesh.h"
 #include "geometry/units.h"
 #include "loads/fe/calculix.h"
+#include "loads/fe/convergence.h"
 
 namespace stewie {
 namespace {
@@ -41,6 +42,20 @@ double add_face_traction(const TetMesh& m, double x, const Eigen::Vector3d& t_Pa
   return area;
 }
 
+// The cantilever below on mesh `m` of its box: clamped at x = -50 mm (every node held), 100 N
+// down (-z) at its tip spread over the tip face by the consistent loads of a uniform traction
+// (a body field would be wrong here). The problem points at `m`.
+constexpr double kCantileverLoad_N = 100.0;
+Problem cantilever_problem(const TetMesh& m) {
+  Problem p;
+  p.mesh = &m;
+  p.material = {kAlE_Pa, kAlNu, kAlRho};
+  for (int n : nodes_at_x(m, -0.05)) p.supports.push_back({n, {true, true, true}});
+  p.nodal_force_N.assign(m.nodes_S_m.size(), Eigen::Vector3d::Zero());
+  add_face_traction(m, 0.05, Eigen::Vector3d(0, 0, -kCantileverLoad_N / 1e-4), p.nodal_force_N);
+  return p;
+}
+
 // A cantilever, 100 x 10 x 10 mm aluminium, clamped at x = -50 mm, 100 N down (-z) at its tip
 // spread over the tip face by the consistent loads of a uniform traction. C3D10 at 2.5 mm.
 // Euler-Bernoulli: P L^3 / (3 E I). Tolerance 1 %: at L/h = 10 shear adds +0.8 % (Timoshenko)
@@ -50,14 +65,10 @@ TEST(FeClosedForm, CantileverTipDeflectionIsPL3Over3EI) {
   const TetMesh m = geometry::mesh_solid(box, {2.5e-3, {}});
   EXPECT_NEAR(m.volume_m3, 1e-5, 1e-12);
   EXPECT_GT(m.quality_min, 0.1);
-  Problem p;
-  p.mesh = &m;
-  p.material = {kAlE_Pa, kAlNu, kAlRho};
-  for (int n : nodes_at_x(m, -0.05)) p.supports.push_back({n, {true, true, true}});
-  // The tip face's consistent loads: a body field would be wrong here.
-  p.nodal_force_N.assign(m.nodes_S_m.size(), Eigen::Vector3d::Zero());
-  const double area = add_face_traction(m, 0.05, Eigen::Vector3d(0, 0, -100.0 / 1e-4), p.nodal_force_N);
-  EXPECT_NEAR(area, 1e-4, 1e-12);
+  const Problem p = cantilever_problem(m);
+  Eigen::Vector3d load = Eigen::Vector3d::Zero();  // the whole tip face loaded: 100 N
+  for (const auto& f : p.nodal_force_N) load += f;
+  EXPECT_NEAR(load.z(), -kCantileverLoad_N, 1e-12 * kCantileverLoad_N);
   const auto s = loads::fe::solve_static(p);
   double tip = 0;
   const auto tip_nodes = nodes_at_x(m, 0.05);
@@ -67,6 +78,46 @@ TEST(FeClosedForm, CantileverTipDeflectionIsPL3Over3EI) {
   const double expected = -100.0 * std::pow(0.1, 3) / (3 * kAlE_Pa * I);
   EXPECT_NEAR(tip / expected, 1.0, 0.01) << "tip " << tip << " m, beam theory " << expected << " m";
   EXPECT_NEAR(s.support_reaction_N.z(), 100.0, 1e-6 * 100);
+}
+
+// The cantilever above on three meshes, 6, 3 and 1.5 mm (r = 2), its tip deflection taken as the
+// load's work-conjugate sum(F . u) / P (the compliance: a displacement FE solution is too stiff,
+// so it grows as the mesh is refined). Richardson over the three (loads/fe/convergence.h),
+// asserted: (a) monotonic convergence from below; (b) an order between 0.8 and 4 (4 is the
+// compliance's order for quadratic elements on a smooth solution; the clamped face's edges are
+// singular and hold it near 1.1 to 1.7 here); (c) the extrapolated deflection nearer
+// Timoshenko's, P L^3 / (3 E I) + P L / (k G A) with Cowper's k = 10 (1 + nu) / (12 + 11 nu),
+// than the finest mesh's; (d) a GCI of the finest under 0.5 %. Not asserted, because it is
+// not so: that the GCI brackets the difference to Timoshenko. The remaining -0.8 % is the
+// model (the fully clamped end is stiffer than a beam's clamp), not the mesh. At r = 1.4
+// (5, 3.5, 2.5 mm) the meshes' own noise (Gmsh's meshes are not nested; 2.5 and 2.47 mm differ
+// by 1.7e-4) is as large as the steps (1e-3) and the study is not monotonic.
+TEST(FeClosedForm, CantileverConvergenceStudy) {
+  std::array<loads::fe::MeshValue, 3> study;
+  const std::array<double, 3> sizes_m = {6e-3, 3e-3, 1.5e-3};
+  for (int k = 0; k < 3; ++k) {
+    const TetMesh m = geometry::mesh_solid(geometry::Box{{0.1, 0.01, 0.01}}, {sizes_m[k], {}});
+    const Problem p = cantilever_problem(m);
+    const auto s = loads::fe::solve_static(p);
+    double work = 0;
+    for (std::size_t i = 0; i < m.nodes_S_m.size(); ++i) work += p.nodal_force_N[i].dot(s.u_m[i]);
+    study[k] = {sizes_m[k], work / kCantileverLoad_N};
+    std::printf("cantilever at %.1f mm: %zu tets, tip %.7e m, %.2f s\n", units::m_to_mm(sizes_m[k]), m.tets.size(),
+                study[k].value, m.mesh_seconds + s.solve_seconds);
+  }
+  const loads::fe::Richardson r = loads::fe::richardson(study);
+  const double I = 0.01 * std::pow(0.01, 3) / 12, A = 1e-4, L = 0.1, P = kCantileverLoad_N;
+  const double G = kAlE_Pa / (2 * (1 + kAlNu)), k = 10 * (1 + kAlNu) / (12 + 11 * kAlNu);
+  const double timoshenko = P * L * L * L / (3 * kAlE_Pa * I) + P * L / (k * G * A);
+  std::printf("%s; Timoshenko %.7e m: finest %.5f, extrapolated %.5f of it\n", r.message.c_str(), timoshenko,
+              study[2].value / timoshenko, r.extrapolated / timoshenko);
+  ASSERT_EQ(r.convergence, loads::fe::Convergence::kMonotonic) << r.message;
+  EXPECT_LT(study[0].value, study[1].value);
+  EXPECT_LT(study[1].value, study[2].value);
+  EXPECT_GT(r.order, 0.8);
+  EXPECT_LT(r.order, 4.0);
+  EXPECT_LT(std::abs(r.extrapolated - timoshenko), std::abs(study[2].value - timoshenko));
+  EXPECT_LT(r.gci_fine, 0.005);
 }
 
 }  // namespace
