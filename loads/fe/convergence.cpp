@@ -35,9 +35,8 @@ Richardson richardson(std::array<MeshValue, 3> v) {
   out.ratio_coarse = h3 / h2;
   const double l21 = std::log(out.ratio_fine), l32 = std::log(out.ratio_coarse);
   if (out.ratio_fine < 1.05 || out.ratio_coarse < 1.05) {
-    throw std::invalid_argument(
-        fmt::format("the meshes' sizes {}, {}, {} m are too close (each refinement ratio must be at least 1.05)", h1, h2,
-                    h3));
+    throw std::invalid_argument(fmt::format(
+        "the meshes' sizes {}, {}, {} m are too close (each refinement ratio must be at least 1.05)", h1, h2, h3));
   }
   if (l21 > 1.5 * l32 || l32 > 1.5 * l21) {
     throw std::invalid_argument(fmt::format("the refinement ratios {:.3g} and {:.3g} are too different for one order",
