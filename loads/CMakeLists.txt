@@ -34,6 +34,7 @@ add_library(stewie_loads
   flight/flight.cpp
   flight/tuning.cpp
   fe/calculix.cpp
+  fe/convergence.cpp
   fe/part_model.cpp
   fe/fe_result.cpp
   fe/fe_static.cpp

@@ -8,6 +8,7 @@
 #include "dynamics/plant.h"
 #include "geometry/units.h"
 #include "loads/fe/calculix.h"
+#include "loads/fe/convergence.h"
 #include "loads/margins.h"
 
 namespace stewie::loads {
@@ -174,6 +175,18 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
                                     c.solution.von_mises_Pa[c.max_vm_node], c.deformation[c.max_u_node].norm()});
       }
       out->convergence.push_back({case_.mesh.size_m, out->mesh.elements, out->max_von_mises_Pa, out->max_displacement_m});
+      const auto& k = out->convergence;
+      const fe::Richardson vm = fe::richardson({{{k[0].size_m, k[0].max_von_mises_Pa},
+                                                 {k[1].size_m, k[1].max_von_mises_Pa},
+                                                 {k[2].size_m, k[2].max_von_mises_Pa}}});
+      const fe::Richardson u = fe::richardson({{{k[0].size_m, k[0].max_displacement_m},
+                                                {k[1].size_m, k[1].max_displacement_m},
+                                                {k[2].size_m, k[2].max_displacement_m}}});
+      out->extrapolated_von_mises_Pa = vm.extrapolated;
+      out->discretisation_error_von_mises = vm.gci_fine;
+      out->extrapolated_displacement_m = u.extrapolated;
+      out->discretisation_error_displacement = u.gci_fine;
+      out->convergence_note = "Peak von Mises: " + vm.message + ". Largest deformation: " + u.message + ".";
     }
   } catch (const std::exception& e) {
     return fail(e.what());

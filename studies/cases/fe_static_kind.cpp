@@ -205,10 +205,11 @@ class FeStaticKind final : public CaseKind {
                fmt::format("{:.5g}", units::Pa_to_MPa(p.max_von_mises_Pa)),
                fmt::format("{:.5g}", units::m_to_mm(p.max_displacement_m))});
       }
-      t.row({"extrapolated", "", fmt::format("{:.5g}", units::Pa_to_MPa(c.extrapolated_von_mises_Pa)),
-             fmt::format("{:.5g}", units::m_to_mm(c.extrapolated_displacement_m))});
-      t.row({"discretisation error (GCI)", "", fmt::format("{:.2g} %", 100 * c.discretisation_error_von_mises),
-             fmt::format("{:.2g} %", 100 * c.discretisation_error_displacement)});
+      auto value = [](double v, double scale, const char* f) { return std::isfinite(v) ? fmt::format(fmt::runtime(f), v * scale) : std::string("-"); };
+      t.row({"extrapolated (Richardson)", "", value(c.extrapolated_von_mises_Pa, units::Pa_to_MPa(1.0), "{:.5g}"),
+             value(c.extrapolated_displacement_m, units::m_to_mm(1.0), "{:.5g}")});
+      t.row({"discretisation error (GCI, finest)", "", value(c.discretisation_error_von_mises, 100.0, "{:.2g} %"),
+             value(c.discretisation_error_displacement, 100.0, "{:.2g} %")});
       b.table(std::move(t));
       if (!c.convergence_note.empty()) b.paragraph(c.convergence_note);
     }

@@ -259,6 +259,7 @@ cases:
     load_factor_g: [0, 0, 0]
     plate_force_N: [0, 0, -70]
     mesh_size_mm: 2.5
+    convergence: true
     reference: {source: "paper (Ansys)", max_von_mises_MPa: 6.637, max_displacement_mm: 4.098e-4}
 
   # The paper's Ansys modal analysis: five modes of the plate with its ball seats fixed.
