@@ -112,8 +112,40 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
   if (!ref) return fail("part: " + why);
   out->part_label = ref->label;
 
+  // An envelope's worst case for this part: the largest force on any of its joints.
+  QuasiStaticCase loads = case_.loads;
+  if (case_.envelope) {
+    const EnvelopeOutcome env = run_envelope(context.plant(), *case_.envelope, &context.progress());
+    if (!env.ok()) return fail(fmt::format("the envelope {} has no answer: {}", case_.loads_from, env.error));
+    const EnvelopeJoint* worst = nullptr;
+    for (int id : fe::part_joint_ids(*ref)) {
+      const EnvelopeJoint& j = env.joints.at(id);
+      if (!worst || j.force_N > worst->force_N) worst = &j;
+    }
+    if (!worst || worst->at.index < 0) return fail("the envelope evaluated no case");
+    const EnvelopePoint& at = worst->at;
+    loads.name = case_.loads_from;
+    loads.gravity_B_mps2 = at.gravity_B_mps2();
+    loads.payload = case_.envelope->payload(at.payload);
+    loads.pose = PoseSpec{};
+    loads.pose.roll_rad = at.roll_rad;
+    loads.pose.pitch_rad = at.pitch_rad;
+    loads.pose.heave_m = at.heave_m;
+    loads.strength = case_.envelope->strength;
+    loads.factor_of_safety = case_.envelope->factor_of_safety;
+    out->loads_note = fmt::format(
+        "envelope {}'s worst force on the part's joints: {} {:.4g} N, at roll {:.3g} deg, pitch {:.3g} deg, heave {:.3g} mm, "
+        "load factor {} g, payload {:.4g} kg (case {} of {})",
+        case_.loads_from, worst->name, worst->force_N, units::rad_to_deg(at.roll_rad), units::rad_to_deg(at.pitch_rad),
+        units::m_to_mm(at.heave_m), fmt::format("[{:.3g}, {:.3g}, {:.3g}]", at.load_factor_g.x(), at.load_factor_g.y(),
+                                                 at.load_factor_g.z()),
+        at.payload_kg, at.index, env.cases_total);
+  } else {
+    out->loads_note = case_.loads_from.empty() ? "the case's own loads" : "quasi-static case " + case_.loads_from;
+  }
+
   // The mechanism's answer for the loads: the joint reactions and the pose.
-  const QuasiStaticOutcome qs = evaluate(context.plant(), case_.loads);
+  const QuasiStaticOutcome qs = evaluate(context.plant(), loads);
   if (!qs.ok()) {
     return fail(fmt::format("the loads ({}) have no answer: {}",
                             case_.loads_from.empty() ? "this case's own" : "case " + case_.loads_from, qs.error));
@@ -121,9 +153,9 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
   fe::MechanismLoad load;
   load.joints = qs.joints;
   load.poses = context.plant().kinematics().body_poses(qs.config);
-  load.gravity_B_mps2 = case_.loads.gravity_B_mps2;
-  load.payload = case_.loads.payload;
-  load.plate_force_B_N = case_.loads.plate_force_B_N;
+  load.gravity_B_mps2 = loads.gravity_B_mps2;
+  load.payload = loads.payload;
+  load.plate_force_B_N = loads.plate_force_B_N;
 
   try {
     context.progress().update(0.0);
@@ -141,7 +173,7 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
     out->max_displacement_m = s.deformation[s.max_u_node].norm();
     out->max_displacement_at = fe::locate(m, s.max_u_node);
     out->solve_seconds = s.solution.solve_seconds;
-    const StrengthFactors& f = case_.loads.strength;
+    const StrengthFactors& f = loads.strength;
     out->margin_yield = margin_of_safety(m.material.yield_Pa, f.yield, out->max_von_mises_Pa);
     out->margin_ultimate = margin_of_safety(m.material.ultimate_Pa, f.ultimate, out->max_von_mises_Pa);
     out->surface = fe::Surface::of(m.mesh);
@@ -202,7 +234,7 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
   return out;
 }
 
-STEWIE_OUTCOME_FIELDS(FeStaticOutcome, x.part_label, x.mesh, x.material, x.seat_loads, x.fixed_seats, x.load_resultant_N,
+STEWIE_OUTCOME_FIELDS(FeStaticOutcome, x.part_label, x.loads_note, x.mesh, x.material, x.seat_loads, x.fixed_seats, x.load_resultant_N,
                       x.largest_load_N, x.support_reaction_N, x.max_von_mises_Pa, x.max_von_mises_at,
                       x.max_displacement_m, x.max_displacement_at, x.margin_yield, x.margin_ultimate, x.beam_von_mises_Pa,
                       x.governs, x.convergence, x.extrapolated_von_mises_Pa, x.extrapolated_displacement_m,

@@ -12,6 +12,7 @@
 #include "loads/analysis.h"
 #include "loads/fe/fe_result.h"
 #include "loads/fe/part_model.h"
+#include "loads/statics/envelope.h"
 #include "loads/statics/quasi_static.h"
 
 namespace stewie::loads {
@@ -27,6 +28,9 @@ struct FeStaticCase {
   /// the case's own load_factor_g, plate_force_N, payload and pose.
   QuasiStaticCase loads;
   std::string loads_from;  ///< empty: the case's own
+  /// loads_from an envelope: its sweep (run again, without its CSV and self-check), whose worst
+  /// force on any of the part's joints gives the quasi-static case above.
+  std::optional<EnvelopeCase> envelope;
   /// Mesh convergence: also solve at 2x and sqrt(2)x the size, Richardson-extrapolate.
   bool convergence = false;
   fe::Reference reference;  ///< figures to compare with (the paper's)
@@ -49,6 +53,7 @@ struct FeStaticOutcome final : Outcome {
   void load_results(ArchiveReader& a) override;
   FeStaticCase input;
   std::string part_label;         ///< "plate.top_plate"
+  std::string loads_note;         ///< where the loads come from (an envelope: its worst case)
   fe::MeshInfo mesh;
   fe::ModelMaterial material;
   std::vector<fe::SeatLoad> seat_loads;  ///< what each seat carries (S frame)
@@ -87,6 +92,10 @@ class FeStaticAnalysis final : public Analysis {
     return make_blank_outcome<FeStaticOutcome>(case_, type());
   }
   std::unique_ptr<Outcome> run(const RunContext& context) const override;
+  std::optional<SizeEstimate> estimate(const dynamics::Plant& plant, int threads) const override {
+    if (case_.envelope) return estimate_envelope(plant, *case_.envelope, threads);
+    return std::nullopt;
+  }
   const FeStaticCase& spec() const { return case_; }
 
  private:

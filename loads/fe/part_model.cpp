@@ -124,6 +124,12 @@ Seat make_seat(const geometry::TetMesh& mesh, const std::vector<char>& on_bounda
 
 }  // namespace
 
+std::vector<int> part_joint_ids(const PartRef& ref) {
+  std::vector<int> ids;
+  for (const BodyJoint& j : joints_of(ref)) ids.push_back(j.id);
+  return ids;
+}
+
 bool is_printed_polymer(const std::string& material) {
   static const std::set<std::string> printed = {"ABS", "PLA", "PETG", "nylon"};
   return printed.count(material) > 0;

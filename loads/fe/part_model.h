@@ -45,6 +45,10 @@ struct PartRef {
 /// differently). Returns nullopt with the reason in `why`.
 std::optional<PartRef> find_part(const dynamics::Robot& robot, const std::string& spec, std::string* why);
 
+/// The dynamics ids of the joints of the part's body (the plate's three balls; a crank's servo
+/// and elbow; a rod's elbow and ball), in the order of PartModel::seats.
+std::vector<int> part_joint_ids(const PartRef& ref);
+
 /// Polymers that are 3D printed (ABS, PLA, PETG, nylon): their knockdown defaults below 1.
 bool is_printed_polymer(const std::string& material);
 /// The default print knockdown: 0.5 for a printed polymer, 1 for any other material.

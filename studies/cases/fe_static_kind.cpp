@@ -42,8 +42,9 @@ class FeStaticKind final : public CaseKind {
                                    "inertia_relief: the balanced loads alone, held statically determinately; paper: the "
                                    "ball-joint seats fixed, as the paper's Ansys model"));
           k.push_back(optional_key("loads_from", "string", "", "",
-                                   "a quasi_static case above this one: its pose, load factor, payload and plate force, and "
-                                   "the reactions the mechanism solve gives; else this case's own keys below"));
+                                   "a quasi_static case above this one (its pose, load factor, payload and plate force, and the "
+                                   "reactions the mechanism solve gives), or an envelope (its worst force on the part's joints); "
+                                   "else this case's own keys below"));
           k.push_back(load_factor_key(false));
           k.push_back(rocket_accel_key());
           for (auto& p : payload_keys()) k.push_back(p);
@@ -72,17 +73,26 @@ class FeStaticKind final : public CaseKind {
       for (const char* own : {"load_factor_g", "rocket_accel_g", "payload_kg", "payload", "plate_force_N", "pose"}) {
         if (c.has(own)) c.fail(own, fmt::format("no `{}` beside loads_from (the loads are case {}'s)", own, fe.loads_from));
       }
-      const loads::QuasiStaticAnalysis* from = nullptr;
+      const loads::Analysis* from = nullptr;
       std::string names;
       for (const auto& a : *d.earlier) {
-        if (a->type() != std::string(loads::QuasiStaticAnalysis::kType)) continue;
+        const std::string t = a->type();
+        if (t != loads::QuasiStaticAnalysis::kType && t != loads::EnvelopeAnalysis::kType) continue;
         names += (names.empty() ? "" : ", ") + a->name();
-        if (a->name() == fe.loads_from) from = static_cast<const loads::QuasiStaticAnalysis*>(a.get());
+        if (a->name() == fe.loads_from) from = a.get();
       }
       if (!from) {
-        c.fail("loads_from", fmt::format("the name of a quasi_static case above this one ({})", names.empty() ? "there is none" : names));
+        c.fail("loads_from", fmt::format("the name of a quasi_static or envelope case above this one ({})",
+                                         names.empty() ? "there is none" : names));
       }
-      fe.loads = from->spec();
+      if (from->type() == std::string(loads::QuasiStaticAnalysis::kType)) {
+        fe.loads = static_cast<const loads::QuasiStaticAnalysis*>(from)->spec();
+      } else {
+        loads::EnvelopeCase env = static_cast<const loads::EnvelopeAnalysis*>(from)->spec();
+        env.write_csv = false;  // the FE case needs its worst case only
+        env.self_check_samples = 0;
+        fe.envelope = env;
+      }
     } else {
       fe.loads.name = name;
       fe.loads.gravity_B_mps2 = read_apparent_gravity(c, false);
@@ -110,6 +120,7 @@ class FeStaticKind final : public CaseKind {
                    {"convergence", r.input.convergence}};
     if (!r.ok()) return c;
     c["part_label"] = r.part_label;
+    c["loads_note"] = r.loads_note;
     c["mesh"] = fe_mesh_json(r.mesh);
     c["material"] = fe_material_json(r.material);
     json seats = json::array();
@@ -181,7 +192,7 @@ class FeStaticKind final : public CaseKind {
     doc::Block b;
     b.heading(3, c.name);
     if (!c.ok()) return b.paragraph(error_text(c.error));
-    b.paragraph(doc::Text(c.headline + ". ") + c.governs + ". Every node: " + doc::code(csv_name(o)) + "; coloured part: " +
+    b.paragraph(doc::Text(c.headline + ". Loads: " + c.loads_note + ". ") + c.governs + ". Every node: " + doc::code(csv_name(o)) + "; coloured part: " +
                 doc::code(gltf_name(o)) + ".");
     b.table(fe_mesh_table(c.mesh, c.material));
     doc::Table seats{{"seat", "force (N, part frame)", "moment (N m, about the joint)", "nodes", "area (mm^2)"}, {}};

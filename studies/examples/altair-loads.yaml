@@ -270,3 +270,11 @@ cases:
     modes: 5
     mesh_size_mm: 2.5
     reference: {source: "paper (Ansys)", first_frequency_Hz: 761.13}
+
+  # The plate under the workspace envelope's worst case for it: the largest ball-joint force of
+  # the sweep above, solved again as a quasi-static case.
+  - name: plate-fe-envelope
+    type: fe_static
+    part: plate
+    loads_from: workspace-envelope
+    mesh_size_mm: 2.5

@@ -235,3 +235,52 @@ TEST(FePart, AMissingSolverIsAnErrorThatNamesIt) {
 
 }  // namespace
 }  // namespace stewie
+
+#include <filesystem>
+#include <fstream>
+
+#include "studies/input/study_file.h"
+
+namespace stewie {
+namespace {
+
+// loads_from an envelope: the case the FE takes is the envelope's worst force on the part's
+// joints. The quasi-static solve of that case (Simbody's statics) gives the same force at that
+// joint as the envelope's kernel (its own superposition), to 1e-9: two computations agreeing,
+// and the plate's seat loads are that solve's. C3D10 at 5 mm.
+TEST(FePart, EnvelopeWorstCaseLoadsThePart) {
+  const auto dir = std::filesystem::temp_directory_path() / "stewie-fe-envelope-test";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "study.yaml";
+  std::ofstream(path) << "study: fe-envelope\nrobot: stewie\ncases:\n"
+                         "  - {name: env, type: envelope, roll_deg: [-8, 8, 2], pitch_deg: [-8, 8, 2], heave_mm: [0, 0, 1],\n"
+                         "     load_factor_g: {magnitude: [2, 12, 2], directions: 12}, payload_kg: 0.612}\n"
+                         "  - {name: plate-env, type: fe_static, part: plate, loads_from: env, mesh_size_mm: 5}\n";
+  const studies::Study study = studies::load_study(path.string());
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(study.cases.size(), 2u);
+  const loads::RunContext context(reference_plant(), nullptr);
+  const auto env_out = study.cases[0]->run(context);
+  const auto fe_out = study.cases[1]->run(context);
+  const auto& env = static_cast<const loads::EnvelopeOutcome&>(*env_out);
+  const auto& fe = static_cast<const loads::FeStaticOutcome&>(*fe_out);
+  ASSERT_TRUE(fe.ok()) << fe.error;
+  double worst = 0;
+  std::string name;
+  for (int leg = 0; leg < 3; ++leg) {
+    const auto& j = env.joints[dynamics::joint_id(leg, dynamics::JointType::kBall)];
+    if (j.force_N > worst) worst = j.force_N, name = j.name;
+  }
+  bool found = false;
+  for (const auto& s : fe.seat_loads) {
+    if (s.seat != name) continue;
+    found = true;
+    EXPECT_NEAR(s.force_S_N.norm(), worst, 1e-9 * worst) << s.seat;
+  }
+  EXPECT_TRUE(found) << name;
+  EXPECT_NE(fe.loads_note.find(name), std::string::npos) << fe.loads_note;
+  EXPECT_LT(fe.load_resultant_N.norm(), 1e-9 * fe.largest_load_N);
+}
+
+}  // namespace
+}  // namespace stewie
