@@ -85,6 +85,8 @@ ALLOWED_EDGES = [
      "vibration cases linearise about a PoseSpec and margin the servos as the statics do it"),
     ("loads/fe", "loads/statics/quasi_static.h",
      "an FE case takes its loads from a quasi-static case's solve (its joint reactions and pose)"),
+    ("loads/fe", "loads/transient/transient.h",
+     "an FE case takes its loads from a transient's instant of largest joint force"),
     ("loads/fe", "loads/statics/envelope.h",
      "an FE case takes its loads from an envelope's worst case, solved as a quasi-static case"),
 ]

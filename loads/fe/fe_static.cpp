@@ -10,6 +10,7 @@
 #include "loads/fe/calculix.h"
 #include "loads/fe/convergence.h"
 #include "loads/margins.h"
+#include "loads/transient/transient.h"
 
 namespace stewie::loads {
 namespace {
@@ -45,13 +46,14 @@ struct Solved {
   std::vector<fe::SeatLoad> seat_loads;
   std::vector<std::string> fixed_seats;
   Eigen::Vector3d resultant = Eigen::Vector3d::Zero();
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
   double largest = 0.0;
   int max_vm_node = 0, max_u_node = 0;
 };
 
 Solved solve_at(const dynamics::Robot& robot, const FeStaticCase& c, const fe::PartRef& ref, const fe::MeshSpec& spec,
                 const fe::MechanismLoad& load) {
-  Solved s{fe::build_part_model(robot, ref, spec, c.print_knockdown, c.cad_density), {}, {}, {}, {}, {}, 0.0, 0, 0};
+  Solved s{fe::build_part_model(robot, ref, spec, c.print_knockdown, c.cad_density), {}, {}, {}, {}, {}, {}, 0.0, 0, 0};
   const PartModel& m = s.model;
   fe::Problem p;
   p.mesh = &m.mesh;
@@ -82,7 +84,10 @@ Solved solve_at(const dynamics::Robot& robot, const FeStaticCase& c, const fe::P
                                       return l.force_S_N.squaredNorm() == 0 && l.moment_S_Nm.squaredNorm() == 0;
                                     }),
                      s.seat_loads.end());
-  for (const auto& f : nodal) s.resultant += f;
+  for (std::size_t i = 0; i < nodal.size(); ++i) {
+    s.resultant += nodal[i];
+    s.moment += m.mesh.nodes_S_m[i].cross(nodal[i]);
+  }
   for (const auto& l : s.seat_loads) s.largest = std::max(s.largest, l.force_S_N.norm());
   s.largest = std::max(s.largest, m.material.mass_kg * load.gravity_B_mps2.norm());
   p.nodal_force_N = std::move(nodal);
@@ -144,18 +149,61 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
     out->loads_note = case_.loads_from.empty() ? "the case's own loads" : "quasi-static case " + case_.loads_from;
   }
 
-  // The mechanism's answer for the loads: the joint reactions and the pose.
-  const QuasiStaticOutcome qs = evaluate(context.plant(), loads);
-  if (!qs.ok()) {
-    return fail(fmt::format("the loads ({}) have no answer: {}",
-                            case_.loads_from.empty() ? "this case's own" : "case " + case_.loads_from, qs.error));
-  }
   fe::MechanismLoad load;
-  load.joints = qs.joints;
-  load.poses = context.plant().kinematics().body_poses(qs.config);
-  load.gravity_B_mps2 = loads.gravity_B_mps2;
-  load.payload = loads.payload;
-  load.plate_force_B_N = loads.plate_force_B_N;
+  std::vector<LinkResult> links;  // the beams' answer (quasi-static loads only)
+  if (case_.transient) {
+    // A transient: the instant of the largest force on any of the part's joints, with the
+    // plant's whole state then (reactions with their moments, the bodies' motion).
+    if (ref->body == dynamics::BodyKind::kRod) {
+      return fail("loads_from a transient takes the plate or a crank: a transient's samples do not keep the rods' motion "
+                  "(name a quasi_static or envelope case for a rod)");
+    }
+    const std::vector<int> ids = fe::part_joint_ids(*ref);
+    std::optional<dynamics::SimSample> peak;
+    double peak_N = -1.0;
+    int peak_joint = ids.front();
+    const TransientOutcome tr = simulate(context.plant(), *case_.transient, &context.progress(), [&](const dynamics::SimSample& s) {
+      for (int id : ids) {
+        const double f = s.joints[id].force_B_N.norm();
+        if (f > peak_N) peak_N = f, peak = s, peak_joint = id;
+      }
+    });
+    if (!tr.ok() || !peak) return fail(fmt::format("the transient {} has no answer: {}", case_.loads_from, tr.error));
+    const dynamics::SimSample& s = *peak;
+    load.joints.assign(s.joints.begin(), s.joints.end());
+    load.poses = context.plant().kinematics().body_poses(s.config);
+    if (ref->body == dynamics::BodyKind::kPlate) {
+      fe::set_rigid_body_field(s.base.f_B_mps2, s.base.w_B_radps, s.base.wdot_B_radps2, s.config.plate.p_BP_B, s.plate.v_BP_B,
+                               s.plate.a_BP_B, s.plate.w_BP_B, s.plate.alpha_BP_B, &load);
+      load.payload = case_.transient->payload;
+      // The payload's own rotational inertia: -(I alpha + w x I w), its absolute rates.
+      const Eigen::Matrix3d R_BP = s.config.plate.R_BP;
+      const Eigen::Matrix3d I_B = R_BP * load.payload.I_Q_P * R_BP.transpose();
+      const Eigen::Vector3d w_abs = s.plate.w_abs_B;
+      const Eigen::Vector3d alpha_abs = s.base.wdot_B_radps2 + s.plate.alpha_BP_B + s.base.w_B_radps.cross(s.plate.w_BP_B);
+      load.payload_moment_B_Nm = -(I_B * alpha_abs + w_abs.cross(I_B * w_abs));
+    } else {
+      const dynamics::Leg& leg = robot.legs[ref->leg];
+      fe::set_rigid_body_field(s.base.f_B_mps2, s.base.w_B_radps, s.base.wdot_B_radps2, leg.p_BS_B, Eigen::Vector3d::Zero(),
+                               Eigen::Vector3d::Zero(), s.servo_rate_radps[ref->leg] * leg.axis_B,
+                               s.servo_accel_radps2[ref->leg] * leg.axis_B, &load);
+    }
+    out->loads_note = fmt::format("transient {} at {:.4g} s, the largest force on the part's joints: {} {:.4g} N",
+                                  case_.loads_from, s.t_s, dynamics::joint_name(peak_joint), peak_N);
+  } else {
+    // The mechanism's answer for the loads: the joint reactions and the pose.
+    const QuasiStaticOutcome qs = evaluate(context.plant(), loads);
+    if (!qs.ok()) {
+      return fail(fmt::format("the loads ({}) have no answer: {}",
+                              case_.loads_from.empty() ? "this case's own" : "case " + case_.loads_from, qs.error));
+    }
+    load.joints = qs.joints;
+    load.poses = context.plant().kinematics().body_poses(qs.config);
+    load.gravity_B_mps2 = loads.gravity_B_mps2;
+    load.payload = loads.payload;
+    load.plate_force_B_N = loads.plate_force_B_N;
+    links = qs.links;
+  }
 
   try {
     context.progress().update(0.0);
@@ -166,6 +214,7 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
     out->seat_loads = s.seat_loads;
     out->fixed_seats = s.fixed_seats;
     out->load_resultant_N = s.resultant;
+    out->load_moment_resultant_Nm = s.moment;
     out->largest_load_N = s.largest;
     out->support_reaction_N = s.solution.support_reaction_N;
     out->max_von_mises_Pa = s.solution.von_mises_Pa[s.max_vm_node];
@@ -184,7 +233,7 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
     // A link: the beam's answer beside the solid's.
     if (ref->body != dynamics::BodyKind::kPlate) {
       const std::string link = fmt::format("leg{}.{}", ref->leg + 1, ref->body == dynamics::BodyKind::kCrank ? "crank" : "rod");
-      for (const LinkResult& l : qs.links) {
+      for (const LinkResult& l : links) {
         if (l.name == link && l.has_section) out->beam_von_mises_Pa = l.max_von_mises_Pa;
       }
     }
@@ -234,7 +283,7 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
   return out;
 }
 
-STEWIE_OUTCOME_FIELDS(FeStaticOutcome, x.part_label, x.loads_note, x.mesh, x.material, x.seat_loads, x.fixed_seats, x.load_resultant_N,
+STEWIE_OUTCOME_FIELDS(FeStaticOutcome, x.part_label, x.loads_note, x.mesh, x.material, x.seat_loads, x.fixed_seats, x.load_resultant_N, x.load_moment_resultant_Nm,
                       x.largest_load_N, x.support_reaction_N, x.max_von_mises_Pa, x.max_von_mises_at,
                       x.max_displacement_m, x.max_displacement_at, x.margin_yield, x.margin_ultimate, x.beam_von_mises_Pa,
                       x.governs, x.convergence, x.extrapolated_von_mises_Pa, x.extrapolated_displacement_m,

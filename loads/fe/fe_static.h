@@ -13,6 +13,7 @@
 #include "loads/fe/fe_result.h"
 #include "loads/fe/part_model.h"
 #include "loads/statics/envelope.h"
+#include "loads/transient/transient.h"
 #include "loads/statics/quasi_static.h"
 
 namespace stewie::loads {
@@ -31,6 +32,9 @@ struct FeStaticCase {
   /// loads_from an envelope: its sweep (run again, without its CSV and self-check), whose worst
   /// force on any of the part's joints gives the quasi-static case above.
   std::optional<EnvelopeCase> envelope;
+  /// loads_from a transient: it runs again, and the instant of the largest force on any of the
+  /// part's joints gives the reactions and the part's motion (its inertia field).
+  std::optional<TransientCase> transient;
   /// Mesh convergence: also solve at 2x and sqrt(2)x the size, Richardson-extrapolate.
   bool convergence = false;
   fe::Reference reference;  ///< figures to compare with (the paper's)
@@ -61,6 +65,7 @@ struct FeStaticOutcome final : Outcome {
   /// The loads' resultant (S) and the largest single seat load: a balanced load (inertia
   /// relief) has |resultant| / largest near round-off.
   Eigen::Vector3d load_resultant_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d load_moment_resultant_Nm = Eigen::Vector3d::Zero();  ///< about the part frame's origin
   double largest_load_N = 0.0;
   Eigen::Vector3d support_reaction_N = Eigen::Vector3d::Zero();  ///< CalculiX's, at the supports
   double max_von_mises_Pa = 0.0;

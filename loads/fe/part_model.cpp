@@ -378,11 +378,11 @@ std::vector<Eigen::Vector3d> mechanism_nodal_loads(const dynamics::Robot& robot,
     add_distributing_coupling(model.mesh, seat, seat.p_S, F, M, &nodal);
     record(seat, F, M);
   }
-  // The part's own inertia and weight: the apparent gravity, uniform (a quasi-static case's
-  // body does not rotate).
-  const Eigen::Vector3d g_S = R_SB * load.gravity_B_mps2;
-  const auto field = body_field_nodal_loads(model.mesh, model.material.rho_kgpm3, g_S, Eigen::Matrix3d::Zero(),
-                                            Eigen::Vector3d::Zero());
+  // The part's own inertia and weight: the body force field, in S (linear in position).
+  const Eigen::Vector3d f0_S = R_SB * load.field_B(X_BS.translation());  // at S's origin
+  const Eigen::Matrix3d A_S = R_SB * load.gradient_B_per_s2 * X_BS.linear();
+  auto field_S = [&](const Eigen::Vector3d& x_S) -> Eigen::Vector3d { return f0_S + A_S * x_S; };
+  const auto field = body_field_nodal_loads(model.mesh, model.material.rho_kgpm3, f0_S, A_S, Eigen::Vector3d::Zero());
   for (std::size_t i = 0; i < nodal.size(); ++i) nodal[i] += field[i];
   // The body's other parts (a rod's ball): their weight at their centre of mass, onto the seat
   // nearest it.
@@ -397,7 +397,7 @@ std::vector<Eigen::Vector3d> mechanism_nodal_loads(const dynamics::Robot& robot,
     for (std::size_t k = 1; k < joints.size(); ++k) {
       if ((model.seats[k].p_S - c_S).norm() < (model.seats[nearest].p_S - c_S).norm()) nearest = k;
     }
-    const Eigen::Vector3d F = mp.mass_kg * g_S;
+    const Eigen::Vector3d F = mp.mass_kg * field_S(c_S);
     add_distributing_coupling(model.mesh, model.seats[nearest], c_S, F, Eigen::Vector3d::Zero(), &nodal);
     record(model.seats[nearest], F, (c_S - model.seats[nearest].p_S).cross(F));
     seat_loads->back().seat += " (" + body.parts[i].name + "'s weight)";
@@ -409,8 +409,9 @@ std::vector<Eigen::Vector3d> mechanism_nodal_loads(const dynamics::Robot& robot,
     Eigen::Vector3d F = R_SB * load.plate_force_B_N;
     Eigen::Vector3d M = Eigen::Vector3d::Zero();
     if (load.payload.mass_kg > 0) {
-      const Eigen::Vector3d W = load.payload.mass_kg * g_S;
-      M += (X_SBody * load.payload.p_PQ_P - p0).cross(W);
+      const Eigen::Vector3d c_S = X_SBody * load.payload.p_PQ_P;
+      const Eigen::Vector3d W = load.payload.mass_kg * field_S(c_S);
+      M += (c_S - p0).cross(W) + R_SB * load.payload_moment_B_Nm;
       F += W;
     }
     if (F.squaredNorm() > 0 || M.squaredNorm() > 0) {
@@ -419,6 +420,23 @@ std::vector<Eigen::Vector3d> mechanism_nodal_loads(const dynamics::Robot& robot,
     }
   }
   return nodal;
+}
+
+void set_rigid_body_field(const Eigen::Vector3d& f_base, const Eigen::Vector3d& w_base, const Eigen::Vector3d& wdot_base,
+                          const Eigen::Vector3d& p_O, const Eigen::Vector3d& v_O, const Eigen::Vector3d& a_O,
+                          const Eigen::Vector3d& w, const Eigen::Vector3d& alpha, MechanismLoad* load) {
+  // g - a_abs for a point x = p_O + r of the body (B turns at w_base about its origin):
+  //   a_abs = a_base + wdot_base x x + w_base x (w_base x x) + 2 w_base x v_rel + a_rel,
+  //   v_rel = v_O + w x r,  a_rel = a_O + alpha x r + w x (w x r),  f_base = a_base - g.
+  auto cross = [](const Eigen::Vector3d& v) {
+    Eigen::Matrix3d m;
+    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return m;
+  };
+  const Eigen::Matrix3d Wb = cross(w_base), W = cross(w);
+  load->at_B_m = p_O;
+  load->gravity_B_mps2 = -f_base - wdot_base.cross(p_O) - w_base.cross(w_base.cross(p_O)) - 2.0 * w_base.cross(v_O) - a_O;
+  load->gradient_B_per_s2 = -(cross(wdot_base) + Wb * Wb + 2.0 * Wb * W + cross(alpha) + W * W);
 }
 
 std::vector<Support> three_two_one(const geometry::TetMesh& mesh) {

@@ -132,10 +132,27 @@ struct MechanismLoad {
   /// apparent gravity (B), and for the plate its payload and plate force.
   std::vector<dynamics::JointReaction> joints;
   dynamics::BodyPoses poses;
+  /// The body force per unit mass on the part (gravity less its absolute acceleration, B):
+  /// gravity_B_mps2 + gradient_B (x - at_B). A quasi-static case's is uniform (no gradient); a
+  /// moving body's grows away from its origin with its angular velocity and acceleration.
   Eigen::Vector3d gravity_B_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d gradient_B_per_s2 = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d at_B_m = Eigen::Vector3d::Zero();
   dynamics::Payload payload;
+  /// The payload's own rotational inertia torque on the plate, -(I alpha + w x I w), B.
+  Eigen::Vector3d payload_moment_B_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d plate_force_B_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d field_B(const Eigen::Vector3d& x_B) const { return gravity_B_mps2 + gradient_B_per_s2 * (x_B - at_B_m); }
 };
+
+/// The body force per unit mass of a rigid body moving relative to the base, which itself
+/// accelerates (specific force f_base at its origin) and turns (w_base, wdot_base): the body's
+/// origin O at p_O with velocity v_O and acceleration a_O, turning at w with acceleration alpha,
+/// all relative to B and in B. Sets the field of `load` (gravity, gradient, at).
+void set_rigid_body_field(const Eigen::Vector3d& f_base_B_mps2, const Eigen::Vector3d& w_base_B,
+                          const Eigen::Vector3d& wdot_base_B, const Eigen::Vector3d& p_O_B, const Eigen::Vector3d& v_O_B,
+                          const Eigen::Vector3d& a_O_B, const Eigen::Vector3d& w_B, const Eigen::Vector3d& alpha_B,
+                          MechanismLoad* load);
 
 /// The nodal loads of `load` on the part: each joint's reaction over its seat, the payload and
 /// plate force over the load patch, the part's own inertia field, and the body's other parts'

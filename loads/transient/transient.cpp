@@ -55,7 +55,8 @@ double plant_difference(const dynamics::Plant& plant, const dynamics::Payload& p
   return std::max((qdd - ref.servo_accel_radps2).cwiseAbs().maxCoeff() / a_scale, df / f_scale);
 }
 
-TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, Progress* progress) {
+TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, Progress* progress,
+                          const std::function<void(const dynamics::SimSample&)>& on_sample) {
   const auto t0 = std::chrono::steady_clock::now();
   TransientOutcome out;
   out.name = c.name;
@@ -117,6 +118,7 @@ TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, 
     }
     const dynamics::SimSample s = sim->sample();
     out.samples.push_back(row(s));
+    if (on_sample) on_sample(s);
     if (k % check_every == 0 || k == n) checked.push_back(s);
     for (int i = 0; i < dynamics::kNumLegs; ++i) {
       TransientServoPeak& p = out.servo_peaks[i];

@@ -4,9 +4,11 @@
 // motion, with an optional step of the servo commands. Records every joint force and servo
 // torque, their peaks, and how long each servo spent saturated.
 
+#include <functional>
 #include <optional>
 #include <vector>
 
+#include "dynamics/simulator.h"
 #include "loads/statics/quasi_static.h"
 #include "loads/archive.h"
 
@@ -127,8 +129,10 @@ class TransientAnalysis final : public Analysis {
   TransientCase case_;
 };
 
-/// Runs a transient case (what TransientAnalysis::run does, without the progress).
-TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, Progress* progress = nullptr);
+/// Runs a transient case (what TransientAnalysis::run does). `on_sample`, when given, sees the
+/// plant's whole state at every output sample (an FE case picks its instant from them).
+TransientOutcome simulate(const dynamics::Plant& plant, const TransientCase& c, Progress* progress = nullptr,
+                          const std::function<void(const dynamics::SimSample&)>& on_sample = {});
 
 /// The fast plant's and Simbody's accelerations and joint forces at one state, compared as in
 /// PlantSelfCheck: the relative difference.

@@ -43,7 +43,8 @@ class FeStaticKind final : public CaseKind {
                                    "ball-joint seats fixed, as the paper's Ansys model"));
           k.push_back(optional_key("loads_from", "string", "", "",
                                    "a quasi_static case above this one (its pose, load factor, payload and plate force, and the "
-                                   "reactions the mechanism solve gives), or an envelope (its worst force on the part's joints); "
+                                   "reactions the mechanism solve gives), a transient (the instant of the largest force on the part's "
+                                   "joints; the plate or a crank), or an envelope (its worst force on the part's joints); "
                                    "else this case's own keys below"));
           k.push_back(load_factor_key(false));
           k.push_back(rocket_accel_key());
@@ -77,16 +78,20 @@ class FeStaticKind final : public CaseKind {
       std::string names;
       for (const auto& a : *d.earlier) {
         const std::string t = a->type();
-        if (t != loads::QuasiStaticAnalysis::kType && t != loads::EnvelopeAnalysis::kType) continue;
+        if (t != loads::QuasiStaticAnalysis::kType && t != loads::EnvelopeAnalysis::kType && t != loads::TransientAnalysis::kType) {
+          continue;
+        }
         names += (names.empty() ? "" : ", ") + a->name();
         if (a->name() == fe.loads_from) from = a.get();
       }
       if (!from) {
-        c.fail("loads_from", fmt::format("the name of a quasi_static or envelope case above this one ({})",
+        c.fail("loads_from", fmt::format("the name of a quasi_static, transient or envelope case above this one ({})",
                                          names.empty() ? "there is none" : names));
       }
       if (from->type() == std::string(loads::QuasiStaticAnalysis::kType)) {
         fe.loads = static_cast<const loads::QuasiStaticAnalysis*>(from)->spec();
+      } else if (from->type() == std::string(loads::TransientAnalysis::kType)) {
+        fe.transient = static_cast<const loads::TransientAnalysis*>(from)->spec();
       } else {
         loads::EnvelopeCase env = static_cast<const loads::EnvelopeAnalysis*>(from)->spec();
         env.write_csv = false;  // the FE case needs its worst case only
@@ -131,6 +136,7 @@ class FeStaticKind final : public CaseKind {
     c["seat_loads"] = seats;
     c["fixed_seats"] = r.fixed_seats;
     c["load_resultant_N"] = json_vec(r.load_resultant_N);
+    c["load_moment_resultant_Nm"] = json_vec(r.load_moment_resultant_Nm);
     c["largest_load_N"] = r.largest_load_N;
     c["support_reaction_N"] = json_vec(r.support_reaction_N);
     c["max_von_mises_Pa"] = r.max_von_mises_Pa;
@@ -202,8 +208,10 @@ class FeStaticKind final : public CaseKind {
     }
     for (const auto& s : c.fixed_seats) seats.row({s, "held (supports: paper)", "", "", ""});
     b.table(std::move(seats));
-    b.paragraph(fmt::format("Balance: the loads sum to {} N against a largest load of {:.4g} N; the supports carry {} N.",
-                            format_vec(c.load_resultant_N, "{:.3g}"), c.largest_load_N,
+    b.paragraph(fmt::format("Balance: the loads sum to {} N and {} N m against a largest load of {:.4g} N; the supports carry "
+                            "{} N.",
+                            format_vec(c.load_resultant_N, "{:.3g}"), format_vec(c.load_moment_resultant_Nm, "{:.3g}"),
+                            c.largest_load_N,
                             format_vec(c.support_reaction_N, "{:.3g}")));
     b.paragraph("Von Mises stress (MPa), top and side:");
     b.figure(svg_surface_field(c.surface, surface_values(c, true), units::Pa_to_MPa(1.0), "MPa"));

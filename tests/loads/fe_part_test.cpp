@@ -284,3 +284,44 @@ TEST(FePart, EnvelopeWorstCaseLoadsThePart) {
 
 }  // namespace
 }  // namespace stewie
+
+namespace stewie {
+namespace {
+
+// loads_from a transient: the plate and a crank at the instant of their largest joint force in
+// a roll step under 6 g (the plate accelerates and turns; the cranks swing). The reactions are
+// Simbody's at that state and the inertia field is the bodies' motion then: independent parts
+// of one dynamic balance, so the loads sum to zero in force and moment, to 1e-6 of the largest
+// load (the integrator's state is exact; the field is linear and integrated exactly). A wrong
+// sign of the angular acceleration or the Coriolis term, or the payload's own rotational
+// inertia left out, fails it. C3D10 at 5 mm (plate), 2.5 mm (crank).
+TEST(FePart, TransientInstantLoadsBalance) {
+  const auto dir = std::filesystem::temp_directory_path() / "stewie-fe-transient-test";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "study.yaml";
+  std::ofstream(path) << "study: fe-transient\nrobot: stewie\ncases:\n"
+                         "  - name: roll-step\n    type: transient\n    duration_s: 0.4\n    load_factor_g: [1, 0, -6]\n"
+                         "    payload: {mass_kg: 0.3, com_mm: [0, 0, 20], inertia_kgm2: [4e-4, 4e-4, 3e-4, 0, 0, 0]}\n"
+                         "    servo_step: {at_s: 0.05, pose: {roll_deg: 6}}\n"
+                         "  - {name: plate-tr, type: fe_static, part: plate, loads_from: roll-step, mesh_size_mm: 5}\n"
+                         "  - {name: crank-tr, type: fe_static, part: leg2.crank, loads_from: roll-step, mesh_size_mm: 2.5}\n"
+                         "  - {name: rod-tr, type: fe_static, part: leg2.rod, loads_from: roll-step, mesh_size_mm: 2.5}\n";
+  const studies::Study study = studies::load_study(path.string());
+  std::filesystem::remove_all(dir);
+  const loads::RunContext context(reference_plant(), nullptr);
+  for (int k : {1, 2}) {
+    const auto out = study.cases[k]->run(context);
+    const auto& fe = static_cast<const loads::FeStaticOutcome&>(*out);
+    ASSERT_TRUE(fe.ok()) << fe.error;
+    std::printf("%s: %s; resultant %.3g N, %.3g N m; largest %.4g N\n", fe.name.c_str(), fe.loads_note.c_str(),
+                fe.load_resultant_N.norm(), fe.load_moment_resultant_Nm.norm(), fe.largest_load_N);
+    EXPECT_LT(fe.load_resultant_N.norm(), 1e-6 * fe.largest_load_N) << fe.name;
+    EXPECT_LT(fe.load_moment_resultant_Nm.norm(), 1e-6 * fe.largest_load_N * 0.05) << fe.name;  // 50 mm lever
+  }
+  const auto rod = study.cases[3]->run(context);
+  EXPECT_FALSE(rod->ok());
+  EXPECT_NE(rod->error.find("rods' motion"), std::string::npos) << rod->error;
+}
+
+}  // namespace
+}  // namespace stewie
