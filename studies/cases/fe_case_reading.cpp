@@ -84,7 +84,7 @@ doc::Table fe_mesh_table(const loads::fe::MeshInfo& m, const loads::fe::ModelMat
          "yield / ultimate (MPa)", fmt::format("{:.4g} / {:.4g}", units::Pa_to_MPa(mat.yield_Pa), units::Pa_to_MPa(mat.ultimate_Pa))});
   t.row({"radius ratio min / mean", fmt::format("{:.3f} / {:.3f}", m.quality_min, m.quality_mean), "print knockdown",
          fmt::format("{:.3g}", mat.knockdown)});
-  t.row({"mesh time (s)", fmt::format("{:.2f}", m.mesh_seconds), "density (kg/m^3), mass (g)",
+  t.row({"volume (mm^3)", fmt::format("{:.6g}", units::m3_to_mm3(m.volume_m3)), "density (kg/m^3), mass (g)",
          fmt::format("{:.4g}, {:.4g}: {}", mat.rho_kgpm3, units::kg_to_g(mat.mass_kg), mat.density_basis)});
   return t;
 }

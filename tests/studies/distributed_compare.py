@@ -4,7 +4,8 @@
 
 Compared:
   report.json   parsed, with the wall-clock fields removed wherever they are: elapsed_s,
-                seconds (an envelope's sweep and self-check), cases_per_s, wall_s,
+                seconds (an envelope's sweep and self-check), mesh_seconds and solve_seconds
+                (an FE case's Gmsh and CalculiX), cases_per_s, wall_s,
                 real_time_factor (simulated over wall time), and threads (an envelope's TBB
                 threads: the sum over the ranks, which equals one process's only when the
                 ranks split the cores evenly). Nothing else is removed.
@@ -36,7 +37,8 @@ import signal
 import sys
 import tempfile
 
-TIMING_KEYS = {"elapsed_s", "seconds", "cases_per_s", "wall_s", "real_time_factor", "threads", "qemu_wall_s"}
+TIMING_KEYS = {"elapsed_s", "seconds", "cases_per_s", "wall_s", "real_time_factor", "threads", "qemu_wall_s",
+               "mesh_seconds", "solve_seconds"}
 
 TEXT_MASKS = [
     # envelope section: "in 0.01 s on 2 threads (3.26e+05 cases/s)"
