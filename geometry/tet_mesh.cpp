@@ -31,6 +31,9 @@ constexpr std::array<int, 10> kGmshToC3D10 = {0, 1, 2, 3, 4, 5, 6, 7, 9, 8};
 // The 6-node triangle (type 9): corners, then the midsides of 0-1, 1-2, 2-0, as we keep them.
 constexpr int kTet10 = 11;
 constexpr int kTri6 = 9;
+// What mesh_solid says it meshed for a mesh file's part (its volume is built in Gmsh's own
+// kernel, not OpenCASCADE's).
+constexpr const char* kFromClosedMesh = "closed triangle mesh";
 
 // A private folder for the files Gmsh reads (a B-rep, an STL), under TMPDIR, removed on exit.
 class ScratchFolder {
@@ -117,7 +120,7 @@ struct AddSolid {
     const int loop = gmsh::model::geo::addSurfaceLoop(tags);
     gmsh::model::geo::addVolume({loop});
     gmsh::model::geo::synchronize();
-    return "closed triangle mesh";
+    return kFromClosedMesh;
   }
 };
 
@@ -167,7 +170,9 @@ TetMesh mesh_built_solid(const std::function<std::string(const ScratchFolder&)>&
   try {
     GmshSession session;
     out.source = add_solid(scratch);
-    if (gmsh::model::occ::getMaxTag(3) > 0) gmsh::model::occ::synchronize();
+    // A solid built in the OpenCASCADE kernel reaches the model here (a mesh file's volume was
+    // built in Gmsh's own kernel, already synchronised).
+    if (out.source != kFromClosedMesh) gmsh::model::occ::synchronize();
 
     // Sizes: the global size, finer in a ball around each refinement point.
     const double h = to_gmsh(options.size_m);

@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <map>
+#include <set>
 
 #include "geometry/units.h"
 
@@ -37,8 +38,17 @@ Location locate(const PartModel& model, int node) {
   l.distance_m = nearest;
   // Within one joint-size element of a seat's node: at that seat.
   const double near = 1.5 * model.spec.size_m * model.spec.hole_size_factor;
+  // On an edge: the node lies on two or more of the B-rep's faces.
+  std::set<int> faces;
+  bool surface = false;
+  for (std::size_t t = 0; t < model.mesh.boundary.size(); ++t) {
+    for (int k : model.mesh.boundary[t]) {
+      if (k == node) faces.insert(model.mesh.face_of[t]), surface = true;
+    }
+  }
+  const char* where = faces.size() >= 2 ? "edge" : surface ? "surface" : "interior";
   l.feature = nearest <= near ? fmt::format("{} seat", seat)
-                              : fmt::format("free surface, {:.1f} mm from the {} seat", units::m_to_mm(nearest), seat);
+                              : fmt::format("{}, {:.1f} mm from the {} seat", where, units::m_to_mm(nearest), seat);
   return l;
 }
 

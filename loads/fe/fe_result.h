@@ -38,8 +38,9 @@ struct Reference {
   double first_frequency_Hz = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// A point of the part and the feature nearest it: a seat ("leg1.ball's seat", within 1.5
-/// element sizes of it) or the free surface ("edge", "interior").
+/// A point of the part and the feature nearest it: a seat ("leg1.ball seat", within 1.5 of the
+/// seats' element sizes of one of its nodes), else an edge (a node on two faces of the B-rep),
+/// the surface or the interior, with its distance from the nearest seat.
 struct Location {
   Eigen::Vector3d p_S_m = Eigen::Vector3d::Zero();
   std::string feature;

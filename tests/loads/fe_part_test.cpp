@@ -325,3 +325,32 @@ TEST(FePart, TransientInstantLoadsBalance) {
 
 }  // namespace
 }  // namespace stewie
+
+#include "geometry/mesh_export.h"
+
+namespace stewie {
+namespace {
+
+// A part from a mesh file (no B-rep): its closed triangles bound the volume as they are.
+// A 20 x 10 x 6 mm box written as STL and read back meshes to the box's volume (the faces are
+// flat, so to round-off: 1e-9) and its surface is the file's. C3D10, the file's triangles.
+TEST(FePart, AClosedMeshFileMeshesToItsVolume) {
+  const geometry::Box box{{0.02, 0.01, 0.006}};
+  geometry::MeshShape shape;
+  shape.mesh = std::make_shared<const geometry::TriangleMesh>(geometry::tessellate(box));
+  shape.unit_properties = geometry::polyhedron_unit_properties(*shape.mesh);
+  shape.source = "box.stl";
+  const geometry::TetMesh m = geometry::mesh_solid(shape, {3e-3, {}});
+  EXPECT_EQ(m.source, "closed triangle mesh");
+  EXPECT_NEAR(m.volume_m3, 0.02 * 0.01 * 0.006, 1e-9 * 0.02 * 0.01 * 0.006);
+  EXPECT_GT(m.quality_min, 0.05);
+  // Its boundary is wound outward: the divergence theorem over it gives +volume.
+  double v = 0;
+  for (const auto& t : m.boundary) {
+    v += m.nodes_S_m[t[0]].dot(m.nodes_S_m[t[1]].cross(m.nodes_S_m[t[2]])) / 6.0;
+  }
+  EXPECT_NEAR(v, m.volume_m3, 1e-9 * m.volume_m3);
+}
+
+}  // namespace
+}  // namespace stewie
