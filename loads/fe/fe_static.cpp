@@ -238,11 +238,11 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
       }
     }
     out->governs = out->beam_von_mises_Pa > 0
-                       ? fmt::format("the solid's peak, {:.3g} MPa at the {}, governs: the beam ({:.3g} MPa) knows no hole or "
+                       ? fmt::format("The solid's peak, {:.3g} MPa at the {}, governs: the beam ({:.3g} MPa) knows no hole or "
                                      "fillet",
                                      units::Pa_to_MPa(out->max_von_mises_Pa), out->max_von_mises_at.feature,
                                      units::Pa_to_MPa(out->beam_von_mises_Pa))
-                       : fmt::format("the solid's peak, {:.3g} MPa at the {}", units::Pa_to_MPa(out->max_von_mises_Pa),
+                       : fmt::format("The solid's peak, {:.3g} MPa at the {}", units::Pa_to_MPa(out->max_von_mises_Pa),
                                      out->max_von_mises_at.feature);
 
     // Mesh convergence: the same case at 2 h and sqrt(2) h.
