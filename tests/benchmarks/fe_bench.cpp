@@ -3,6 +3,9 @@
 // 171,000 nodes, held at three small patches under it and pressed down by 70 N on its top
 // near the centre. One iteration (minutes); counters mesh_s and solve_s. Run with
 // stewie_bench --benchmark_filter=Fe. CalculiX runs on one thread (loads/fe/calculix.cpp).
+// On the 2-core development machine (shared, so slower under load): mesh 7.5 s, solve 147 to
+// 160 s, of which ccx (SPOOLES) is over 99 % and 3.9 GB; on two threads (a STEWIE_CCX wrapper
+// setting OMP_NUM_THREADS=2) 136 s and 6.7 GB.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
