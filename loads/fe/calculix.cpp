@@ -260,7 +260,10 @@ StaticSolution solve_static(const Problem& p) {
   {
     std::ofstream o(dir.path() / "job.inp");
     write_mesh(o, p);
-    o << "*STEP\n*STATIC\n";
+    // The equation solver: SPOOLES (direct, the default) or CalculiX's own preconditioned
+    // conjugate gradients (SOLVER=ITERATIVE CHOLESKY): a quarter faster and far smaller on
+    // large meshes (docs/fe.md, "Speed").
+    o << (p.iterative ? "*STEP\n*STATIC, SOLVER=ITERATIVE CHOLESKY\n" : "*STEP\n*STATIC\n");
     if (!p.nodal_force_N.empty()) {
       o << "*CLOAD\n";
       for (std::size_t i = 0; i < p.nodal_force_N.size(); ++i) {

@@ -42,6 +42,9 @@ struct Problem {
   /// One force per node (or empty): joint reactions spread over their seats, the inertia and
   /// gravity field integrated over the elements (body_field_nodal_loads).
   std::vector<Eigen::Vector3d> nodal_force_N;
+  /// Static solves: CalculiX's iterative solver (preconditioned conjugate gradients) instead of
+  /// SPOOLES's direct one.
+  bool iterative = false;
 };
 
 struct StaticSolution {

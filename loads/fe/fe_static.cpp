@@ -91,6 +91,7 @@ Solved solve_at(const dynamics::Robot& robot, const FeStaticCase& c, const fe::P
   for (const auto& l : s.seat_loads) s.largest = std::max(s.largest, l.force_S_N.norm());
   s.largest = std::max(s.largest, m.material.mass_kg * load.gravity_B_mps2.norm());
   p.nodal_force_N = std::move(nodal);
+  p.iterative = c.iterative_solver;
   s.solution = fe::solve_static(p);
   s.deformation = c.supports == FeStaticCase::Supports::kPaper ? s.solution.u_m
                                                                 : deformation_only(m.mesh.nodes_S_m, s.solution.u_m);

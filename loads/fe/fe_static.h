@@ -37,6 +37,7 @@ struct FeStaticCase {
   std::optional<TransientCase> transient;
   /// Mesh convergence: also solve at 2x and sqrt(2)x the size, Richardson-extrapolate.
   bool convergence = false;
+  bool iterative_solver = false;  ///< `solver: iterative` (CalculiX's conjugate gradients)
   fe::Reference reference;  ///< figures to compare with (the paper's)
 };
 

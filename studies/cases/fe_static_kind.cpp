@@ -55,6 +55,8 @@ class FeStaticKind final : public CaseKind {
           k.push_back(number_computed("ultimate_factor", "", 1.0, 10.0, "the study's", "factor on ultimate"));
           k.push_back(optional_key("convergence", "true | false", "", "false",
                                    "also solve at 2 and 1.41 times the mesh size and extrapolate (Richardson)"));
+          k.push_back(optional_key("solver", "direct | iterative", "", "direct",
+                                   "CalculiX's SPOOLES (direct), or its preconditioned conjugate gradients (large meshes)"));
           k.push_back(optional_key("reference", "mapping", "", "",
                                    "figures to set beside the answer: {source, max_von_mises_MPa, max_displacement_mm}"));
           return k;
@@ -109,6 +111,7 @@ class FeStaticKind final : public CaseKind {
     fe.loads.strength.yield = c.schema_number("yield_factor", d.yield_factor);
     fe.loads.strength.ultimate = c.schema_number("ultimate_factor", d.ultimate_factor);
     fe.convergence = c.boolean("convergence", false);
+    fe.iterative_solver = c.choice("solver", {"direct", "iterative"}, "direct") == "iterative";
     fe.reference = read_fe_reference(c);
     return std::make_unique<loads::FeStaticAnalysis>(fe);
   }

@@ -3,9 +3,10 @@
 // 171,000 nodes, held at three small patches under it and pressed down by 70 N on its top
 // near the centre. One iteration (minutes); counters mesh_s and solve_s. Run with
 // stewie_bench --benchmark_filter=Fe. CalculiX runs on one thread (loads/fe/calculix.cpp).
-// On the 2-core development machine (shared, so slower under load): mesh 7.5 s, solve 147 to
-// 160 s, of which ccx (SPOOLES) is over 99 % and 3.9 GB; on two threads (a STEWIE_CCX wrapper
-// setting OMP_NUM_THREADS=2) 136 s and 6.7 GB.
+// Argument 0: SPOOLES (direct); 1: CalculiX's iterative solver (SOLVER=ITERATIVE CHOLESKY).
+// On the 2-core development machine (shared, so slower under load): mesh 7.5 s; SPOOLES
+// solves in 147 to 160 s (ccx over 99 % of it, 3.9 GB), 136 s and 6.7 GB on two threads (a
+// STEWIE_CCX wrapper setting OMP_NUM_THREADS=2); the iterative solver in 112 s, the same sag.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -64,6 +65,7 @@ void BM_FeDiscStatic(benchmark::State& state) {
     p.mesh = &m;
     p.material = {units::GPa_to_Pa(2.2), 0.35, 1050};
     p.supports = three_patches(m);
+    p.iterative = state.range(0) == 1;
     p.nodal_force_N.assign(m.nodes_S_m.size(), Eigen::Vector3d::Zero());
     press_top(m, 70.0, p.nodal_force_N);
     const loads::fe::StaticSolution s = loads::fe::solve_static(p);
@@ -84,6 +86,6 @@ void BM_FeDiscStatic(benchmark::State& state) {
   state.counters["reaction_N"] = reaction_N;
   state.counters["sag_mm"] = units::m_to_mm(sag_m);
 }
-BENCHMARK(BM_FeDiscStatic)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_FeDiscStatic)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
