@@ -354,3 +354,31 @@ TEST(FePart, AClosedMeshFileMeshesToItsVolume) {
 
 }  // namespace
 }  // namespace stewie
+
+namespace stewie {
+namespace {
+
+// CalculiX's iterative solver gives the direct solver's answer: the paper's plate at 5 mm, its
+// largest deformation within 1e-4 (the conjugate gradients' tolerance and the .frd's five
+// digits) and its peak stress within 1e-3 (a derivative, at a held seat's edge, where the
+// solve's residual shows most: 2e-4 measured).
+TEST(FePart, IterativeSolverAgreesWithTheDirectOne) {
+  auto run = [](bool iterative) {
+    loads::FeStaticCase c;
+    c.name = "plate-paper";
+    c.part = "plate";
+    c.mesh.size_m = 5e-3;
+    c.supports = loads::FeStaticCase::Supports::kPaper;
+    c.loads.plate_force_B_N = Eigen::Vector3d(0, 0, -70.0);
+    c.iterative_solver = iterative;
+    auto out = loads::FeStaticAnalysis(c).run(loads::RunContext(reference_plant(), nullptr));
+    return std::unique_ptr<loads::FeStaticOutcome>(static_cast<loads::FeStaticOutcome*>(out.release()));
+  };
+  const auto direct = run(false), iterative = run(true);
+  ASSERT_TRUE(direct->ok() && iterative->ok()) << direct->error << iterative->error;
+  EXPECT_NEAR(iterative->max_displacement_m / direct->max_displacement_m, 1.0, 1e-4);
+  EXPECT_NEAR(iterative->max_von_mises_Pa / direct->max_von_mises_Pa, 1.0, 1e-3);
+}
+
+}  // namespace
+}  // namespace stewie
