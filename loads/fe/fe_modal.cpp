@@ -12,12 +12,7 @@ namespace stewie::loads {
 std::unique_ptr<Outcome> FeModalAnalysis::run(const RunContext& context) const {
   auto out = make_blank_outcome<FeModalOutcome>(case_, type());
   const dynamics::Robot& robot = context.plant().robot();
-  auto fail = [&](const std::string& why) {
-    out->verdict = Verdict::kError;
-    out->error = fmt::format("{}: {}", case_.name, why);
-    out->headline = out->error;
-    return std::move(out);
-  };
+  auto fail = [&](const std::string& why) { return fe::failed(std::move(out), why); };
   std::string why;
   const auto ref = fe::find_part(robot, case_.part, &why);
   if (!ref) return fail("part: " + why);

@@ -5,10 +5,12 @@
 #include <Eigen/Core>
 #include <array>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "geometry/tet_mesh.h"
+#include "loads/analysis.h"
 #include "loads/archive.h"
 #include "loads/fe/part_model.h"
 
@@ -62,6 +64,15 @@ struct Surface {
 template <class A>
 void io(A& a, Surface& x) {
   fields(a, x.vertices_S_m, x.triangles, x.node_of);
+}
+
+/// An FE case's outcome that could not be evaluated: the verdict, and the error naming its case.
+template <class O>
+std::unique_ptr<Outcome> failed(std::unique_ptr<O> out, const std::string& why) {
+  out->verdict = Verdict::kError;
+  out->error = out->name + ": " + why;
+  out->headline = out->error;
+  return out;
 }
 
 }  // namespace stewie::loads::fe

@@ -107,12 +107,7 @@ Solved solve_at(const dynamics::Robot& robot, const FeStaticCase& c, const fe::P
 std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const {
   auto out = make_blank_outcome<FeStaticOutcome>(case_, type());
   const dynamics::Robot& robot = context.plant().robot();
-  auto fail = [&](const std::string& why) {
-    out->verdict = Verdict::kError;
-    out->error = fmt::format("{}: {}", case_.name, why);
-    out->headline = out->error;
-    return std::move(out);
-  };
+  auto fail = [&](const std::string& why) { return fe::failed(std::move(out), why); };
   std::string why;
   const auto ref = fe::find_part(robot, case_.part, &why);
   if (!ref) return fail("part: " + why);

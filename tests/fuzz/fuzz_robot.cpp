@@ -6,16 +6,9 @@
 #include "studies/input/robot_file.h"
 #include "tests/fuzz/fuzz_support.h"
 
-// OpenCASCADE's one-time STEP set-up, made before the first input (fuzz_support.h): the
-// reference robot reads its parts from a STEP file.
+// OpenCASCADE's one-time STEP set-up, before the first input (fuzz_support.h).
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  stewie::fuzz::once_before_inputs([] {
-    try {
-      (void)stewie::studies::load_robot(STEWIE_FUZZ_SOURCE "/studies/robots/stewie.yaml");
-    } catch (const std::exception&) {
-      // the warm-up's only job is OpenCASCADE's set-up; a failure shows in the tests
-    }
-  });
+  stewie::fuzz::read_step_once_before_inputs();
   return 0;
 }
 

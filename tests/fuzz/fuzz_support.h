@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <string>
 
+#include "studies/input/robot_file.h"
+
 namespace stewie::fuzz {
 
 inline const std::filesystem::path& work_dir() {
@@ -40,14 +42,18 @@ inline std::string write_input(const std::uint8_t* data, std::size_t size, const
   return path;
 }
 
-/// Runs `warm_up` with LeakSanitizer's accounting off: OpenCASCADE allocates its STEP
-/// translator's tables once per process (STEPControl_Controller, IFSelect_Editor) and never frees
-/// them. That happens on the first STEP a process reads; made here, before any input, it is not
-/// taken for a leak of the input that happened to be first. Leaks made by an input are still found.
-template <typename F>
-void once_before_inputs(F&& warm_up) {
+/// Reads the reference robot once, with LeakSanitizer's accounting off: OpenCASCADE allocates
+/// its STEP translator's tables once per process (STEPControl_Controller, IFSelect_Editor) and
+/// never frees them. That happens on the first STEP a process reads (the reference robot's
+/// parts are a STEP file's); made here, in LLVMFuzzerInitialize, it is not taken for a leak of
+/// the input that happened to be first. Leaks an input makes are still found.
+inline void read_step_once_before_inputs() {
   __lsan_disable();
-  warm_up();
+  try {
+    (void)stewie::studies::load_robot(STEWIE_FUZZ_SOURCE "/studies/robots/stewie.yaml");
+  } catch (const std::exception&) {
+    // the warm-up's only job is OpenCASCADE's set-up; a failure shows in the tests
+  }
   __lsan_enable();
 }
 

@@ -7,14 +7,18 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
+#include "geometry/mesh_export.h"
 #include "geometry/units.h"
 #include "loads/fe/calculix.h"
 #include "loads/fe/fe_modal.h"
 #include "loads/fe/fe_static.h"
 #include "loads/fe/part_model.h"
 #include "loads/statics/quasi_static.h"
+#include "studies/input/study_file.h"
 #include "tests/test_support.h"
 
 namespace stewie {
@@ -41,6 +45,17 @@ loads::fe::MechanismLoad mechanism_load(const loads::QuasiStaticCase& c) {
   l.payload = c.payload;
   l.plate_force_B_N = c.plate_force_B_N;
   return l;
+}
+
+// A study file written to a private folder and read back (the reader under test sees a real file).
+studies::Study study_from(const std::string& name, const std::string& yaml) {
+  const auto dir = std::filesystem::temp_directory_path() / ("stewie-" + name);
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "study.yaml";
+  std::ofstream(path) << yaml;
+  studies::Study study = studies::load_study(path.string());
+  std::filesystem::remove_all(dir);
+  return study;
 }
 
 loads::fe::PartRef part(const std::string& spec) {
@@ -233,31 +248,16 @@ TEST(FePart, AMissingSolverIsAnErrorThatNamesIt) {
   EXPECT_NE(out->error.find("calculix-ccx"), std::string::npos) << out->error;
 }
 
-}  // namespace
-}  // namespace stewie
-
-#include <filesystem>
-#include <fstream>
-
-#include "studies/input/study_file.h"
-
-namespace stewie {
-namespace {
 
 // loads_from an envelope: the case the FE takes is the envelope's worst force on the part's
 // joints. The quasi-static solve of that case (Simbody's statics) gives the same force at that
 // joint as the envelope's kernel (its own superposition), to 1e-9: two computations agreeing,
 // and the plate's seat loads are that solve's. C3D10 at 5 mm.
 TEST(FePart, EnvelopeWorstCaseLoadsThePart) {
-  const auto dir = std::filesystem::temp_directory_path() / "stewie-fe-envelope-test";
-  std::filesystem::create_directories(dir);
-  const auto path = dir / "study.yaml";
-  std::ofstream(path) << "study: fe-envelope\nrobot: stewie\ncases:\n"
+  const studies::Study study = study_from("fe-envelope-test", "study: fe-envelope\nrobot: stewie\ncases:\n"
                          "  - {name: env, type: envelope, roll_deg: [-8, 8, 2], pitch_deg: [-8, 8, 2], heave_mm: [0, 0, 1],\n"
                          "     load_factor_g: {magnitude: [2, 12, 2], directions: 12}, payload_kg: 0.612}\n"
-                         "  - {name: plate-env, type: fe_static, part: plate, loads_from: env, mesh_size_mm: 5}\n";
-  const studies::Study study = studies::load_study(path.string());
-  std::filesystem::remove_all(dir);
+                         "  - {name: plate-env, type: fe_static, part: plate, loads_from: env, mesh_size_mm: 5}\n");
   ASSERT_EQ(study.cases.size(), 2u);
   const loads::RunContext context(reference_plant(), nullptr);
   const auto env_out = study.cases[0]->run(context);
@@ -282,12 +282,6 @@ TEST(FePart, EnvelopeWorstCaseLoadsThePart) {
   EXPECT_LT(fe.load_resultant_N.norm(), 1e-9 * fe.largest_load_N);
 }
 
-}  // namespace
-}  // namespace stewie
-
-namespace stewie {
-namespace {
-
 // loads_from a transient: the plate and a crank at the instant of their largest joint force in
 // a roll step under 6 g (the plate accelerates and turns; the cranks swing). The reactions are
 // Simbody's at that state and the inertia field is the bodies' motion then: independent parts
@@ -296,18 +290,13 @@ namespace {
 // sign of the angular acceleration or the Coriolis term, or the payload's own rotational
 // inertia left out, fails it. C3D10 at 5 mm (plate), 2.5 mm (crank).
 TEST(FePart, TransientInstantLoadsBalance) {
-  const auto dir = std::filesystem::temp_directory_path() / "stewie-fe-transient-test";
-  std::filesystem::create_directories(dir);
-  const auto path = dir / "study.yaml";
-  std::ofstream(path) << "study: fe-transient\nrobot: stewie\ncases:\n"
+  const studies::Study study = study_from("fe-transient-test", "study: fe-transient\nrobot: stewie\ncases:\n"
                          "  - name: roll-step\n    type: transient\n    duration_s: 0.4\n    load_factor_g: [1, 0, -6]\n"
                          "    payload: {mass_kg: 0.3, com_mm: [0, 0, 20], inertia_kgm2: [4e-4, 4e-4, 3e-4, 0, 0, 0]}\n"
                          "    servo_step: {at_s: 0.05, pose: {roll_deg: 6}}\n"
                          "  - {name: plate-tr, type: fe_static, part: plate, loads_from: roll-step, mesh_size_mm: 5}\n"
                          "  - {name: crank-tr, type: fe_static, part: leg2.crank, loads_from: roll-step, mesh_size_mm: 2.5}\n"
-                         "  - {name: rod-tr, type: fe_static, part: leg2.rod, loads_from: roll-step, mesh_size_mm: 2.5}\n";
-  const studies::Study study = studies::load_study(path.string());
-  std::filesystem::remove_all(dir);
+                         "  - {name: rod-tr, type: fe_static, part: leg2.rod, loads_from: roll-step, mesh_size_mm: 2.5}\n");
   const loads::RunContext context(reference_plant(), nullptr);
   for (int k : {1, 2}) {
     const auto out = study.cases[k]->run(context);
@@ -322,14 +311,6 @@ TEST(FePart, TransientInstantLoadsBalance) {
   EXPECT_FALSE(rod->ok());
   EXPECT_NE(rod->error.find("rods' motion"), std::string::npos) << rod->error;
 }
-
-}  // namespace
-}  // namespace stewie
-
-#include "geometry/mesh_export.h"
-
-namespace stewie {
-namespace {
 
 // A part from a mesh file (no B-rep): its closed triangles bound the volume as they are.
 // A 20 x 10 x 6 mm box written as STL and read back meshes to the box's volume (the faces are
@@ -351,12 +332,6 @@ TEST(FePart, AClosedMeshFileMeshesToItsVolume) {
   }
   EXPECT_NEAR(v, m.volume_m3, 1e-9 * m.volume_m3);
 }
-
-}  // namespace
-}  // namespace stewie
-
-namespace stewie {
-namespace {
 
 // CalculiX's iterative solver gives the direct solver's answer: the paper's plate at 5 mm, its
 // largest deformation within 1e-4 (the conjugate gradients' tolerance and the .frd's five
