@@ -140,6 +140,11 @@ struct Structure {
   std::optional<LinkBeam> crank, rod;  ///< required with `links`; also the links' stresses
   JointStiffness servo_shaft, elbow, ball;  ///< `ball` is translational only
   double damping_ratio = 0.02;  ///< structural (hysteretic) damping of the compliant members
+  /// The top plate as a Craig-Bampton FE model in the vibration cases' linear model
+  /// (docs/fe.md, "A flexible plate in the mechanism's modes"); needs `joints` (ball bushings).
+  bool plate_flexible = false;
+  double plate_mesh_size_m = 3.5e-3;  ///< its C3D10 mesh size
+  int plate_modes = 8;                ///< fixed-interface modes kept
   bool compliant() const { return links || joints; }
 };
 

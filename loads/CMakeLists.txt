@@ -25,6 +25,7 @@ add_library(stewie_loads
   transient/transient.cpp
   vibration/psd.cpp
   vibration/vibration.cpp
+  vibration/flexible_plate.cpp
   vibration/modal.cpp
   vibration/sine_sweep.cpp
   vibration/random_vibration.cpp
@@ -34,6 +35,8 @@ add_library(stewie_loads
   flight/flight.cpp
   flight/tuning.cpp
   fe/calculix.cpp
+  fe/c3d10.cpp
+  fe/craig_bampton.cpp
   fe/convergence.cpp
   fe/part_model.cpp
   fe/fe_result.cpp

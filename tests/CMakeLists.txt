@@ -32,7 +32,8 @@ stewie_test(loads_test loads/quasi_static_test.cpp loads/transient_test.cpp load
 target_link_libraries(loads_test PRIVATE PkgConfig::FFTW3 stewie_firmware_app)
 add_dependencies(loads_test firmware_m7)  # loads/pil_test.cpp flies the Cortex-M7 image
 # Finite elements of the parts (Gmsh, CalculiX): closed forms, the paper's rows (docs/fe.md).
-stewie_test(fe_test loads/fe_closed_form_test.cpp loads/fe_convergence_test.cpp loads/fe_part_test.cpp)
+stewie_test(fe_test loads/fe_closed_form_test.cpp loads/fe_convergence_test.cpp loads/fe_part_test.cpp
+            loads/fe_cb_test.cpp)
 add_dependencies(geometry_test stewie)  # its CLI tests run the binary
 stewie_test(studies_test studies/config_errors_test.cpp studies/report_test.cpp studies/cad_robot_test.cpp
             studies/golden_test.cpp studies/firmware_params_test.cpp studies/transient_study_test.cpp

@@ -83,6 +83,8 @@ ALLOWED_EDGES = [
      "a transient starts at rest at a PoseSpec, resolved and margined as the statics do it"),
     ("loads/vibration", "loads/statics/quasi_static.h",
      "vibration cases linearise about a PoseSpec and margin the servos as the statics do it"),
+    ("loads/vibration", "loads/fe/",
+     "a flexible plate (structure: {plate: flexible}) is the plate's FE model reduced by Craig-Bampton"),
     ("loads/fe", "loads/statics/quasi_static.h",
      "an FE case takes its loads from a quasi-static case's solve (its joint reactions and pose)"),
 ]

@@ -14,6 +14,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "loads/fe/c3d10.h"
+
 namespace stewie::loads::fe {
 namespace {
 
@@ -113,6 +115,24 @@ void write_mesh(std::ostream& o, const Problem& p) {
   o << fmt::format("*MATERIAL, NAME=PART\n*ELASTIC\n{:.12e}, {:.12e}\n*DENSITY\n{:.12e}\n", p.material.E_Pa,
                    p.material.nu, p.material.rho_kgpm3);
   o << "*SOLID SECTION, ELSET=EALL, MATERIAL=PART\n";
+  // Ball seats: a reference node and a rotation node per seat, after the mesh's nodes.
+  const std::size_t n = m.nodes_S_m.size();
+  if (!p.ball_seats.empty()) {
+    o << "*NODE, NSET=NBALL\n";
+    for (std::size_t k = 0; k < p.ball_seats.size(); ++k) {
+      const auto& c = p.ball_seats[k].centre_S_m;
+      for (int r = 1; r <= 2; ++r) o << fmt::format("{}, {:.12e}, {:.12e}, {:.12e}\n", n + 2 * k + r, c.x(), c.y(), c.z());
+    }
+  }
+  for (std::size_t k = 0; k < p.ball_seats.size(); ++k) {
+    o << fmt::format("*NSET, NSET=SEAT{}\n", k + 1);
+    for (int i : p.ball_seats[k].nodes) o << i + 1 << ",\n";
+    o << fmt::format("*RIGID BODY, NSET=SEAT{}, REF NODE={}, ROT NODE={}\n", k + 1, n + 2 * k + 1, n + 2 * k + 2);
+  }
+  if (!p.ball_seats.empty()) {
+    o << "*BOUNDARY\n";
+    for (std::size_t k = 0; k < p.ball_seats.size(); ++k) o << fmt::format("{}, 1, 3\n", n + 2 * k + 1);
+  }
   if (!p.supports.empty()) {
     o << "*NSET, NSET=NFIX\n";
     for (const Support& s : p.supports) o << s.node + 1 << ",\n";
@@ -221,24 +241,11 @@ std::vector<Eigen::Vector3d> body_field_nodal_loads(const geometry::TetMesh& mes
                                  {{1. / 6, 0.5, 1. / 6, 1. / 6}, 0.45},
                                  {{1. / 6, 1. / 6, 0.5, 1. / 6}, 0.45},
                                  {{1. / 6, 1. / 6, 1. / 6, 0.5}, 0.45}};
-  static constexpr int kEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
   for (const auto& t : mesh.tets) {
     for (const Point& q : kRule) {
-      // Shape functions and their derivatives in xi = (L1, L2, L3), L0 = 1 - xi1 - xi2 - xi3.
-      double N[10];
-      Eigen::Matrix<double, 10, 3> dN = Eigen::Matrix<double, 10, 3>::Zero();
-      const double* L = q.L;
-      // dL_k/dxi_j: L0 -> -1 for all j; L_k (k > 0) -> delta(k, j+1).
-      auto dL = [](int k, int j) { return k == 0 ? -1.0 : (k == j + 1 ? 1.0 : 0.0); };
-      for (int k = 0; k < 4; ++k) {
-        N[k] = L[k] * (2 * L[k] - 1);
-        for (int j = 0; j < 3; ++j) dN(k, j) = (4 * L[k] - 1) * dL(k, j);
-      }
-      for (int e = 0; e < 6; ++e) {
-        const int a = kEdge[e][0], b = kEdge[e][1];
-        N[4 + e] = 4 * L[a] * L[b];
-        for (int j = 0; j < 3; ++j) dN(4 + e, j) = 4 * (dL(a, j) * L[b] + L[a] * dL(b, j));
-      }
+      const C3D10Shape shape = c3d10_shape({q.L[0], q.L[1], q.L[2], q.L[3]});
+      const auto& N = shape.N;
+      const auto& dN = shape.dN_dxi;
       Eigen::Vector3d x = Eigen::Vector3d::Zero();
       Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
       for (int i = 0; i < 10; ++i) {

@@ -35,10 +35,19 @@ struct Support {
   std::array<bool, 3> fixed = {true, true, true};
 };
 
+/// A seat held at a ball's centre: its nodes tied rigidly to a reference point there, which is
+/// held, while the seat may rotate about it (a ball carries no moment). CalculiX's *RIGID BODY
+/// with its REF NODE fixed and its ROT NODE free.
+struct BallSeatHold {
+  std::vector<int> nodes;
+  Eigen::Vector3d centre_S_m = Eigen::Vector3d::Zero();
+};
+
 struct Problem {
   const geometry::TetMesh* mesh = nullptr;
   Material material;
   std::vector<Support> supports;
+  std::vector<BallSeatHold> ball_seats;
   /// One force per node (or empty): joint reactions spread over their seats, the inertia and
   /// gravity field integrated over the elements (body_field_nodal_loads).
   std::vector<Eigen::Vector3d> nodal_force_N;

@@ -5,8 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <map>
+#include <memory>
+#include <mutex>
 
+#include "geometry/body.h"
 #include "geometry/units.h"
+#include "loads/vibration/flexible_plate.h"
 
 namespace stewie::loads {
 namespace {
@@ -83,6 +88,29 @@ std::vector<double> frequency_grid(double f0, double f1, int per_decade, const s
 }  // namespace stewie::loads
 
 namespace stewie::loads {
+namespace {
+
+// The plate's reduction is the costly part (meshing, CalculiX): once per robot and options for
+// the run's cases (the modal, sine and random cases of one robot share it).
+const PlateDeformation& reduced_plate(const dynamics::Robot& robot) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<PlateDeformation>> cache;
+  const dynamics::Structure& st = robot.structure;
+  const geometry::MassProperties mp = geometry::body_mass_properties(robot.plate);
+  const std::string key = fmt::format("{}|{}|{}|{}|{}|{}", robot.source_file, robot.name, st.plate_mesh_size_m,
+                                      st.plate_modes, mp.mass_kg, mp.p_BoBcm_B.norm());
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = cache[key];
+  if (!slot) {
+    PlateReductionOptions o;
+    o.mesh_size_m = st.plate_mesh_size_m;
+    o.modes = st.plate_modes;
+    slot = std::make_unique<PlateDeformation>(reduce_plate(robot, o));
+  }
+  return *slot;
+}
+
+}  // namespace
 
 dynamics::LinearModel linearize_case(const dynamics::Plant& plant, const VibrationBase& b) {
   const dynamics::KinematicsResult pose = resolve_pose(plant.kinematics(), b.pose);
@@ -91,7 +119,16 @@ dynamics::LinearModel linearize_case(const dynamics::Plant& plant, const Vibrati
     m.error = pose.error;
     return m;
   }
-  return dynamics::linearize(plant, pose.config.servo_rad, b.gravity_B_mps2, b.payload);
+  dynamics::LinearModel rigid = dynamics::linearize(plant, pose.config.servo_rad, b.gravity_B_mps2, b.payload);
+  const dynamics::Robot& robot = plant.robot();
+  if (!rigid.ok || !robot.structure.plate_flexible) return rigid;
+  try {
+    return with_flexible_plate(rigid, robot, b.payload, reduced_plate(robot));
+  } catch (const std::exception& e) {
+    dynamics::LinearModel m;
+    m.error = fmt::format("structure: plate: flexible: {}", e.what());
+    return m;
+  }
 }
 
 double peak_magnitude(const Eigen::Vector3d& y0, const Eigen::Vector3cd& y1) {

@@ -544,6 +544,14 @@ dynamics::Robot load_robot(const std::string& path) {
     structure.servo_shaft = read_joint_stiffness(*st, "servo_shaft", 1.0e6, 15.0, true);
     structure.elbow = read_joint_stiffness(*st, "elbow", 2.0e7, 50.0, true);
     structure.ball = read_joint_stiffness(*st, "ball", 1.0e6, 0.0, false);
+    // The plate by FE in the vibration cases (docs/fe.md): its ball seats couple in through the
+    // ball bushings, so it needs them.
+    structure.plate_flexible = st->choice("plate", {"rigid", "flexible"}, "rigid") == "flexible";
+    structure.plate_mesh_size_m = mm_to_m(st->schema_number("plate_mesh_size_mm"));
+    structure.plate_modes = static_cast<int>(st->schema_integer("plate_modes"));
+    if (structure.plate_flexible && !structure.joints) {
+      st->fail_message("plate", "a flexible plate couples in at the ball joints' bushings: it needs joints: true");
+    }
     if (structure.links) {
       for (const auto& [beam, name] : {std::pair{&structure.crank, "crank"}, std::pair{&structure.rod, "rod"}}) {
         if (!beam->has_value()) {

@@ -269,7 +269,12 @@ const MapSpec& structure() {
                           number("damping_ratio", "", 0.0, 0.5, 0.02, "structural damping of the compliant members"),
                           optional_key("servo_shaft", "mapping", "", "1e6 N/m, 15 N m/rad", "the servo's output shaft"),
                           optional_key("elbow", "mapping", "", "2e7 N/m, 50 N m/rad", "the elbow bolt"),
-                          optional_key("ball", "mapping", "", "1e6 N/m", "the ball in its socket (no rotational stiffness)")}};
+                          optional_key("ball", "mapping", "", "1e6 N/m", "the ball in its socket (no rotational stiffness)"),
+                          optional_key("plate", "rigid | flexible", "", "rigid",
+                                       "flexible: the top plate by FE, reduced by Craig-Bampton at its ball seats, in the "
+                                       "vibration cases' modes (docs/fe.md); needs joints: true"),
+                          number("plate_mesh_size_mm", "mm", 0.5, 50.0, 3.5, "the flexible plate's C3D10 mesh size"),
+                          integer("plate_modes", 1, 100, 8, "the flexible plate's fixed-interface modes kept")}};
   return m;
 }
 
