@@ -9,11 +9,16 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <fmt/format.h>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
+#include <unistd.h>
 
 #include "geometry/units.h"
 #include "loads/vibration/flexible_plate.h"
 #include "loads/vibration/vibration.h"
+#include "studies/input/config.h"
 #include "tests/test_support.h"
 
 namespace stewie {
@@ -245,6 +250,47 @@ TEST(FeCraigBampton, NeedsTheBallJointsAsBushings) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("joints: true"), std::string::npos) << e.what();
   }
+}
+
+// The robot file's `structure: {plate: flexible}` reaches every vibration case through
+// linearize_case: the reference robot's file with the key added (at the tests' mesh) gives the
+// model above, to round-off; without `joints: true` the file is refused at the key.
+TEST(FeCraigBampton, TheRobotFileSwitchesItOn) {
+  namespace fs = std::filesystem;
+  const fs::path reference = studies::reference_robot_path();
+  std::ifstream in(reference);
+  std::stringstream text;
+  text << in.rdbuf();
+  const fs::path dir = fs::temp_directory_path() / fmt::format("stewie-fe-cb-{}", ::getpid());
+  fs::create_directories(dir);
+  fs::create_symlink(fs::absolute(reference.parent_path() / "cad"), dir / "cad");
+  auto write = [&](const std::string& name, const std::string& joints) {
+    std::string t = text.str();
+    const std::string key = "  joints: true";
+    const std::size_t at = t.find(key);
+    EXPECT_NE(at, std::string::npos);
+    t.replace(at, key.size(), fmt::format("  joints: {}\n  plate: flexible\n  plate_mesh_size_mm: {}\n  plate_modes: {}", joints,
+                                          units::m_to_mm(kMeshSize_m), kModes));
+    std::ofstream(dir / name) << t;
+    return (dir / name).string();
+  };
+  const dynamics::Robot robot = studies::load_robot(write("flexible.yaml", "true"));
+  EXPECT_TRUE(robot.structure.plate_flexible);
+  const dynamics::Plant plant(robot);
+  const dynamics::LinearModel flex = loads::linearize_case(plant, pad());
+  ASSERT_TRUE(flex.ok) << flex.error;
+  const dynamics::LinearModel rigid = loads::linearize_case(reference_plant(), pad());
+  const dynamics::LinearModel direct = loads::with_flexible_plate(rigid, reference_robot(), pad().payload, plate());
+  ASSERT_EQ(flex.n, direct.n);
+  const auto a = loads::solve_modes(flex), b = loads::solve_modes(direct);
+  for (int k = 0; k < 14; ++k) EXPECT_NEAR(a[k].frequency_Hz, b[k].frequency_Hz, 1e-6 * b[k].frequency_Hz) << k;
+  try {
+    studies::load_robot(write("rigid-balls.yaml", "false"));
+    ADD_FAILURE() << "a flexible plate without ball bushings was read";
+  } catch (const studies::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs joints: true"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
