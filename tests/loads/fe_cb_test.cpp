@@ -130,6 +130,18 @@ TEST(FeCraigBampton, CoupledModelKeepsTheMassAndTheRigidModelsMaps) {
   const MatrixXd PK = -pm.map.bottomRows(3) * rigid.M.ldlt().solve(rigid.K);
   const MatrixXd acc = rigid.Yx.middleRows(dynamics::linear_output::kPlateAccel, 3);
   EXPECT_LT((acc - PK).norm(), 1e-5 * PK.norm());
+  // Gear torque rows: the servo's less J times its acceleration, J s' M^-1 K from the servo's,
+  // with s the crank's rotation about the servo axis. 2e-3: the servo angle is the crank
+  // bushing's first coordinate, which the axis projection of the crank's rotation matches only
+  // to the crank's tilt under its preload (measured 5.8e-4).
+  for (int i = 0; i < dynamics::kNumLegs; ++i) {
+    const auto& crank = rigid.bodies[1 + 2 * i];
+    const Eigen::RowVectorXd s = reference_robot().legs[i].axis_B.transpose() * crank.map.topRows(3);
+    const Eigen::RowVectorXd inertial = reference_robot().servo.rotor_inertia_kgm2 * s * rigid.M.ldlt().solve(rigid.K);
+    const Eigen::RowVectorXd simbody =
+        rigid.Yx.row(dynamics::linear_output::kGearTorque + i) - rigid.Yx.row(dynamics::linear_output::kServoTorque + i);
+    EXPECT_LT((simbody - inertial).norm(), 2e-3 * inertial.norm()) << "leg " << i + 1;
+  }
 }
 
 // Test (a): as the servos, the links and the joints stiffen (x 1 .. 1e6) the ball centres come
