@@ -60,8 +60,8 @@ double plate_share(const dynamics::LinearModel& m, const Eigen::VectorXd& phi, c
 
 // The reduced model held at its balls has CalculiX's frequencies for the same hold: stewie's
 // stiffness and mass (c3d10.cpp) on CalculiX's shapes give CalculiX's eigenvalues. 3e-5
-// (measured within 3e-6 for the first seven, 1.7e-5 below for the eighth: what is left is the
-// two codes' element integration on curved elements and CalculiX's printed digits). The mesh's mass is the declared.
+// (measured: 1.7e-5 below for the eighth, less for the others; what is left is the two codes'
+// element integration on curved elements and CalculiX's printed digits). The mesh's mass is the declared.
 TEST(FeCraigBampton, HeldAtItsBallsItHasCalculixsFrequencies) {
   const loads::PlateDeformation& p = plate();
   ASSERT_EQ(p.cb.modes, kModes);
