@@ -247,7 +247,7 @@ PartModel build_part_model(const dynamics::Robot& robot, const PartRef& ref, con
   options.size_m = spec.size_m;
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> joint_points;  // p, axis
   for (const BodyJoint& j : joints_of(ref)) {
-    Eigen::Vector3d p, axis;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::Zero();
     joint_in_body(robot, ref, j.id, &p, &axis);
     joint_points.push_back({X_SBody * p, X_SBody.linear() * axis});
     options.refinements.push_back({X_SBody * p, 2.0 * spec.size_m, spec.size_m * spec.hole_size_factor});
