@@ -150,10 +150,6 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
   if (case_.transient) {
     // A transient: the instant of the largest force on any of the part's joints, with the
     // plant's whole state then (reactions with their moments, the bodies' motion).
-    if (ref->body == dynamics::BodyKind::kRod) {
-      return fail("loads_from a transient takes the plate or a crank: a transient's samples do not keep the rods' motion "
-                  "(name a quasi_static or envelope case for a rod)");
-    }
     const std::vector<int> ids = fe::part_joint_ids(*ref);
     std::optional<dynamics::SimSample> peak;
     double peak_N = -1.0;
@@ -179,10 +175,35 @@ std::unique_ptr<Outcome> FeStaticAnalysis::run(const RunContext& context) const 
       const Eigen::Vector3d alpha_abs = s.base.wdot_B_radps2 + s.plate.alpha_BP_B + s.base.w_B_radps.cross(s.plate.w_BP_B);
       load.payload_moment_B_Nm = -(I_B * alpha_abs + w_abs.cross(I_B * w_abs));
     } else {
+      // The crank turns about its servo axis. The rod's motion follows from its two ends: the
+      // elbow rides on the crank, the ball on the plate, and the rod turns relative to the crank
+      // about the elbow axis only, at a rate that makes the two ends' velocities (then
+      // accelerations) agree.
       const dynamics::Leg& leg = robot.legs[ref->leg];
-      fe::set_rigid_body_field(s.base.f_B_mps2, s.base.w_B_radps, s.base.wdot_B_radps2, leg.p_BS_B, Eigen::Vector3d::Zero(),
-                               Eigen::Vector3d::Zero(), s.servo_rate_radps[ref->leg] * leg.axis_B,
-                               s.servo_accel_radps2[ref->leg] * leg.axis_B, &load);
+      const Eigen::Vector3d w_C = s.servo_rate_radps[ref->leg] * leg.axis_B;
+      const Eigen::Vector3d alpha_C = s.servo_accel_radps2[ref->leg] * leg.axis_B;
+      if (ref->body == dynamics::BodyKind::kCrank) {
+        fe::set_rigid_body_field(s.base.f_B_mps2, s.base.w_B_radps, s.base.wdot_B_radps2, leg.p_BS_B, Eigen::Vector3d::Zero(),
+                                 Eigen::Vector3d::Zero(), w_C, alpha_C, &load);
+      } else {
+        const Eigen::Isometry3d& X_BR = load.poses.X_BR[ref->leg];
+        const Eigen::Vector3d E = X_BR.translation(), r_SE = E - leg.p_BS_B;
+        const Eigen::Vector3d Q = X_BR * Eigen::Vector3d(robot.rod_length_m, 0, 0), r_PQ = Q - s.config.plate.p_BP_B;
+        const Eigen::Vector3d e = X_BR.linear().col(2), d = Q - E;  // the elbow axis; elbow to ball
+        const Eigen::Vector3d v_E = w_C.cross(r_SE), a_E = alpha_C.cross(r_SE) + w_C.cross(w_C.cross(r_SE));
+        const Eigen::Vector3d v_Q = s.plate.v_BP_B + s.plate.w_BP_B.cross(r_PQ);
+        const Eigen::Vector3d a_Q = s.plate.a_BP_B + s.plate.alpha_BP_B.cross(r_PQ) + s.plate.w_BP_B.cross(s.plate.w_BP_B.cross(r_PQ));
+        const Eigen::Vector3d ed = e.cross(d);
+        // w_R = w_C + lambda e:  lambda (e x d) = v_Q - v_E - w_C x d.
+        const double lambda = ed.dot(v_Q - v_E - w_C.cross(d)) / ed.squaredNorm();
+        const Eigen::Vector3d w_R = w_C + lambda * e;
+        // alpha_R = alpha_C + mu e + w_C x lambda e (e turns with the crank):
+        //   mu (e x d) = a_Q - a_E - (alpha_C + w_C x lambda e) x d - w_R x (w_R x d).
+        const Eigen::Vector3d known = alpha_C + w_C.cross(lambda * e);
+        const double mu = ed.dot(a_Q - a_E - known.cross(d) - w_R.cross(w_R.cross(d))) / ed.squaredNorm();
+        fe::set_rigid_body_field(s.base.f_B_mps2, s.base.w_B_radps, s.base.wdot_B_radps2, E, v_E, a_E, w_R, known + mu * e,
+                                 &load);
+      }
     }
     out->loads_note = fmt::format("transient {} at {:.4g} s, the largest force on the part's joints: {} {:.4g} N",
                                   case_.loads_from, s.t_s, dynamics::joint_name(peak_joint), peak_N);

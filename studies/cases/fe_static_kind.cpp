@@ -44,7 +44,7 @@ class FeStaticKind final : public CaseKind {
           k.push_back(optional_key("loads_from", "string", "", "",
                                    "a quasi_static case above this one (its pose, load factor, payload and plate force, and the "
                                    "reactions the mechanism solve gives), a transient (the instant of the largest force on the part's "
-                                   "joints; the plate or a crank), or an envelope (its worst force on the part's joints); "
+                                   "joints), or an envelope (its worst force on the part's joints); "
                                    "else this case's own keys below"));
           k.push_back(load_factor_key(false));
           k.push_back(rocket_accel_key());

@@ -282,13 +282,15 @@ TEST(FePart, EnvelopeWorstCaseLoadsThePart) {
   EXPECT_LT(fe.load_resultant_N.norm(), 1e-9 * fe.largest_load_N);
 }
 
-// loads_from a transient: the plate and a crank at the instant of their largest joint force in
-// a roll step under 6 g (the plate accelerates and turns; the cranks swing). The reactions are
+// loads_from a transient: the plate, a crank and a rod at the instant of their largest joint
+// force in a roll step under 6 g (the plate accelerates and turns; the cranks swing; the rods'
+// motion follows from their two ends). The reactions are
 // Simbody's at that state and the inertia field is the bodies' motion then: independent parts
-// of one dynamic balance, so the loads sum to zero in force and moment, to 1e-6 of the largest
-// load (the integrator's state is exact; the field is linear and integrated exactly). A wrong
-// sign of the angular acceleration or the Coriolis term, or the payload's own rotational
-// inertia left out, fails it. C3D10 at 5 mm (plate), 2.5 mm (crank).
+// of one dynamic balance, so the loads sum to zero: in force to 1e-6 of the largest load, in
+// moment to 1e-5 of it over a 50 mm lever (the field is linear and integrated exactly; the
+// revolutes' reaction moments carry the solve's precision: 1.3e-6 measured on the rod). A wrong
+// sign of the angular acceleration or the Coriolis term, the rod's turning about its elbow left
+// out, or the payload's own rotational inertia left out is 1e-3 or more, and fails it. C3D10 at 5 mm (plate), 2.5 mm (crank, rod).
 TEST(FePart, TransientInstantLoadsBalance) {
   const studies::Study study = study_from("fe-transient-test", "study: fe-transient\nrobot: stewie\ncases:\n"
                          "  - name: roll-step\n    type: transient\n    duration_s: 0.4\n    load_factor_g: [1, 0, -6]\n"
@@ -298,18 +300,15 @@ TEST(FePart, TransientInstantLoadsBalance) {
                          "  - {name: crank-tr, type: fe_static, part: leg2.crank, loads_from: roll-step, mesh_size_mm: 2.5}\n"
                          "  - {name: rod-tr, type: fe_static, part: leg2.rod, loads_from: roll-step, mesh_size_mm: 2.5}\n");
   const loads::RunContext context(reference_plant(), nullptr);
-  for (int k : {1, 2}) {
+  for (int k : {1, 2, 3}) {
     const auto out = study.cases[k]->run(context);
     const auto& fe = static_cast<const loads::FeStaticOutcome&>(*out);
     ASSERT_TRUE(fe.ok()) << fe.error;
     std::printf("%s: %s; resultant %.3g N, %.3g N m; largest %.4g N\n", fe.name.c_str(), fe.loads_note.c_str(),
                 fe.load_resultant_N.norm(), fe.load_moment_resultant_Nm.norm(), fe.largest_load_N);
     EXPECT_LT(fe.load_resultant_N.norm(), 1e-6 * fe.largest_load_N) << fe.name;
-    EXPECT_LT(fe.load_moment_resultant_Nm.norm(), 1e-6 * fe.largest_load_N * 0.05) << fe.name;  // 50 mm lever
+    EXPECT_LT(fe.load_moment_resultant_Nm.norm(), 1e-5 * fe.largest_load_N * 0.05) << fe.name;  // 50 mm lever
   }
-  const auto rod = study.cases[3]->run(context);
-  EXPECT_FALSE(rod->ok());
-  EXPECT_NE(rod->error.find("rods' motion"), std::string::npos) << rod->error;
 }
 
 // A part from a mesh file (no B-rep): its closed triangles bound the volume as they are.
