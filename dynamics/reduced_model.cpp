@@ -3,16 +3,14 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "geometry/skew.h"
+
 namespace stewie::dynamics {
 namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-Matrix3d skew(const Vector3d& v) {
-  Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
+using geometry::skew;
 
 // A body frame with x along x_dir and z along z_dir (orthonormal inputs).
 Matrix3d frame(const Vector3d& x_dir, const Vector3d& z_dir) {

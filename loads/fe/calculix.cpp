@@ -241,9 +241,15 @@ std::vector<Eigen::Vector3d> body_field_nodal_loads(const geometry::TetMesh& mes
                                  {{1. / 6, 0.5, 1. / 6, 1. / 6}, 0.45},
                                  {{1. / 6, 1. / 6, 0.5, 1. / 6}, 0.45},
                                  {{1. / 6, 1. / 6, 1. / 6, 0.5}, 0.45}};
+  static const std::array<C3D10Shape, 5> kShapes = [] {
+    std::array<C3D10Shape, 5> shapes;
+    for (int k = 0; k < 5; ++k) shapes[k] = c3d10_shape({kRule[k].L[0], kRule[k].L[1], kRule[k].L[2], kRule[k].L[3]});
+    return shapes;
+  }();
   for (const auto& t : mesh.tets) {
-    for (const Point& q : kRule) {
-      const C3D10Shape shape = c3d10_shape({q.L[0], q.L[1], q.L[2], q.L[3]});
+    for (int k = 0; k < 5; ++k) {
+      const Point& q = kRule[k];
+      const C3D10Shape& shape = kShapes[k];
       const auto& N = shape.N;
       const auto& dN = shape.dN_dxi;
       Eigen::Vector3d x = Eigen::Vector3d::Zero();
@@ -306,7 +312,10 @@ StaticSolution solve_static(const Problem& p) {
   if (!p.supports.empty()) {
     const std::string dat = read_text(dir.path() / "job.dat");
     const auto rows = dat_table(dat, "total force (fx,fy,fz) for set NFIX");
-    if (!rows.empty() && rows[0].size() >= 3) out.support_reaction_N = Eigen::Vector3d(rows[0][0], rows[0][1], rows[0][2]);
+    if (rows.empty() || rows[0].size() < 3) {
+      throw SolverError("CalculiX's .dat holds no reaction total of the supports (the balance check needs it)");
+    }
+    out.support_reaction_N = Eigen::Vector3d(rows[0][0], rows[0][1], rows[0][2]);
   }
   out.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -26,11 +26,7 @@ std::unique_ptr<Outcome> FeModalAnalysis::run(const RunContext& context) const {
     p.mesh = &m.mesh;
     p.material = {m.material.E_Pa, m.material.nu, m.material.rho_kgpm3};
     if (case_.supports == FeModalCase::Supports::kPaper) {
-      for (const fe::Seat& seat : m.seats) {
-        if (seat.joint_id < 0 || dynamics::joint_type(seat.joint_id) != dynamics::JointType::kBall) continue;
-        for (int n : seat.nodes) p.supports.push_back({n, {true, true, true}});
-        out->fixed_seats.push_back(seat.name);
-      }
+      out->fixed_seats = fe::hold_ball_seats(m, &p.supports);
       if (out->fixed_seats.empty()) {
         return fail(fmt::format("supports: paper holds the ball-joint seats, and {} has none (use supports: free)", ref->label));
       }

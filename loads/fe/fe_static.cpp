@@ -53,7 +53,8 @@ struct Solved {
 
 Solved solve_at(const dynamics::Robot& robot, const FeStaticCase& c, const fe::PartRef& ref, const fe::MeshSpec& spec,
                 const fe::MechanismLoad& load) {
-  Solved s{fe::build_part_model(robot, ref, spec, c.print_knockdown, c.cad_density), {}, {}, {}, {}, {}, {}, 0.0, 0, 0};
+  Solved s;
+  s.model = fe::build_part_model(robot, ref, spec, c.print_knockdown, c.cad_density);
   const PartModel& m = s.model;
   fe::Problem p;
   p.mesh = &m.mesh;
@@ -62,11 +63,7 @@ Solved solve_at(const dynamics::Robot& robot, const FeStaticCase& c, const fe::P
   if (c.supports == FeStaticCase::Supports::kPaper) {
     // The paper's Ansys set-up: the ball-joint seats held, so their reactions are not loads
     // (the supports carry them).
-    for (const fe::Seat& seat : m.seats) {
-      if (seat.joint_id < 0 || dynamics::joint_type(seat.joint_id) != dynamics::JointType::kBall) continue;
-      for (int n : seat.nodes) p.supports.push_back({n, {true, true, true}});
-      s.fixed_seats.push_back(seat.name);
-    }
+    s.fixed_seats = fe::hold_ball_seats(m, &p.supports);
     if (s.fixed_seats.empty()) {
       throw std::runtime_error(fmt::format("supports: paper holds the ball-joint seats, and {} has none "
                                            "(use supports: inertia_relief)",

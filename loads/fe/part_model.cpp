@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "geometry/body.h"
+#include "geometry/skew.h"
 #include "geometry/units.h"
 
 namespace stewie::loads::fe {
@@ -386,7 +387,7 @@ std::vector<Eigen::Vector3d> mechanism_nodal_loads(const dynamics::Robot& robot,
   for (std::size_t i = 0; i < nodal.size(); ++i) nodal[i] += field[i];
   // The body's other parts (a rod's ball): their weight at their centre of mass, onto the seat
   // nearest it.
-  const geometry::Body& body = ref.body == BodyKind::kPlate ? robot.plate : ref.body == BodyKind::kCrank ? robot.crank : robot.rod;
+  const geometry::Body& body = body_of(robot, ref.body);
   const Eigen::Isometry3d X_SBody = model.X_BodyS.inverse();
   for (std::size_t i = 0; i < body.parts.size(); ++i) {
     if (static_cast<int>(i) == ref.part) continue;
@@ -428,15 +429,21 @@ void set_rigid_body_field(const Eigen::Vector3d& f_base, const Eigen::Vector3d& 
   // g - a_abs for a point x = p_O + r of the body (B turns at w_base about its origin):
   //   a_abs = a_base + wdot_base x x + w_base x (w_base x x) + 2 w_base x v_rel + a_rel,
   //   v_rel = v_O + w x r,  a_rel = a_O + alpha x r + w x (w x r),  f_base = a_base - g.
-  auto cross = [](const Eigen::Vector3d& v) {
-    Eigen::Matrix3d m;
-    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-    return m;
-  };
-  const Eigen::Matrix3d Wb = cross(w_base), W = cross(w);
+  using geometry::skew;
+  const Eigen::Matrix3d Wb = skew(w_base), W = skew(w);
   load->at_B_m = p_O;
   load->gravity_B_mps2 = -f_base - wdot_base.cross(p_O) - w_base.cross(w_base.cross(p_O)) - 2.0 * w_base.cross(v_O) - a_O;
-  load->gradient_B_per_s2 = -(cross(wdot_base) + Wb * Wb + 2.0 * Wb * W + cross(alpha) + W * W);
+  load->gradient_B_per_s2 = -(skew(wdot_base) + Wb * Wb + 2.0 * Wb * W + skew(alpha) + W * W);
+}
+
+std::vector<std::string> hold_ball_seats(const PartModel& model, std::vector<Support>* supports) {
+  std::vector<std::string> held;
+  for (const Seat& seat : model.seats) {
+    if (seat.joint_id < 0 || dynamics::joint_type(seat.joint_id) != JointType::kBall) continue;
+    for (int n : seat.nodes) supports->push_back({n, {true, true, true}});
+    held.push_back(seat.name);
+  }
+  return held;
 }
 
 std::vector<Support> three_two_one(const geometry::TetMesh& mesh) {

@@ -160,6 +160,10 @@ void set_rigid_body_field(const Eigen::Vector3d& f_base_B_mps2, const Eigen::Vec
 std::vector<Eigen::Vector3d> mechanism_nodal_loads(const dynamics::Robot& robot, const PartModel& model,
                                                    const MechanismLoad& load, std::vector<SeatLoad>* seat_loads);
 
+/// The paper's supports: every node of each ball-joint seat held in all three translations.
+/// Returns the seats held (none for a part without ball joints: a crank).
+std::vector<std::string> hold_ball_seats(const PartModel& model, std::vector<Support>* supports);
+
 /// A statically determinate hold (3-2-1) on three well-separated corner nodes: a balanced load
 /// leaves nothing in it, so the stresses are the free part's (inertia relief for balanced loads).
 std::vector<Support> three_two_one(const geometry::TetMesh& mesh);

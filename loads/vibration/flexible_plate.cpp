@@ -6,17 +6,15 @@
 #include <limits>
 #include <stdexcept>
 
+#include "geometry/skew.h"
+
 namespace stewie::loads {
 namespace {
 using Eigen::Matrix3d;
 using Eigen::MatrixXd;
 using Eigen::Vector3d;
 
-Matrix3d skew(const Vector3d& v) {
-  Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
+using geometry::skew;
 
 const dynamics::BodyMotion& body(const dynamics::LinearModel& m, const std::string& name) {
   for (const auto& b : m.bodies)

@@ -96,7 +96,10 @@ std::string fe_field_gltf(const std::string& name, const loads::fe::Surface& s, 
   mesh.triangles = s.triangles;
   double lo = 0, hi = 0;
   if (!value.empty()) lo = *std::min_element(value.begin(), value.end()), hi = *std::max_element(value.begin(), value.end());
-  geometry::PlacedMesh placed{name, &mesh, Eigen::Isometry3d::Identity()};
+  geometry::PlacedMesh placed;
+  placed.name = name;
+  placed.mesh = &mesh;
+  placed.X_WM = Eigen::Isometry3d::Identity();
   for (double v : value) placed.vertex_rgb.push_back(field_rgb(v, lo, hi));
   return geometry::gltf_document({placed});
 }
