@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 
+#include "geometry/cad_import.h"
 #include "geometry/mesh_export.h"
 #include "geometry/units.h"
 #include "loads/fe/calculix.h"
@@ -352,6 +353,44 @@ TEST(FePart, IterativeSolverAgreesWithTheDirectOne) {
   ASSERT_TRUE(direct->ok() && iterative->ok()) << direct->error << iterative->error;
   EXPECT_NEAR(iterative->max_displacement_m / direct->max_displacement_m, 1.0, 1e-4);
   EXPECT_NEAR(iterative->max_von_mises_Pa / direct->max_von_mises_Pa, 1.0, 1e-3);
+}
+
+}  // namespace
+}  // namespace stewie
+
+namespace stewie {
+namespace {
+
+// The mesher on STEP files another tool wrote (Debian's occt-misc: linkrods.step from Matra
+// Datavision's Euclid, screw.step): each product's B-rep meshes into C3D10 whose curved
+// (isoparametric) volume is OpenCASCADE's exact B-rep volume to 1e-3 (the midside nodes sit on
+// the true surface; the corners' facets lose about (h / R)^2 / 12 of a curved face's volume
+// and the midsides give most of it back).
+TEST(FePart, StepFilesAnotherToolWroteMeshToTheirExactVolume) {
+  for (const char* name : {"linkrods.step", "screw.step"}) {
+    SCOPED_TRACE(name);
+    const std::string path = std::string("/usr/share/opencascade/data/step/") + name;
+    const geometry::CadFile file = geometry::read_step(path, {1e-4, 0.3});
+    ASSERT_EQ(file.parts.size(), 1u);
+    const double exact = file.parts[0].exact_unit_properties->mass_kg;  // at unit density: m^3
+    geometry::MeshShape shape;
+    shape.mesh = std::make_shared<const geometry::TriangleMesh>(file.parts[0].mesh);
+    shape.source = path;
+    shape.step_path = path;
+    shape.step_product = file.parts[0].name;
+    const geometry::Box3 box = geometry::bounding_box(file.parts[0].mesh);
+    const double size = (box.max - box.min).maxCoeff();
+    const geometry::TetMesh m = geometry::mesh_solid(shape, {size / 15, {}});
+    EXPECT_EQ(m.source, "STEP product's B-rep");
+    double curved = 0;
+    for (const auto& f : loads::fe::body_field_nodal_loads(m, 1.0, Eigen::Vector3d::UnitX(), Eigen::Matrix3d::Zero(),
+                                                           Eigen::Vector3d::Zero())) {
+      curved += f.x();
+    }
+    std::printf("%s: %zu C3D10, volume %.6g m^3 against the B-rep's %.6g (straight-sided %.6g)\n", name, m.tets.size(), curved,
+                exact, m.volume_m3);
+    EXPECT_NEAR(curved / exact, 1.0, 1e-3);
+  }
 }
 
 }  // namespace
